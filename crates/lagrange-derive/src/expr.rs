@@ -1,0 +1,978 @@
+//! A hash-consed expression DAG with canonical sums and products.
+//!
+//! Every node lives once in an arena ([`Graph`]) and is named by an [`ExprId`]; building an
+//! expression that already exists returns the existing id, so structural equality is id equality
+//! and shared subexpressions are shared nodes. Sums and products are kept canonical: flattened,
+//! sorted by id, with exact rational coefficients and integer exponents collected, constants
+//! folded. A child is always created before its parent, so ids are a topological order.
+
+use num_bigint::BigInt;
+use num_integer::Integer;
+use num_rational::BigRational;
+use num_traits::{One, Signed, ToPrimitive, Zero};
+use std::collections::HashMap;
+
+/// Exact rational coefficient.
+pub type Rational = BigRational;
+
+/// Index of a node in a [`Graph`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct ExprId(u32);
+
+impl ExprId {
+    /// Position of the node in the arena (also its topological rank).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// Index of a symbol in a [`Graph`]'s symbol table.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct SymbolId(pub u32);
+
+/// Elementary functions of one argument.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum Func {
+    Sin,
+    Cos,
+    Tan,
+    Exp,
+    Ln,
+    Sqrt,
+}
+
+impl Func {
+    /// The Rust method name (`x.sin()`), also used when printing.
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+            Func::Sqrt => "sqrt",
+        }
+    }
+
+    /// Looks a function up by any of its accepted spellings.
+    pub fn from_name(name: &str) -> Option<Func> {
+        Some(match name {
+            "sin" => Func::Sin,
+            "cos" => Func::Cos,
+            "tan" => Func::Tan,
+            "exp" => Func::Exp,
+            "ln" | "log" => Func::Ln,
+            "sqrt" => Func::Sqrt,
+            _ => return None,
+        })
+    }
+
+    fn apply(self, x: f64) -> f64 {
+        match self {
+            Func::Sin => x.sin(),
+            Func::Cos => x.cos(),
+            Func::Tan => x.tan(),
+            Func::Exp => x.exp(),
+            Func::Ln => x.ln(),
+            Func::Sqrt => x.sqrt(),
+        }
+    }
+}
+
+/// One node of the DAG.
+#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+pub enum Node {
+    /// An exact rational constant.
+    Const(Rational),
+    /// A named symbol (coordinate, velocity, parameter, ...).
+    Symbol(SymbolId),
+    /// π, kept symbolic so that it prints and differentiates exactly.
+    Pi,
+    /// `constant + Σ cᵢ·termᵢ`: terms sorted by id, no term is a constant, a sum or a product
+    /// with a coefficient other than one; every cᵢ is non-zero.
+    Add(Rational, Vec<(Rational, ExprId)>),
+    /// `coefficient · Π baseᵢ^expᵢ`: bases sorted by id, no base is a constant or a product;
+    /// every expᵢ is a non-zero integer.
+    Mul(Rational, Vec<(ExprId, i64)>),
+    /// An elementary function of one argument.
+    Func(Func, ExprId),
+    /// `base^exponent` for an exponent that is not an integer constant.
+    Pow(ExprId, ExprId),
+    /// The result of an undefined operation (division by an exact zero).
+    Undefined,
+}
+
+/// The arena of nodes, the symbol table and the derivative cache.
+#[derive(Default, Debug)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    index: HashMap<Node, ExprId>,
+    symbols: Vec<String>,
+    symbol_index: HashMap<String, SymbolId>,
+    derivatives: HashMap<(ExprId, SymbolId), ExprId>,
+}
+
+fn rational(n: i64) -> Rational {
+    Rational::from_integer(BigInt::from(n))
+}
+
+/// Converts a finite `f64` to the exact rational it denotes.
+pub fn rational_from_f64(x: f64) -> Option<Rational> {
+    Rational::from_float(x)
+}
+
+/// The exact rational a decimal literal such as `19.6` or `1e-3` denotes (not its binary
+/// approximation), so that `0.1` is exactly one tenth.
+pub fn rational_from_decimal(text: &str) -> Option<Rational> {
+    let text = text.replace('_', "");
+    let (mantissa, exponent) = match text.find(['e', 'E']) {
+        Some(at) => (&text[..at], text[at + 1..].parse::<i64>().ok()?),
+        None => (text.as_str(), 0),
+    };
+    let (int_part, frac_part) = match mantissa.find('.') {
+        Some(at) => (&mantissa[..at], &mantissa[at + 1..]),
+        None => (mantissa, ""),
+    };
+    if int_part.is_empty() && frac_part.is_empty() {
+        return None;
+    }
+    let digits = format!("{int_part}{frac_part}");
+    if !digits.chars().all(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    let numerator: BigInt = digits.parse().ok()?;
+    let scale = exponent - frac_part.len() as i64;
+    if scale.abs() > 400 {
+        return None;
+    }
+    let ten = BigInt::from(10);
+    let power = num_traits::pow(ten, scale.unsigned_abs() as usize);
+    Some(if scale >= 0 {
+        Rational::from_integer(numerator * power)
+    } else {
+        Rational::new(numerator, power)
+    })
+}
+
+/// The `f64` nearest to a rational (correctly rounded for the small rationals of specs).
+pub fn rational_to_f64(r: &Rational) -> f64 {
+    match (r.numer().to_f64(), r.denom().to_f64()) {
+        (Some(n), Some(d)) if n.abs() < 9.0e15 && d < 9.0e15 => n / d,
+        _ => r.to_f64().unwrap_or(f64::NAN),
+    }
+}
+
+impl Graph {
+    /// An empty graph.
+    pub fn new() -> Graph {
+        Graph::default()
+    }
+
+    /// Number of nodes in the arena.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether the arena holds no node.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The node behind an id.
+    pub fn node(&self, id: ExprId) -> &Node {
+        &self.nodes[id.index()]
+    }
+
+    /// The id of a symbol, interning its name.
+    pub fn symbol_id(&mut self, name: &str) -> SymbolId {
+        if let Some(&id) = self.symbol_index.get(name) {
+            return id;
+        }
+        let id = SymbolId(self.symbols.len() as u32);
+        self.symbols.push(name.to_string());
+        self.symbol_index.insert(name.to_string(), id);
+        id
+    }
+
+    /// The name of a symbol.
+    pub fn symbol_name(&self, id: SymbolId) -> &str {
+        &self.symbols[id.0 as usize]
+    }
+
+    /// Number of interned symbols.
+    pub fn symbol_count(&self) -> usize {
+        self.symbols.len()
+    }
+
+    fn intern(&mut self, node: Node) -> ExprId {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = ExprId(self.nodes.len() as u32);
+        self.nodes.push(node.clone());
+        self.index.insert(node, id);
+        id
+    }
+
+    // ----- leaves -------------------------------------------------------------------------
+
+    /// A rational constant.
+    pub fn constant(&mut self, value: Rational) -> ExprId {
+        self.intern(Node::Const(value))
+    }
+
+    /// An integer constant.
+    pub fn int(&mut self, value: i64) -> ExprId {
+        self.constant(rational(value))
+    }
+
+    /// The symbol with this name.
+    pub fn symbol(&mut self, name: &str) -> ExprId {
+        let id = self.symbol_id(name);
+        self.intern(Node::Symbol(id))
+    }
+
+    /// The node of an interned symbol.
+    pub fn symbol_expr(&mut self, id: SymbolId) -> ExprId {
+        self.intern(Node::Symbol(id))
+    }
+
+    /// π.
+    pub fn pi(&mut self) -> ExprId {
+        self.intern(Node::Pi)
+    }
+
+    /// The undefined value.
+    pub fn undefined(&mut self) -> ExprId {
+        self.intern(Node::Undefined)
+    }
+
+    /// The constant value of a node, if it is a constant.
+    pub fn as_const(&self, id: ExprId) -> Option<&Rational> {
+        match self.node(id) {
+            Node::Const(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Whether a node is the exact constant zero.
+    pub fn is_zero(&self, id: ExprId) -> bool {
+        self.as_const(id).is_some_and(Zero::is_zero)
+    }
+
+    fn is_undefined(&self, id: ExprId) -> bool {
+        matches!(self.node(id), Node::Undefined)
+    }
+
+    // ----- sums -----------------------------------------------------------------------------
+
+    /// `a + b`.
+    pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.sum(&[a, b])
+    }
+
+    /// `a - b`.
+    pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let minus_b = self.neg(b);
+        self.sum(&[a, minus_b])
+    }
+
+    /// `-a`.
+    pub fn neg(&mut self, a: ExprId) -> ExprId {
+        self.scale(&rational(-1), a)
+    }
+
+    /// The sum of several expressions.
+    pub fn sum(&mut self, items: &[ExprId]) -> ExprId {
+        let mut constant = Rational::zero();
+        let mut terms: Vec<(Rational, ExprId)> = Vec::new();
+        for &item in items {
+            if self.is_undefined(item) {
+                return item;
+            }
+            self.collect_term(&Rational::one(), item, &mut constant, &mut terms);
+        }
+        self.make_sum(constant, terms)
+    }
+
+    /// `Σ cᵢ·eᵢ` with rational weights.
+    pub fn linear_combination(&mut self, items: &[(Rational, ExprId)]) -> ExprId {
+        let mut constant = Rational::zero();
+        let mut terms = Vec::new();
+        for (weight, item) in items {
+            if self.is_undefined(*item) {
+                return *item;
+            }
+            self.collect_term(weight, *item, &mut constant, &mut terms);
+        }
+        self.make_sum(constant, terms)
+    }
+
+    /// Adds `weight·item` to a sum under construction, flattening nested sums and splitting
+    /// the coefficient off products.
+    fn collect_term(
+        &self,
+        weight: &Rational,
+        item: ExprId,
+        constant: &mut Rational,
+        terms: &mut Vec<(Rational, ExprId)>,
+    ) {
+        if weight.is_zero() {
+            return;
+        }
+        match self.node(item) {
+            Node::Const(c) => *constant += weight * c,
+            Node::Add(c, inner) => {
+                *constant += weight * c;
+                for (w, t) in inner {
+                    terms.push((weight * w, *t));
+                }
+            }
+            // A scaled sum, `c·(a + b)`, is flattened like the sum itself.
+            Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(self.node(*t), Node::Add(..))) =>
+            {
+                self.collect_term(&(weight * c), factors[0].0, constant, terms);
+            }
+            Node::Mul(c, factors) if !c.is_one() => {
+                terms.push((weight * c, self.unit_product(factors)));
+            }
+            _ => terms.push((weight.clone(), item)),
+        }
+    }
+
+    /// The id of `Π bᵢ^eᵢ` (coefficient one) for the factors of an interned scaled product.
+    fn unit_product(&self, factors: &[(ExprId, i64)]) -> ExprId {
+        if let [(base, 1)] = factors {
+            return *base;
+        }
+        // `make_product` interns the unit product before any scaled copy of it.
+        self.index[&Node::Mul(Rational::one(), factors.to_vec())]
+    }
+
+    fn make_sum(&mut self, constant: Rational, mut terms: Vec<(Rational, ExprId)>) -> ExprId {
+        terms.sort_by_key(|(_, t)| *t);
+        let mut merged: Vec<(Rational, ExprId)> = Vec::with_capacity(terms.len());
+        for (w, t) in terms {
+            match merged.last_mut() {
+                Some((lw, lt)) if *lt == t => *lw += w,
+                _ => merged.push((w, t)),
+            }
+        }
+        merged.retain(|(w, _)| !w.is_zero());
+        match (merged.len(), constant.is_zero()) {
+            (0, _) => self.constant(constant),
+            (1, true) => {
+                let (w, t) = merged.pop().expect("one term");
+                self.scale(&w, t)
+            }
+            _ => {
+                // Keep sums primitive: the common factor of the coefficients, with the sign of
+                // the first term, moves out (2a − 2b = 2·(a − b)), so that proportional sums
+                // share one node.
+                let content = sum_content(&constant, &merged);
+                if content.is_one() {
+                    return self.intern(Node::Add(constant, merged));
+                }
+                let inverse = content.recip();
+                let primitive = Node::Add(
+                    &constant * &inverse,
+                    merged.into_iter().map(|(w, t)| (w * &inverse, t)).collect(),
+                );
+                let primitive = self.intern(primitive);
+                let c = self.constant(content);
+                self.product(&[c, primitive])
+            }
+        }
+    }
+
+    // ----- products -----------------------------------------------------------------------
+
+    /// `a · b`.
+    pub fn mul(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.product(&[a, b])
+    }
+
+    /// `a / b`.
+    pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let inv = self.powi(b, -1);
+        self.product(&[a, inv])
+    }
+
+    /// `c · a` for a rational c.
+    pub fn scale(&mut self, c: &Rational, a: ExprId) -> ExprId {
+        if c.is_one() {
+            return a;
+        }
+        let c = self.constant(c.clone());
+        self.product(&[c, a])
+    }
+
+    /// The product of several expressions.
+    pub fn product(&mut self, items: &[ExprId]) -> ExprId {
+        let mut coefficient = Rational::one();
+        let mut factors: Vec<(ExprId, i64)> = Vec::new();
+        for &item in items {
+            if self.is_undefined(item)
+                || !self.collect_factor(item, 1, &mut coefficient, &mut factors)
+            {
+                return self.undefined();
+            }
+        }
+        self.make_product(coefficient, factors)
+    }
+
+    /// Multiplies `item^exponent` into a product under construction; false when that is
+    /// undefined (an exact zero to a negative power).
+    fn collect_factor(
+        &self,
+        item: ExprId,
+        exponent: i64,
+        coefficient: &mut Rational,
+        factors: &mut Vec<(ExprId, i64)>,
+    ) -> bool {
+        match self.node(item) {
+            Node::Const(c) => match rational_pow(c, exponent) {
+                Some(p) => *coefficient *= p,
+                None => return false,
+            },
+            Node::Mul(c, inner) => {
+                match rational_pow(c, exponent) {
+                    Some(p) => *coefficient *= p,
+                    None => return false,
+                }
+                for (b, e) in inner {
+                    factors.push((*b, e * exponent));
+                }
+            }
+            _ => factors.push((item, exponent)),
+        }
+        true
+    }
+
+    fn make_product(&mut self, coefficient: Rational, mut factors: Vec<(ExprId, i64)>) -> ExprId {
+        if coefficient.is_zero() {
+            return self.int(0);
+        }
+        factors.sort_by_key(|(b, _)| *b);
+        let mut merged: Vec<(ExprId, i64)> = Vec::with_capacity(factors.len());
+        for (b, e) in factors {
+            match merged.last_mut() {
+                Some((lb, le)) if *lb == b => *le += e,
+                _ => merged.push((b, e)),
+            }
+        }
+        merged.retain(|(_, e)| *e != 0);
+        if merged.is_empty() {
+            return self.constant(coefficient);
+        }
+        if merged.len() == 1 && merged[0].1 == 1 && coefficient.is_one() {
+            return merged[0].0;
+        }
+        // Intern the unit product first so that sums can split the coefficient off.
+        let unit = if merged.len() == 1 && merged[0].1 == 1 {
+            merged[0].0
+        } else {
+            self.intern(Node::Mul(Rational::one(), merged.clone()))
+        };
+        if coefficient.is_one() {
+            unit
+        } else {
+            self.intern(Node::Mul(coefficient, merged))
+        }
+    }
+
+    /// `a^n` for an integer n.
+    pub fn powi(&mut self, a: ExprId, n: i64) -> ExprId {
+        if self.is_undefined(a) {
+            return a;
+        }
+        let mut coefficient = Rational::one();
+        let mut factors = Vec::new();
+        if !self.collect_factor(a, n, &mut coefficient, &mut factors) {
+            return self.undefined();
+        }
+        self.make_product(coefficient, factors)
+    }
+
+    /// `a^b` for any exponent; integer constant exponents become products, one half a square root.
+    pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        if let Some(e) = self.as_const(b) {
+            if e.is_integer() {
+                if let Some(n) = e.to_integer().to_i64() {
+                    return self.powi(a, n);
+                }
+            }
+            if *e == Rational::new(BigInt::from(1), BigInt::from(2)) {
+                return self.func(Func::Sqrt, a);
+            }
+        }
+        if self.is_undefined(a) || self.is_undefined(b) {
+            return self.undefined();
+        }
+        self.intern(Node::Pow(a, b))
+    }
+
+    // ----- functions ------------------------------------------------------------------------
+
+    /// `f(a)`, with exact values at the points where they are rational and the odd/even
+    /// symmetries of sine, cosine and tangent applied to negated arguments.
+    pub fn func(&mut self, f: Func, a: ExprId) -> ExprId {
+        if self.is_undefined(a) {
+            return a;
+        }
+        if let Some(c) = self.as_const(a) {
+            let c = c.clone();
+            match f {
+                Func::Sin | Func::Tan if c.is_zero() => return self.int(0),
+                Func::Cos | Func::Exp if c.is_zero() => return self.int(1),
+                Func::Ln if c.is_one() => return self.int(0),
+                Func::Ln if !c.is_positive() => return self.undefined(),
+                Func::Sqrt if c.is_negative() => return self.undefined(),
+                Func::Sqrt => {
+                    if let Some(root) = exact_sqrt(&c) {
+                        return self.constant(root);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if let Some(negated) = self.negated(a) {
+            match f {
+                Func::Cos => return self.func(Func::Cos, negated),
+                Func::Sin | Func::Tan => {
+                    let inner = self.func(f, negated);
+                    return self.neg(inner);
+                }
+                _ => {}
+            }
+        }
+        match (f, self.node(a).clone()) {
+            (Func::Exp, Node::Func(Func::Ln, inner)) => return inner,
+            (Func::Ln, Node::Func(Func::Exp, inner)) => return inner,
+            _ => {}
+        }
+        self.intern(Node::Func(f, a))
+    }
+
+    /// If `a` is `-b` with b in canonical form (a product with a negative coefficient, or a sum
+    /// whose first term has a negative coefficient and whose constant is not positive), returns b.
+    fn negated(&mut self, a: ExprId) -> Option<ExprId> {
+        match self.node(a).clone() {
+            Node::Mul(c, _) if c.is_negative() => Some(self.neg(a)),
+            Node::Add(c, terms) if !c.is_positive() && terms[0].0.is_negative() => {
+                Some(self.neg(a))
+            }
+            _ => None,
+        }
+    }
+
+    // ----- analysis -------------------------------------------------------------------------
+
+    /// The ids of the direct children of a node.
+    pub fn children(&self, id: ExprId) -> Vec<ExprId> {
+        match self.node(id) {
+            Node::Const(_) | Node::Symbol(_) | Node::Pi | Node::Undefined => Vec::new(),
+            Node::Add(_, terms) => terms.iter().map(|(_, t)| *t).collect(),
+            Node::Mul(_, factors) => factors.iter().map(|(b, _)| *b).collect(),
+            Node::Func(_, a) => vec![*a],
+            Node::Pow(a, b) => vec![*a, *b],
+        }
+    }
+
+    /// Every node reachable from the roots, in increasing id (= topological) order.
+    pub fn reachable(&self, roots: &[ExprId]) -> Vec<ExprId> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<ExprId> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id.index()], true) {
+                continue;
+            }
+            stack.extend(self.children(id));
+        }
+        (0..self.nodes.len())
+            .filter(|&i| seen[i])
+            .map(|i| ExprId(i as u32))
+            .collect()
+    }
+
+    /// The symbols an expression depends on, sorted.
+    pub fn free_symbols(&self, roots: &[ExprId]) -> Vec<SymbolId> {
+        let mut symbols: Vec<SymbolId> = self
+            .reachable(roots)
+            .into_iter()
+            .filter_map(|id| match self.node(id) {
+                Node::Symbol(s) => Some(*s),
+                _ => None,
+            })
+            .collect();
+        symbols.sort();
+        symbols.dedup();
+        symbols
+    }
+
+    /// Whether an expression contains the undefined value.
+    pub fn contains_undefined(&self, root: ExprId) -> bool {
+        self.reachable(&[root])
+            .into_iter()
+            .any(|id| self.is_undefined(id))
+    }
+
+    // ----- calculus ---------------------------------------------------------------------------
+
+    /// The partial derivative ∂e/∂s, memoized.
+    pub fn diff(&mut self, e: ExprId, s: SymbolId) -> ExprId {
+        if let Some(&d) = self.derivatives.get(&(e, s)) {
+            return d;
+        }
+        let d = match self.node(e).clone() {
+            Node::Const(_) | Node::Pi => self.int(0),
+            Node::Undefined => e,
+            Node::Symbol(t) => self.int(if t == s { 1 } else { 0 }),
+            Node::Add(_, terms) => {
+                let parts: Vec<(Rational, ExprId)> = terms
+                    .iter()
+                    .map(|(w, t)| (w.clone(), self.diff(*t, s)))
+                    .collect();
+                self.linear_combination(&parts)
+            }
+            Node::Mul(c, factors) => {
+                // d(c Π bᵢ^eᵢ) = Σ eᵢ · (c Π bⱼ^eⱼ) · bᵢ⁻¹ · dbᵢ
+                let mut parts = Vec::new();
+                for &(b, exponent) in &factors {
+                    let db = self.diff(b, s);
+                    if self.is_zero(db) {
+                        continue;
+                    }
+                    let inv = self.powi(b, -1);
+                    let term = self.product(&[e, inv, db]);
+                    parts.push((rational(exponent), term));
+                }
+                let _ = c;
+                self.linear_combination(&parts)
+            }
+            Node::Func(f, a) => {
+                let da = self.diff(a, s);
+                if self.is_zero(da) {
+                    self.int(0)
+                } else {
+                    let outer = match f {
+                        Func::Sin => self.func(Func::Cos, a),
+                        Func::Cos => {
+                            let sin = self.func(Func::Sin, a);
+                            self.neg(sin)
+                        }
+                        Func::Tan => {
+                            let cos = self.func(Func::Cos, a);
+                            self.powi(cos, -2)
+                        }
+                        Func::Exp => e,
+                        Func::Ln => self.powi(a, -1),
+                        Func::Sqrt => {
+                            let inv = self.powi(e, -1);
+                            self.scale(&Rational::new(1.into(), 2.into()), inv)
+                        }
+                    };
+                    self.mul(outer, da)
+                }
+            }
+            Node::Pow(a, b) => {
+                // d(a^b) = a^b (b' ln a + b a'/a)
+                let da = self.diff(a, s);
+                let db = self.diff(b, s);
+                let ln_a = self.func(Func::Ln, a);
+                let first = self.mul(db, ln_a);
+                let inv_a = self.powi(a, -1);
+                let second = self.product(&[b, da, inv_a]);
+                let inner = self.add(first, second);
+                self.mul(e, inner)
+            }
+        };
+        self.derivatives.insert((e, s), d);
+        d
+    }
+
+    /// Replaces symbols by expressions everywhere in `e`; `cache` may be shared between calls
+    /// that use the same substitution.
+    pub fn substitute(
+        &mut self,
+        e: ExprId,
+        map: &HashMap<SymbolId, ExprId>,
+        cache: &mut HashMap<ExprId, ExprId>,
+    ) -> ExprId {
+        if let Some(&r) = cache.get(&e) {
+            return r;
+        }
+        let result = match self.node(e).clone() {
+            Node::Const(_) | Node::Pi | Node::Undefined => e,
+            Node::Symbol(s) => map.get(&s).copied().unwrap_or(e),
+            Node::Add(c, terms) => {
+                let mut parts = vec![(Rational::one(), self.constant(c))];
+                for (w, t) in terms {
+                    parts.push((w, self.substitute(t, map, cache)));
+                }
+                self.linear_combination(&parts)
+            }
+            Node::Mul(c, factors) => {
+                let mut items = vec![self.constant(c)];
+                for (b, n) in factors {
+                    let b = self.substitute(b, map, cache);
+                    items.push(self.powi(b, n));
+                }
+                self.product(&items)
+            }
+            Node::Func(f, a) => {
+                let a = self.substitute(a, map, cache);
+                self.func(f, a)
+            }
+            Node::Pow(a, b) => {
+                let a = self.substitute(a, map, cache);
+                let b = self.substitute(b, map, cache);
+                self.pow(a, b)
+            }
+        };
+        cache.insert(e, result);
+        result
+    }
+
+    /// `factor · e`, distributing over the terms of a top-level sum so that a factor such as
+    /// `1/eps` cancels against the `eps` in each term.
+    pub fn scale_distributed(&mut self, factor: ExprId, e: ExprId) -> ExprId {
+        match self.node(e).clone() {
+            Node::Add(c, terms) => {
+                let mut items = Vec::with_capacity(terms.len() + 1);
+                let constant = self.constant(c);
+                items.push(self.mul(factor, constant));
+                for (w, t) in terms {
+                    let scaled = self.scale(&w, t);
+                    items.push(self.scale_distributed(factor, scaled));
+                }
+                self.sum(&items)
+            }
+            Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(self.node(*t), Node::Add(..))) =>
+            {
+                let inner = self.scale_distributed(factor, factors[0].0);
+                self.scale(&c, inner)
+            }
+            _ => self.mul(factor, e),
+        }
+    }
+
+    /// Evaluates expressions with symbol values indexed by [`SymbolId`]; unknown symbols are NaN.
+    pub fn eval(&self, roots: &[ExprId], symbols: &[f64]) -> Vec<f64> {
+        let order = self.reachable(roots);
+        let mut value: HashMap<ExprId, f64> = HashMap::with_capacity(order.len());
+        for id in order {
+            let v = match self.node(id) {
+                Node::Const(c) => rational_to_f64(c),
+                Node::Symbol(s) => symbols.get(s.0 as usize).copied().unwrap_or(f64::NAN),
+                Node::Pi => std::f64::consts::PI,
+                Node::Undefined => f64::NAN,
+                Node::Add(c, terms) => terms.iter().fold(rational_to_f64(c), |acc, (w, t)| {
+                    acc + rational_to_f64(w) * value[t]
+                }),
+                Node::Mul(c, factors) => factors.iter().fold(rational_to_f64(c), |acc, (b, n)| {
+                    acc * value[b].powi(*n as i32)
+                }),
+                Node::Func(f, a) => f.apply(value[a]),
+                Node::Pow(a, b) => value[a].powf(value[b]),
+            };
+            value.insert(id, v);
+        }
+        roots.iter().map(|r| value[r]).collect()
+    }
+
+    /// A readable infix rendering (`m*l^2*phi_ddot + 2*sin(theta)`).
+    pub fn display(&self, e: ExprId) -> String {
+        let mut out = String::new();
+        self.write(e, 0, &mut out);
+        out
+    }
+
+    /// Writes `e` in infix form; `context` is the binding strength of the surrounding operator
+    /// (0 none, 1 sum, 2 product, 3 power) so that parentheses appear only where needed.
+    fn write(&self, e: ExprId, context: u8, out: &mut String) {
+        match self.node(e) {
+            Node::Const(c) => {
+                let text = format_rational(c);
+                let needs = (c.is_negative() && context >= 1) || (!c.is_integer() && context >= 2);
+                paren(needs, out, |out| out.push_str(&text));
+            }
+            Node::Symbol(s) => out.push_str(self.symbol_name(*s)),
+            Node::Pi => out.push_str("pi"),
+            Node::Undefined => out.push_str("undefined"),
+            Node::Add(c, terms) => {
+                self.write_sum(c, terms.iter().map(|(w, t)| (w.clone(), *t)), context, out)
+            }
+            Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(self.node(*t), Node::Add(..))) =>
+            {
+                // c·(a + b) reads best distributed: 2*a + 2*b, 1 - eps.
+                let Node::Add(k, terms) = self.node(factors[0].0) else {
+                    unreachable!("matched a sum")
+                };
+                self.write_sum(
+                    &(c * k),
+                    terms.iter().map(|(w, t)| (c * w, *t)),
+                    context,
+                    out,
+                );
+            }
+            Node::Mul(c, factors) => {
+                let negative = c.is_negative();
+                paren(context >= 2 && negative || context >= 3, out, |out| {
+                    if negative {
+                        out.push('-');
+                    }
+                    let magnitude = c.abs();
+                    let numerator: Vec<_> = factors.iter().filter(|(_, n)| *n > 0).collect();
+                    let denominator: Vec<_> = factors.iter().filter(|(_, n)| *n < 0).collect();
+                    let mut first = true;
+                    if !magnitude.numer().is_one() || numerator.is_empty() {
+                        out.push_str(&magnitude.numer().to_string());
+                        first = false;
+                    }
+                    for (b, n) in numerator {
+                        if !first {
+                            out.push('*');
+                        }
+                        self.write_power(*b, *n, out);
+                        first = false;
+                    }
+                    let mut denominators: Vec<String> = Vec::new();
+                    if !magnitude.denom().is_one() {
+                        denominators.push(magnitude.denom().to_string());
+                    }
+                    for (b, n) in denominator {
+                        let mut s = String::new();
+                        self.write_power(*b, -n, &mut s);
+                        denominators.push(s);
+                    }
+                    if !denominators.is_empty() {
+                        out.push('/');
+                        if denominators.len() > 1 {
+                            out.push('(');
+                            out.push_str(&denominators.join("*"));
+                            out.push(')');
+                        } else {
+                            out.push_str(&denominators[0]);
+                        }
+                    }
+                });
+            }
+            Node::Func(f, a) => {
+                out.push_str(f.name());
+                out.push('(');
+                self.write(*a, 0, out);
+                out.push(')');
+            }
+            Node::Pow(a, b) => paren(context >= 3, out, |out| {
+                self.write(*a, 3, out);
+                out.push('^');
+                self.write(*b, 3, out);
+            }),
+        }
+    }
+
+    fn write_sum(
+        &self,
+        c: &Rational,
+        terms: impl Iterator<Item = (Rational, ExprId)>,
+        context: u8,
+        out: &mut String,
+    ) {
+        paren(context >= 2, out, |out| {
+            let mut first = true;
+            for (w, t) in terms {
+                let negative = w.is_negative();
+                if first {
+                    if negative {
+                        out.push('-');
+                    }
+                } else {
+                    out.push_str(if negative { " - " } else { " + " });
+                }
+                let magnitude = w.abs();
+                if !magnitude.is_one() {
+                    out.push_str(&format_rational(&magnitude));
+                    out.push('*');
+                    self.write(t, 2, out);
+                } else {
+                    self.write(t, 1, out);
+                }
+                first = false;
+            }
+            if !c.is_zero() {
+                out.push_str(if c.is_negative() { " - " } else { " + " });
+                out.push_str(&format_rational(&c.abs()));
+            }
+        })
+    }
+
+    fn write_power(&self, base: ExprId, n: i64, out: &mut String) {
+        if n == 1 {
+            self.write(base, 2, out);
+        } else {
+            self.write(base, 3, out);
+            out.push('^');
+            out.push_str(&n.to_string());
+        }
+    }
+}
+
+fn paren(needed: bool, out: &mut String, body: impl FnOnce(&mut String)) {
+    if needed {
+        out.push('(');
+    }
+    body(out);
+    if needed {
+        out.push(')');
+    }
+}
+
+fn format_rational(r: &Rational) -> String {
+    if r.is_integer() {
+        r.numer().to_string()
+    } else {
+        format!("{}/{}", r.numer(), r.denom())
+    }
+}
+
+/// `c^n` for an integer n; `None` for zero to a negative power.
+fn rational_pow(c: &Rational, n: i64) -> Option<Rational> {
+    if n >= 0 {
+        Some(num_traits::pow(c.clone(), n as usize))
+    } else if c.is_zero() {
+        None
+    } else {
+        Some(num_traits::pow(c.recip(), n.unsigned_abs() as usize))
+    }
+}
+
+/// The greatest common divisor of the coefficients and the constant of a sum (as a positive
+/// rational), signed like the first term's coefficient.
+fn sum_content(constant: &Rational, terms: &[(Rational, ExprId)]) -> Rational {
+    let mut numerator = BigInt::zero();
+    let mut denominator = BigInt::one();
+    for w in terms
+        .iter()
+        .map(|(w, _)| w)
+        .chain(std::iter::once(constant))
+    {
+        if w.is_zero() {
+            continue;
+        }
+        numerator = numerator.gcd(w.numer());
+        denominator = denominator.lcm(w.denom());
+    }
+    let content = Rational::new(numerator, denominator);
+    if terms[0].0.is_negative() {
+        -content
+    } else {
+        content
+    }
+}
+
+fn exact_sqrt(c: &Rational) -> Option<Rational> {
+    let n = c.numer().sqrt();
+    let d = c.denom().sqrt();
+    (&n * &n == *c.numer() && &d * &d == *c.denom()).then(|| Rational::new(n, d))
+}

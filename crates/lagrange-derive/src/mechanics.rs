@@ -1,0 +1,631 @@
+//! Euler–Lagrange equations of a spec, for each of its parameter sets (variants).
+//!
+//! With L(q, q̇, p) = T − V and generalized forces Q, the equations are M(q) q̈ = F(q, q̇) with
+//! M = ∂²L/∂q̇∂q̇ᵀ and F = Q + ∂L/∂q − (∂²L/∂q̇∂qᵀ) q̇. For exact Jacobians of the first-order
+//! system the generator also differentiates the residual R(q, q̇, q̈) = F − M q̈: at the
+//! solution q̈ = M⁻¹F, ∂q̈/∂q = M⁻¹ ∂R/∂q, ∂q̈/∂q̇ = M⁻¹ ∂R/∂q̇ and ∂q̈/∂p = M⁻¹ ∂R/∂p, which
+//! contains the (∂M/∂q)·q̈ and (∂M/∂p)·q̈ terms without forming M⁻¹ symbolically.
+
+use crate::error::{Location, SpecError};
+use crate::expr::{ExprId, Graph, SymbolId};
+use crate::parse::{Scope, parse_expression};
+use crate::spec::{Definition, Energy, Parameter, Source, Spec, closest};
+use std::collections::HashMap;
+
+/// Largest number of nodes one model may create; beyond it the derivation stops with an error
+/// instead of exhausting memory.
+pub const MAX_NODES: usize = 2_000_000;
+
+/// The equations of one variant of a spec, as expressions in one graph.
+pub struct Equations {
+    pub graph: Graph,
+    /// Name of the model this variant is known by (`slosh_vehicle`, `slosh_vehicle.dimensional`).
+    pub model_name: String,
+    /// Name of the parameter set (`nondimensional`, `dimensional`).
+    pub variant: String,
+    pub doc: String,
+    pub coordinates: Vec<CoordinateSymbols>,
+    pub parameters: Vec<Parameter>,
+    pub parameter_symbols: Vec<SymbolId>,
+    /// Derived parameters with their values as expressions of the parameters.
+    pub derived: Vec<(Definition, ExprId)>,
+    /// M, row-major.
+    pub mass: Vec<ExprId>,
+    pub forcing: Vec<ExprId>,
+    /// Q, one per coordinate (unscaled).
+    pub generalized_forces: Vec<ExprId>,
+    pub kinetic: Option<ExprId>,
+    pub potential: Option<ExprId>,
+    pub lagrangian: ExprId,
+    /// The Jacobi integral Σ q̇ᵢ ∂L/∂q̇ᵢ − L (= T + V for natural systems).
+    pub energy: ExprId,
+    /// ∂R/∂q, ∂R/∂q̇ (row-major NQ × NQ) and ∂R/∂p (row-major NQ × NP).
+    pub residual_q: Vec<ExprId>,
+    pub residual_v: Vec<ExprId>,
+    pub residual_p: Vec<ExprId>,
+    /// Row scale factors, if the parameterization scales equations.
+    pub row_scale: Vec<Option<String>>,
+}
+
+/// The symbols that belong to one coordinate.
+#[derive(Debug, Clone)]
+pub struct CoordinateSymbols {
+    pub name: String,
+    pub doc: String,
+    pub unit: String,
+    pub ignorable: bool,
+    pub position: SymbolId,
+    pub velocity: SymbolId,
+    pub acceleration: SymbolId,
+}
+
+impl Equations {
+    /// Number of coordinates.
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    /// Number of parameters.
+    pub fn np(&self) -> usize {
+        self.parameters.len()
+    }
+
+    /// Names of the first-order state: positions of the non-ignorable coordinates and all
+    /// velocities, in coordinate order (`z_dot, x_dot, theta, theta_dot, phi, phi_dot`).
+    pub fn state_names(&self) -> Vec<String> {
+        let mut names = Vec::new();
+        for c in &self.coordinates {
+            if !c.ignorable {
+                names.push(c.name.clone());
+            }
+            names.push(format!("{}_dot", c.name));
+        }
+        names
+    }
+}
+
+/// What names mean in one kind of expression of the spec.
+struct SpecScope<'a> {
+    names: HashMap<String, ExprId>,
+    /// Names that exist in the spec but may not be used here, with the reason.
+    unavailable: HashMap<String, String>,
+    positions: &'a [SymbolId],
+    velocities: &'a [SymbolId],
+    accelerations: &'a [SymbolId],
+    /// Whether `dt()` is meaningful here (not in parameter expressions).
+    allow_dt: bool,
+}
+
+impl Scope for SpecScope<'_> {
+    fn resolve(
+        &mut self,
+        _graph: &mut Graph,
+        name: &str,
+    ) -> Result<ExprId, (String, Option<String>)> {
+        if let Some(&e) = self.names.get(name) {
+            return Ok(e);
+        }
+        if let Some(reason) = self.unavailable.get(name) {
+            return Err((format!("`{name}` cannot be used here: {reason}"), None));
+        }
+        let known: Vec<&str> = self.names.keys().map(String::as_str).collect();
+        let mut sorted = known.clone();
+        sorted.sort();
+        let help = match closest(name, &known) {
+            Some(c) => format!("did you mean `{c}`?"),
+            None => format!("known names here: {}", sorted.join(", ")),
+        };
+        Err((format!("unknown symbol `{name}`"), Some(help)))
+    }
+
+    fn time_derivative(&mut self, graph: &mut Graph, e: ExprId) -> Result<ExprId, String> {
+        if !self.allow_dt {
+            return Err("`dt` cannot be used here: parameters do not depend on time".into());
+        }
+        let free = graph.free_symbols(&[e]);
+        if let Some(s) = free
+            .iter()
+            .find(|s| self.velocities.contains(s) || self.accelerations.contains(s))
+        {
+            return Err(format!(
+                "dt() of an expression that contains the velocity `{}` would need accelerations, which the equations may not contain",
+                graph.symbol_name(*s)
+            ));
+        }
+        let mut terms = Vec::new();
+        for (q, v) in self.positions.iter().zip(self.velocities) {
+            let dq = graph.diff(e, *q);
+            if !graph.is_zero(dq) {
+                let vel = graph.symbol_expr(*v);
+                terms.push(graph.mul(dq, vel));
+            }
+        }
+        Ok(graph.sum(&terms))
+    }
+}
+
+/// The parameters a variant exposes and how the spec's own parameters map onto them.
+struct VariantPlan<'a> {
+    model_name: String,
+    variant: String,
+    doc: String,
+    parameters: Vec<Parameter>,
+    derived: &'a [Definition],
+    /// Expression of each model parameter in terms of the variant's (None: the parameter itself).
+    map: Option<&'a [(crate::spec::Name, Source)]>,
+    scale: &'a [(crate::spec::Name, Source)],
+}
+
+/// Derives the equations of every variant of a spec: its own parameter set and each
+/// parameterization. The variant named by `[model] default` takes the spec's name.
+pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
+    let name_of = |variant: &str| {
+        if spec.default.as_deref() == Some(variant)
+            || (spec.default.is_none() && variant == spec.base)
+        {
+            spec.name.clone()
+        } else {
+            format!("{}.{variant}", spec.name)
+        }
+    };
+    let mut plans = vec![VariantPlan {
+        model_name: name_of(&spec.base),
+        variant: spec.base.clone(),
+        doc: spec.doc.clone(),
+        parameters: spec.parameters.clone(),
+        derived: &[],
+        map: None,
+        scale: &[],
+    }];
+    for p in &spec.parameterizations {
+        plans.push(VariantPlan {
+            model_name: name_of(&p.name.text),
+            variant: p.name.text.clone(),
+            doc: if p.doc.is_empty() {
+                spec.doc.clone()
+            } else {
+                format!("{}\n\n{}", spec.doc, p.doc)
+            },
+            parameters: p.parameters.clone(),
+            derived: &p.derived,
+            map: Some(&p.map),
+            scale: &p.scale,
+        });
+    }
+    plans.iter().map(|plan| derive(spec, plan)).collect()
+}
+
+fn expr_error(spec: &Spec, source: &Source, e: crate::parse::ExprError) -> SpecError {
+    let location = spec
+        .source
+        .location_in_string(source.quote_offset, e.line, e.column);
+    let err = SpecError::new(location, e.message);
+    match e.help {
+        Some(h) => err.help(h),
+        None => err,
+    }
+}
+
+fn check_size(spec: &Spec, graph: &Graph, what: &str, at: &Location) -> Result<(), SpecError> {
+    if graph.len() > MAX_NODES {
+        return Err(SpecError::new(
+            at.clone(),
+            format!(
+                "the expressions grew past {MAX_NODES} nodes while deriving {what} of `{}`",
+                spec.name
+            ),
+        )
+        .help("simplify the kinetic energy, e.g. through definitions, or split the model"));
+    }
+    Ok(())
+}
+
+fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
+    let mut graph = Graph::new();
+    let mut coordinates = Vec::new();
+    for c in &spec.coordinates {
+        let position = graph.symbol_id(&c.name.text);
+        let velocity = graph.symbol_id(&format!("{}_dot", c.name.text));
+        let acceleration = graph.symbol_id(&format!("{}_ddot", c.name.text));
+        coordinates.push(CoordinateSymbols {
+            name: c.name.text.clone(),
+            doc: c.doc.clone(),
+            unit: c.unit.clone(),
+            ignorable: c.ignorable,
+            position,
+            velocity,
+            acceleration,
+        });
+    }
+    let positions: Vec<SymbolId> = coordinates.iter().map(|c| c.position).collect();
+    let velocities: Vec<SymbolId> = coordinates.iter().map(|c| c.velocity).collect();
+    let accelerations: Vec<SymbolId> = coordinates.iter().map(|c| c.acceleration).collect();
+
+    // Parameter expressions: the variant's parameters and derived quantities only.
+    let mut state_reason: HashMap<String, String> = HashMap::new();
+    for c in &coordinates {
+        for n in [
+            c.name.clone(),
+            format!("{}_dot", c.name),
+            format!("{}_ddot", c.name),
+        ] {
+            state_reason.insert(n, "parameter expressions cannot depend on the state".into());
+        }
+    }
+    let mut parameter_scope = SpecScope {
+        names: HashMap::new(),
+        unavailable: state_reason.clone(),
+        positions: &positions,
+        velocities: &velocities,
+        accelerations: &accelerations,
+        allow_dt: false,
+    };
+    let mut parameter_symbols = Vec::new();
+    for p in &plan.parameters {
+        let id = graph.symbol_id(&p.name.text);
+        parameter_symbols.push(id);
+        let e = graph.symbol_expr(id);
+        parameter_scope.names.insert(p.name.text.clone(), e);
+    }
+    if plan.map.is_some() {
+        for p in &spec.parameters {
+            parameter_scope.unavailable.insert(
+                p.name.text.clone(),
+                format!(
+                    "it is a parameter of the model; write it through the parameters of `{}`",
+                    plan.variant
+                ),
+            );
+        }
+    }
+    for d in plan.derived {
+        parameter_scope
+            .unavailable
+            .insert(d.name.text.clone(), "it is defined further down".into());
+    }
+    let mut derived = Vec::new();
+    for d in plan.derived {
+        let e = parse_expression(&mut graph, &d.value.text, &mut parameter_scope)
+            .map_err(|e| expr_error(spec, &d.value, e))?;
+        parameter_scope.unavailable.remove(&d.name.text);
+        parameter_scope.names.insert(d.name.text.clone(), e);
+        derived.push((d.clone(), e));
+    }
+
+    // The model's own parameters, as the variant sees them.
+    let mut model_scope = SpecScope {
+        names: HashMap::new(),
+        unavailable: HashMap::new(),
+        positions: &positions,
+        velocities: &velocities,
+        accelerations: &accelerations,
+        allow_dt: true,
+    };
+    match plan.map {
+        None => {
+            for (p, &id) in plan.parameters.iter().zip(&parameter_symbols) {
+                let e = graph.symbol_expr(id);
+                model_scope.names.insert(p.name.text.clone(), e);
+            }
+        }
+        Some(map) => {
+            for (target, source) in map {
+                let e = parse_expression(&mut graph, &source.text, &mut parameter_scope)
+                    .map_err(|e| expr_error(spec, source, e))?;
+                model_scope.names.insert(target.text.clone(), e);
+            }
+        }
+    }
+    for c in &coordinates {
+        let e = graph.symbol_expr(c.position);
+        model_scope.names.insert(c.name.clone(), e);
+        let e = graph.symbol_expr(c.velocity);
+        model_scope.names.insert(format!("{}_dot", c.name), e);
+        model_scope.unavailable.insert(
+            format!("{}_ddot", c.name),
+            "accelerations may not appear in a Lagrangian or in generalized forces".into(),
+        );
+    }
+    for d in &spec.definitions {
+        model_scope.unavailable.insert(
+            d.name.text.clone(),
+            "it is defined further down; move its definition above this use".into(),
+        );
+    }
+    for d in &spec.definitions {
+        let e = parse_expression(&mut graph, &d.value.text, &mut model_scope)
+            .map_err(|e| expr_error(spec, &d.value, e))?;
+        model_scope.unavailable.remove(&d.name.text);
+        model_scope.names.insert(d.name.text.clone(), e);
+    }
+    let mut parse = |graph: &mut Graph, source: &Source| {
+        parse_expression(graph, &source.text, &mut model_scope)
+            .map_err(|e| expr_error(spec, source, e))
+    };
+    let (kinetic, potential, lagrangian, energy_source) = match &spec.energy {
+        Energy::KineticPotential { kinetic, potential } => {
+            let t = parse(&mut graph, kinetic)?;
+            let v = match potential {
+                Some(v) => parse(&mut graph, v)?,
+                None => graph.int(0),
+            };
+            let l = graph.sub(t, v);
+            (Some(t), Some(v), l, kinetic)
+        }
+        Energy::Lagrangian(l) => (None, None, parse(&mut graph, l)?, l),
+    };
+    let mut generalized_forces = vec![graph.int(0); coordinates.len()];
+    for (target, source) in &spec.forces {
+        let i = coordinates
+            .iter()
+            .position(|c| c.name == target.text)
+            .expect("force targets are checked when the spec is read");
+        let q = parse(&mut graph, source)?;
+        generalized_forces[i] = graph.add(generalized_forces[i], q);
+    }
+    for (i, q) in generalized_forces.iter().enumerate() {
+        let accel = graph
+            .free_symbols(&[*q])
+            .into_iter()
+            .find(|s| accelerations.contains(s));
+        if let Some(s) = accel {
+            let source = &spec
+                .forces
+                .iter()
+                .find(|(t, _)| t.text == coordinates[i].name)
+                .expect("force")
+                .1;
+            return Err(SpecError::new(
+                source.location.clone(),
+                format!(
+                    "the force on `{}` contains the acceleration `{}`",
+                    coordinates[i].name,
+                    graph.symbol_name(s)
+                ),
+            ));
+        }
+    }
+
+    // Euler–Lagrange.
+    let nq = coordinates.len();
+    let at = energy_source.location.clone();
+    let momenta: Vec<ExprId> = velocities
+        .iter()
+        .map(|&v| graph.diff(lagrangian, v))
+        .collect();
+    let mut mass = Vec::with_capacity(nq * nq);
+    for &p in &momenta {
+        for &v in &velocities {
+            mass.push(graph.diff(p, v));
+        }
+    }
+    check_size(spec, &graph, "the mass matrix", &at)?;
+    for (k, &m) in mass.iter().enumerate() {
+        if let Some(s) = graph
+            .free_symbols(&[m])
+            .into_iter()
+            .find(|s| velocities.contains(s))
+        {
+            return Err(SpecError::new(
+                at,
+                format!(
+                    "the mass matrix entry M[{}, {}] depends on the velocity `{}`",
+                    coordinates[k / nq].name,
+                    coordinates[k % nq].name,
+                    graph.symbol_name(s)
+                ),
+            )
+            .help("the kinetic energy must be quadratic in the velocities (at most a linear term besides) so that M does not depend on them"));
+        }
+    }
+    let mut forcing = Vec::with_capacity(nq);
+    for i in 0..nq {
+        let mut terms = vec![generalized_forces[i], graph.diff(lagrangian, positions[i])];
+        for j in 0..nq {
+            let dp = graph.diff(momenta[i], positions[j]);
+            if !graph.is_zero(dp) {
+                let v = graph.symbol_expr(velocities[j]);
+                let t = graph.mul(dp, v);
+                terms.push(graph.neg(t));
+            }
+        }
+        forcing.push(graph.sum(&terms));
+    }
+    check_size(spec, &graph, "the forcing", &at)?;
+    for (k, c) in coordinates.iter().enumerate().filter(|(_, c)| c.ignorable) {
+        let rows = mass.chunks(nq).zip(&forcing).enumerate();
+        for (row, (m_row, f)) in rows {
+            let mut roots = m_row.to_vec();
+            roots.push(*f);
+            if graph.free_symbols(&roots).contains(&positions[k]) {
+                let location = spec.coordinates[k].name.location.clone();
+                return Err(SpecError::new(
+                    location,
+                    format!(
+                        "`{}` is marked ignorable, but the equation of `{}` depends on its position",
+                        c.name, coordinates[row].name
+                    ),
+                )
+                .help("remove `ignorable = true`, or check T, V and the forces for this coordinate"));
+            }
+        }
+    }
+
+    // Row scaling (a positive factor per equation, e.g. 1/eps to keep the eps → 0 limit regular).
+    let mut row_scale = vec![None; nq];
+    for (target, source) in plan.scale {
+        let i = coordinates
+            .iter()
+            .position(|c| c.name == target.text)
+            .expect("scale targets are checked when the spec is read");
+        let factor = parse_expression(&mut graph, &source.text, &mut parameter_scope)
+            .map_err(|e| expr_error(spec, source, e))?;
+        for j in 0..nq {
+            mass[i * nq + j] = graph.scale_distributed(factor, mass[i * nq + j]);
+        }
+        forcing[i] = graph.scale_distributed(factor, forcing[i]);
+        row_scale[i] = Some(source.text.clone());
+    }
+
+    // Residual R = F − M q̈ and its derivatives.
+    let mut residual = Vec::with_capacity(nq);
+    for i in 0..nq {
+        let mut terms = vec![forcing[i]];
+        for j in 0..nq {
+            let a = graph.symbol_expr(accelerations[j]);
+            let t = graph.mul(mass[i * nq + j], a);
+            terms.push(graph.neg(t));
+        }
+        residual.push(graph.sum(&terms));
+    }
+    let mut residual_q = Vec::with_capacity(nq * nq);
+    let mut residual_v = Vec::with_capacity(nq * nq);
+    let mut residual_p = Vec::with_capacity(nq * parameter_symbols.len());
+    for &r in &residual {
+        for c in &coordinates {
+            residual_q.push(graph.diff(r, c.position));
+        }
+        for c in &coordinates {
+            residual_v.push(graph.diff(r, c.velocity));
+        }
+        for &p in &parameter_symbols {
+            residual_p.push(graph.diff(r, p));
+        }
+        check_size(spec, &graph, "the Jacobians", &at)?;
+    }
+
+    let mut jacobi = vec![graph.neg(lagrangian)];
+    for (p, &v) in momenta.iter().zip(&velocities) {
+        let v = graph.symbol_expr(v);
+        jacobi.push(graph.mul(*p, v));
+    }
+    let energy = graph.sum(&jacobi);
+
+    let equations = Equations {
+        graph,
+        model_name: plan.model_name.clone(),
+        variant: plan.variant.clone(),
+        doc: plan.doc.clone(),
+        coordinates,
+        parameters: plan.parameters.clone(),
+        parameter_symbols,
+        derived,
+        mass,
+        forcing,
+        generalized_forces,
+        kinetic,
+        potential,
+        lagrangian,
+        energy,
+        residual_q,
+        residual_v,
+        residual_p,
+        row_scale,
+    };
+    check_definite(spec, &equations)?;
+    Ok(equations)
+}
+
+/// Checks that the parameter expressions are finite and M is non-singular at the defaults, at
+/// the origin and at a few fixed configurations.
+fn check_definite(spec: &Spec, eq: &Equations) -> Result<(), SpecError> {
+    let nq = eq.nq();
+    let mut values = vec![f64::NAN; eq.graph.symbol_count()];
+    for (p, s) in eq.parameters.iter().zip(&eq.parameter_symbols) {
+        values[s.0 as usize] = p.default;
+    }
+    for (d, e) in &eq.derived {
+        let v = eq.graph.eval(&[*e], &values)[0];
+        if !v.is_finite() {
+            return Err(SpecError::new(
+                d.value.location.clone(),
+                format!(
+                    "the derived parameter `{}` of `{}` is {v} at the defaults",
+                    d.name.text, eq.model_name
+                ),
+            ));
+        }
+    }
+    // Fixed, irregular configurations: the origin and points that avoid special angles.
+    let configurations = [0.0, 0.37, -1.21, 2.03];
+    for (k, &base) in configurations.iter().enumerate() {
+        for (i, c) in eq.coordinates.iter().enumerate() {
+            values[c.position.0 as usize] = base * (1.0 + 0.29 * i as f64);
+            values[c.velocity.0 as usize] = 0.0;
+        }
+        let m = eq.graph.eval(&eq.mass, &values);
+        if let Some(bad) = m.iter().position(|x| !x.is_finite()) {
+            return Err(SpecError::new(
+                spec.location.clone(),
+                format!(
+                    "the mass matrix entry M[{}, {}] of `{}` is not finite at the default parameters",
+                    eq.coordinates[bad / nq].name,
+                    eq.coordinates[bad % nq].name,
+                    eq.model_name
+                ),
+            )
+            .help("check the parameter defaults, the map and the scale factors for divisions by zero"));
+        }
+        for (i, c) in eq.coordinates.iter().enumerate() {
+            if m[i * nq..(i + 1) * nq].iter().all(|&x| x == 0.0) {
+                return Err(SpecError::new(
+                    spec.location.clone(),
+                    format!(
+                        "the mass matrix of `{}` is singular: the coordinate `{}` has no inertia",
+                        eq.model_name, c.name
+                    ),
+                )
+                .help(format!(
+                    "T must contain dt({}) (or a velocity that depends on it)",
+                    c.name
+                )));
+            }
+        }
+        if let Some(ratio) = singular_ratio(&m, nq) {
+            let at: Vec<String> = eq
+                .coordinates
+                .iter()
+                .map(|c| format!("{}={}", c.name, values[c.position.0 as usize]))
+                .collect();
+            return Err(SpecError::new(
+                spec.location.clone(),
+                format!(
+                    "the mass matrix of `{}` is singular at the default parameters{} (smallest/largest pivot {ratio:.1e})",
+                    eq.model_name,
+                    if k == 0 { String::new() } else { format!(" and {}", at.join(", ")) }
+                ),
+            )
+            .help("two coordinates describe the same motion, or a mass is zero at its default"));
+        }
+    }
+    Ok(())
+}
+
+/// Gaussian elimination with partial pivoting; the ratio of the smallest to the largest pivot
+/// when it is below 1e-12 (numerically singular), otherwise None.
+fn singular_ratio(m: &[f64], n: usize) -> Option<f64> {
+    let mut a = m.to_vec();
+    let scale = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+    let mut smallest = f64::INFINITY;
+    for col in 0..n {
+        let pivot = (col..n)
+            .max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))
+            .expect("non-empty");
+        for k in 0..n {
+            a.swap(col * n + k, pivot * n + k);
+        }
+        let p = a[col * n + col];
+        smallest = smallest.min(p.abs());
+        if p == 0.0 {
+            break;
+        }
+        for row in col + 1..n {
+            let factor = a[row * n + col] / p;
+            for k in col..n {
+                a[row * n + k] -= factor * a[col * n + k];
+            }
+        }
+    }
+    let ratio = smallest / scale;
+    (ratio < 1e-12).then_some(ratio)
+}

@@ -1,0 +1,488 @@
+//! The runtime face of a generated model: its description ([`ModelInfo`]), its equations as
+//! function pointers ([`GeneratedModel`]), and the object-safe [`Model`] trait through which
+//! the rest of the workspace uses any model without knowing its size.
+
+use crate::error::{EvalError, ParameterError};
+use crate::lu::Lu;
+use nalgebra::DMatrix;
+
+/// A generalized coordinate as declared in the spec.
+#[derive(Debug, Clone, Copy)]
+pub struct CoordinateInfo {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub unit: &'static str,
+    /// Cyclic: the equations do not depend on its position, which the state omits.
+    pub ignorable: bool,
+}
+
+/// A parameter with its default and allowed interval.
+#[derive(Debug, Clone, Copy)]
+pub struct ParameterInfo {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub unit: &'static str,
+    pub default: f64,
+    pub min: f64,
+    pub min_inclusive: bool,
+    pub max: f64,
+    pub max_inclusive: bool,
+}
+
+impl ParameterInfo {
+    /// Whether a value is allowed (finite and inside the interval).
+    pub fn allows(&self, x: f64) -> bool {
+        let above = if self.min_inclusive {
+            x >= self.min
+        } else {
+            x > self.min
+        };
+        let below = if self.max_inclusive {
+            x <= self.max
+        } else {
+            x < self.max
+        };
+        x.is_finite() && above && below
+    }
+
+    /// The interval in the usual notation, `[0, 1)`.
+    pub fn range(&self) -> String {
+        let bound = |x: f64| {
+            if x.is_infinite() {
+                if x > 0.0 {
+                    "inf".to_string()
+                } else {
+                    "-inf".to_string()
+                }
+            } else {
+                format!("{x}")
+            }
+        };
+        format!(
+            "{}{}, {}{}",
+            if self.min_inclusive { '[' } else { '(' },
+            bound(self.min),
+            bound(self.max),
+            if self.max_inclusive { ']' } else { ')' }
+        )
+    }
+}
+
+/// A quantity computed from the parameters (such as a trim force).
+#[derive(Debug, Clone, Copy)]
+pub struct DerivedInfo {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub unit: &'static str,
+    /// The defining expression as written in the spec.
+    pub expression: &'static str,
+}
+
+/// Everything known about a model besides its equations.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// Name in the registry: the spec's name for its default variant, `spec.variant` otherwise.
+    pub name: &'static str,
+    pub spec: &'static str,
+    pub spec_file: &'static str,
+    /// The parameter set (`dimensional`, `nondimensional`, ...).
+    pub variant: &'static str,
+    pub doc: &'static str,
+    pub coordinates: &'static [CoordinateInfo],
+    pub parameters: &'static [ParameterInfo],
+    pub derived: &'static [DerivedInfo],
+    /// Names of the first-order state: positions of non-ignorable coordinates, all velocities.
+    pub state_names: &'static [&'static str],
+    /// The derived equations, readable.
+    pub equations: &'static str,
+    /// The generated Rust source of the equations.
+    pub source: &'static str,
+}
+
+impl ModelInfo {
+    /// Number of coordinates.
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    /// Number of parameters.
+    pub fn np(&self) -> usize {
+        self.parameters.len()
+    }
+
+    /// Dimension of the first-order state.
+    pub fn ny(&self) -> usize {
+        self.state_names.len()
+    }
+
+    /// The parameter names, in order.
+    pub fn parameter_names(&self) -> Vec<&'static str> {
+        self.parameters.iter().map(|p| p.name).collect()
+    }
+
+    /// The default parameter vector.
+    pub fn defaults(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.default).collect()
+    }
+
+    /// The index of a parameter, or an error naming the closest parameters.
+    pub fn parameter_index(&self, name: &str) -> Result<usize, ParameterError> {
+        self.parameters
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| ParameterError::Unknown {
+                model: self.name.to_string(),
+                name: name.to_string(),
+                suggestions: crate::closest_names(name, &self.parameter_names()),
+                known: self
+                    .parameter_names()
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect(),
+            })
+    }
+
+    /// The index of a state variable, or an error naming the closest state names.
+    pub fn state_index(&self, name: &str) -> Result<usize, ParameterError> {
+        self.state_names
+            .iter()
+            .position(|s| *s == name)
+            .ok_or_else(|| ParameterError::UnknownState {
+                model: self.name.to_string(),
+                name: name.to_string(),
+                suggestions: crate::closest_names(name, self.state_names),
+                known: self.state_names.iter().map(|s| s.to_string()).collect(),
+            })
+    }
+
+    /// Checks that every parameter value is finite and inside its range.
+    pub fn check_parameters(&self, p: &[f64]) -> Result<(), ParameterError> {
+        if p.len() != self.np() {
+            return Err(ParameterError::Count {
+                model: self.name.to_string(),
+                expected: self.np(),
+                found: p.len(),
+            });
+        }
+        for (info, &value) in self.parameters.iter().zip(p) {
+            if !info.allows(value) {
+                return Err(ParameterError::OutOfRange {
+                    name: info.name.to_string(),
+                    value,
+                    range: info.range(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// For each coordinate, the index of its position in the state (None if ignorable) and
+    /// the index of its velocity.
+    pub fn state_layout(&self) -> Vec<(Option<usize>, usize)> {
+        let mut layout = Vec::with_capacity(self.nq());
+        let mut k = 0;
+        for c in self.coordinates {
+            let position = (!c.ignorable).then(|| {
+                k += 1;
+                k - 1
+            });
+            layout.push((position, k));
+            k += 1;
+        }
+        layout
+    }
+}
+
+/// Energies at a configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energies {
+    /// Kinetic energy T (NaN if the spec gives only L).
+    pub kinetic: f64,
+    /// Potential energy V (NaN if the spec gives only L).
+    pub potential: f64,
+    /// The Jacobi integral Σ q̇ ∂L/∂q̇ − L, equal to T + V for natural systems.
+    pub total: f64,
+}
+
+/// The equations of a generated model with NQ coordinates, NP parameters and ND derived
+/// parameters, as produced by `lagrange-derive`.
+pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
+    pub info: ModelInfo,
+    /// M(q) and F(q, q̇) with M q̈ = F.
+    pub mass_forcing: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NQ]; NQ], &mut [f64; NQ]),
+    /// ∂R/∂q, ∂R/∂q̇, ∂R/∂p of R = F − M q̈ at given (q, q̇, q̈).
+    #[allow(clippy::type_complexity)]
+    pub residual_jacobians: fn(
+        &[f64; NQ],
+        &[f64; NQ],
+        &[f64; NQ],
+        &[f64; NP],
+        &mut [[f64; NQ]; NQ],
+        &mut [[f64; NQ]; NQ],
+        &mut [[f64; NP]; NQ],
+    ),
+    /// T, V and the Jacobi integral.
+    pub energies: fn(&[f64; NQ], &[f64; NQ], &[f64; NP]) -> [f64; 3],
+    /// Q(q, q̇).
+    pub generalized_forces: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [f64; NQ]),
+    /// Derived parameters from the parameters.
+    pub derived_parameters: fn(&[f64; NP]) -> [f64; ND],
+}
+
+/// q̈ and its derivatives at a point, as fixed-size row-major arrays.
+pub struct FixedJacobians<const NQ: usize, const NP: usize> {
+    /// q̈.
+    pub accelerations: [f64; NQ],
+    /// ∂q̈/∂q (all coordinates), ∂q̈/∂q̇ and ∂q̈/∂p.
+    pub d_q: [[f64; NQ]; NQ],
+    pub d_v: [[f64; NQ]; NQ],
+    pub d_p: [[f64; NP]; NQ],
+}
+
+impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, ND> {
+    /// q̈ = M⁻¹F.
+    pub fn accelerations(
+        &self,
+        q: &[f64; NQ],
+        v: &[f64; NQ],
+        p: &[f64; NP],
+    ) -> Result<[f64; NQ], EvalError> {
+        let mut m = [[0.0; NQ]; NQ];
+        let mut f = [0.0; NQ];
+        (self.mass_forcing)(q, v, p, &mut m, &mut f);
+        let a = Lu::new(m).ok_or(EvalError::SingularMass)?.solve(&f);
+        finite(a.iter()).map(|_| a)
+    }
+
+    /// q̈ and its exact derivatives with respect to q, q̇ and p.
+    pub fn jacobians_fixed(
+        &self,
+        q: &[f64; NQ],
+        v: &[f64; NQ],
+        p: &[f64; NP],
+    ) -> Result<FixedJacobians<NQ, NP>, EvalError> {
+        let mut m = [[0.0; NQ]; NQ];
+        let mut f = [0.0; NQ];
+        (self.mass_forcing)(q, v, p, &mut m, &mut f);
+        let lu = Lu::new(m).ok_or(EvalError::SingularMass)?;
+        let a = lu.solve(&f);
+        finite(a.iter())?;
+        let mut rq = [[0.0; NQ]; NQ];
+        let mut rv = [[0.0; NQ]; NQ];
+        let mut rp = [[0.0; NP]; NQ];
+        (self.residual_jacobians)(q, v, &a, p, &mut rq, &mut rv, &mut rp);
+        let j = FixedJacobians {
+            accelerations: a,
+            d_q: lu.solve_columns(&rq),
+            d_v: lu.solve_columns(&rv),
+            d_p: lu.solve_columns(&rp),
+        };
+        finite(
+            j.d_q
+                .iter()
+                .chain(&j.d_v)
+                .flatten()
+                .chain(j.d_p.iter().flatten()),
+        )?;
+        Ok(j)
+    }
+
+    /// Splits a state into positions and velocities (ignorable positions are zero).
+    fn split(&self, y: &[f64]) -> ([f64; NQ], [f64; NQ]) {
+        let mut q = [0.0; NQ];
+        let mut v = [0.0; NQ];
+        let mut k = 0;
+        for (i, c) in self.info.coordinates.iter().enumerate() {
+            if !c.ignorable {
+                q[i] = y[k];
+                k += 1;
+            }
+            v[i] = y[k];
+            k += 1;
+        }
+        (q, v)
+    }
+
+    fn parameters<'a>(&self, p: &'a [f64]) -> Result<&'a [f64; NP], EvalError> {
+        p.try_into().map_err(|_| EvalError::Dimension {
+            what: "parameter vector",
+            expected: NP,
+            found: p.len(),
+        })
+    }
+
+    fn check_state(&self, y: &[f64]) -> Result<(), EvalError> {
+        if y.len() != self.info.ny() {
+            return Err(EvalError::Dimension {
+                what: "state vector",
+                expected: self.info.ny(),
+                found: y.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn finite<'a>(mut values: impl Iterator<Item = &'a f64>) -> Result<(), EvalError> {
+    if values.all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(EvalError::NonFinite)
+    }
+}
+
+/// A model of any size: what the library and the command line work with.
+pub trait Model: Sync {
+    /// Names, docs, parameters, state layout, equations and source.
+    fn info(&self) -> &ModelInfo;
+
+    /// M(q) (row-major NQ × NQ) and F(q, q̇) at a full configuration.
+    fn mass_forcing(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        p: &[f64],
+    ) -> Result<(DMatrix<f64>, Vec<f64>), EvalError>;
+
+    /// q̈ = M⁻¹ F at a full configuration (all coordinates, ignorable ones included).
+    fn accelerations(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError>;
+
+    /// T, V and the Jacobi integral at a full configuration.
+    fn energies(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Energies, EvalError>;
+
+    /// The generalized forces Q(q, q̇).
+    fn generalized_forces(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError>;
+
+    /// The derived parameters (such as trim forces) for a parameter vector.
+    fn derived_parameters(&self, p: &[f64]) -> Result<Vec<f64>, EvalError>;
+
+    /// The first-order vector field ẏ = f(y, p).
+    fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError>;
+
+    /// f(y, p) with its exact Jacobians ∂f/∂y (NY × NY) and ∂f/∂p (NY × NP).
+    fn jacobians(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        f: &mut [f64],
+        jy: &mut DMatrix<f64>,
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), EvalError>;
+}
+
+fn array<const N: usize>(x: &[f64], what: &'static str) -> Result<[f64; N], EvalError> {
+    x.try_into().map_err(|_| EvalError::Dimension {
+        what,
+        expected: N,
+        found: x.len(),
+    })
+}
+
+impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel<NQ, NP, ND> {
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    fn mass_forcing(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        p: &[f64],
+    ) -> Result<(DMatrix<f64>, Vec<f64>), EvalError> {
+        let (q, v) = (array(q, "positions")?, array(v, "velocities")?);
+        let mut m = [[0.0; NQ]; NQ];
+        let mut f = [0.0; NQ];
+        (self.mass_forcing)(&q, &v, self.parameters(p)?, &mut m, &mut f);
+        Ok((DMatrix::from_fn(NQ, NQ, |i, j| m[i][j]), f.to_vec()))
+    }
+
+    fn accelerations(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
+        let (q, v) = (array(q, "positions")?, array(v, "velocities")?);
+        Ok(GeneratedModel::accelerations(self, &q, &v, self.parameters(p)?)?.to_vec())
+    }
+
+    fn energies(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Energies, EvalError> {
+        let (q, v) = (array(q, "positions")?, array(v, "velocities")?);
+        let [kinetic, potential, total] = (self.energies)(&q, &v, self.parameters(p)?);
+        Ok(Energies {
+            kinetic,
+            potential,
+            total,
+        })
+    }
+
+    fn generalized_forces(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
+        let (q, v) = (array(q, "positions")?, array(v, "velocities")?);
+        let mut out = [0.0; NQ];
+        (self.generalized_forces)(&q, &v, self.parameters(p)?, &mut out);
+        Ok(out.to_vec())
+    }
+
+    fn derived_parameters(&self, p: &[f64]) -> Result<Vec<f64>, EvalError> {
+        Ok((self.derived_parameters)(self.parameters(p)?).to_vec())
+    }
+
+    fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError> {
+        self.check_state(y)?;
+        if f.len() != y.len() {
+            return Err(EvalError::Dimension {
+                what: "output vector",
+                expected: y.len(),
+                found: f.len(),
+            });
+        }
+        let (q, v) = self.split(y);
+        let a = GeneratedModel::accelerations(self, &q, &v, self.parameters(p)?)?;
+        let mut k = 0;
+        for (i, c) in self.info.coordinates.iter().enumerate() {
+            if !c.ignorable {
+                f[k] = v[i];
+                k += 1;
+            }
+            f[k] = a[i];
+            k += 1;
+        }
+        Ok(())
+    }
+
+    fn jacobians(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        f: &mut [f64],
+        jy: &mut DMatrix<f64>,
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), EvalError> {
+        self.check_state(y)?;
+        let ny = y.len();
+        if f.len() != ny || jy.shape() != (ny, ny) || jp.shape() != (ny, NP) {
+            return Err(EvalError::Dimension {
+                what: "output",
+                expected: ny,
+                found: f.len(),
+            });
+        }
+        let (q, v) = self.split(y);
+        let j = self.jacobians_fixed(&q, &v, self.parameters(p)?)?;
+        jy.fill(0.0);
+        jp.fill(0.0);
+        let layout = self.info.state_layout();
+        for (i, &(position, velocity)) in layout.iter().enumerate() {
+            if let Some(pos) = position {
+                f[pos] = v[i];
+                jy[(pos, velocity)] = 1.0;
+            }
+            f[velocity] = j.accelerations[i];
+            for (k, &(pk, vk)) in layout.iter().enumerate() {
+                if let Some(pk) = pk {
+                    jy[(velocity, pk)] = j.d_q[i][k];
+                }
+                jy[(velocity, vk)] = j.d_v[i][k];
+            }
+            for col in 0..NP {
+                jp[(velocity, col)] = j.d_p[i][col];
+            }
+        }
+        Ok(())
+    }
+}

@@ -19,8 +19,10 @@ fn main() {
             }
         }
         Err(e) => {
-            for line in e.to_string().lines() {
-                println!("cargo::error={line}");
+            // `cargo::error` adds its own "error:" prefix.
+            println!("cargo::error={}: {}", e.location, e.message);
+            if let Some(help) = &e.help {
+                println!("cargo::error=  help: {help}");
             }
             std::process::exit(1);
         }

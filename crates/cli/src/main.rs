@@ -1,1 +1,74 @@
-fn main() {}
+//! `slosh`: the command line of the slosh workbench.
+
+mod assignments;
+mod commands;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Stability workbench for vehicles carrying sloshing liquid: models generated from Lagrangians.
+#[derive(Parser)]
+#[command(name = "slosh", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the generated models with their coordinates and parameters.
+    #[command(after_help = "Example:\n  slosh models\n  slosh models --format json")]
+    Models(commands::models::Args),
+    /// Show one model: its description, derived equations (--equations) or generated Rust (--code).
+    #[command(after_help = "Example:\n  slosh model slosh_vehicle --equations")]
+    Model(commands::model::Args),
+    /// Evaluate the vector field f(y, p) and its exact Jacobians at a point.
+    #[command(
+        after_help = "Example:\n  slosh eval slosh_vehicle --state theta=0.1,phi=-0.2 --set eps=0.3 --format json"
+    )]
+    Eval(commands::eval::Args),
+}
+
+/// A failure to report: the message, and the exit code (2 for bad input, 1 otherwise).
+pub struct Failure {
+    pub message: String,
+    pub code: u8,
+}
+
+impl Failure {
+    /// Bad input from the user (names, values, files).
+    pub fn input(message: impl std::fmt::Display) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code: 2,
+        }
+    }
+
+    /// A computation that could not be carried out.
+    pub fn runtime(message: impl std::fmt::Display) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code: 1,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Models(args) => commands::models::run(&args),
+        Command::Model(args) => commands::model::run(&args),
+        Command::Eval(args) => commands::eval::run(&args),
+    };
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(failure) => {
+            eprintln!("error: {}", failure.message);
+            ExitCode::from(failure.code)
+        }
+    }
+}

@@ -497,10 +497,10 @@ impl Graph {
     /// `a^b` for any exponent; integer constant exponents become products, one half a square root.
     pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let Some(e) = self.as_const(b) {
-            if e.is_integer() {
-                if let Some(n) = e.to_integer().to_i64() {
-                    return self.powi(a, n);
-                }
+            if e.is_integer()
+                && let Some(n) = e.to_integer().to_i64()
+            {
+                return self.powi(a, n);
             }
             if *e == Rational::new(BigInt::from(1), BigInt::from(2)) {
                 return self.func(Func::Sqrt, a);

@@ -108,10 +108,10 @@ impl Scope for SpecScope<'_> {
         if let Some(reason) = self.unavailable.get(name) {
             return Err((format!("`{name}` cannot be used here: {reason}"), None));
         }
-        let known: Vec<&str> = self.names.keys().map(String::as_str).collect();
-        let mut sorted = known.clone();
+        // Sorted, so that the suggestion does not depend on the hash map's order.
+        let mut sorted: Vec<&str> = self.names.keys().map(String::as_str).collect();
         sorted.sort();
-        let help = match closest(name, &known) {
+        let help = match closest(name, &sorted) {
             Some(c) => format!("did you mean `{c}`?"),
             None => format!("known names here: {}", sorted.join(", ")),
         };
@@ -522,13 +522,14 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         residual_p,
         row_scale,
     };
-    check_definite(spec, &equations)?;
+    check_definite(&equations, &at)?;
     Ok(equations)
 }
 
 /// Checks that the parameter expressions are finite and M is non-singular at the defaults, at
-/// the origin and at a few fixed configurations.
-fn check_definite(spec: &Spec, eq: &Equations) -> Result<(), SpecError> {
+/// the origin and at a few fixed configurations; `at` (the energy expression, from which M is
+/// derived) is where problems with M are reported.
+fn check_definite(eq: &Equations, at: &Location) -> Result<(), SpecError> {
     let nq = eq.nq();
     let mut values = vec![f64::NAN; eq.graph.symbol_count()];
     for (p, s) in eq.parameters.iter().zip(&eq.parameter_symbols) {
@@ -556,7 +557,7 @@ fn check_definite(spec: &Spec, eq: &Equations) -> Result<(), SpecError> {
         let m = eq.graph.eval(&eq.mass, &values);
         if let Some(bad) = m.iter().position(|x| !x.is_finite()) {
             return Err(SpecError::new(
-                spec.location.clone(),
+                at.clone(),
                 format!(
                     "the mass matrix entry M[{}, {}] of `{}` is not finite at the default parameters",
                     eq.coordinates[bad / nq].name,
@@ -569,7 +570,7 @@ fn check_definite(spec: &Spec, eq: &Equations) -> Result<(), SpecError> {
         for (i, c) in eq.coordinates.iter().enumerate() {
             if m[i * nq..(i + 1) * nq].iter().all(|&x| x == 0.0) {
                 return Err(SpecError::new(
-                    spec.location.clone(),
+                    at.clone(),
                     format!(
                         "the mass matrix of `{}` is singular: the coordinate `{}` has no inertia",
                         eq.model_name, c.name
@@ -582,17 +583,17 @@ fn check_definite(spec: &Spec, eq: &Equations) -> Result<(), SpecError> {
             }
         }
         if let Some(ratio) = singular_ratio(&m, nq) {
-            let at: Vec<String> = eq
+            let point: Vec<String> = eq
                 .coordinates
                 .iter()
                 .map(|c| format!("{}={}", c.name, values[c.position.0 as usize]))
                 .collect();
             return Err(SpecError::new(
-                spec.location.clone(),
+                at.clone(),
                 format!(
                     "the mass matrix of `{}` is singular at the default parameters{} (smallest/largest pivot {ratio:.1e})",
                     eq.model_name,
-                    if k == 0 { String::new() } else { format!(" and {}", at.join(", ")) }
+                    if k == 0 { String::new() } else { format!(" and {}", point.join(", ")) }
                 ),
             )
             .help("two coordinates describe the same motion, or a mass is zero at its default"));

@@ -67,8 +67,36 @@ pub fn parse_expression(
             help: Some("write an expression such as `0.5*m*dt(x).powi(2)`".into()),
         });
     }
+    // Lex first: syn reports a lexing failure only as "cannot parse string into token stream".
+    if let Err(e) = text.parse::<proc_macro2::TokenStream>() {
+        let start = e.span().start();
+        let at = text
+            .lines()
+            .nth(start.line.max(1) - 1)
+            .and_then(|l| l.chars().nth(start.column));
+        let message = match at {
+            Some(c @ ('(' | '[' | '{')) => format!("this `{c}` is never closed"),
+            Some(c @ (')' | ']' | '}')) => format!("unmatched `{c}`"),
+            Some(c) => format!("unexpected character {c:?}"),
+            None => "unbalanced parentheses".to_string(),
+        };
+        return Err(ExprError::at(
+            e.span(),
+            format!("not a valid expression: {message}"),
+        ));
+    }
     let expr: Expr = syn::parse_str(text).map_err(|e| {
         let mut err = ExprError::at(e.span(), format!("not a valid expression: {e}"));
+        let start = e.span().start();
+        if e.to_string().starts_with("unexpected end of input")
+            && (start.line, start.column) <= (1, 0)
+        {
+            // At the top level syn places this error at the start of the text (inside
+            // parentheses, at the closing one); it belongs at the end.
+            let end = text.trim_end();
+            err.line = end.matches('\n').count() + 1;
+            err.column = end[end.rfind('\n').map_or(0, |i| i + 1)..].chars().count();
+        }
         if text.contains('^') {
             err = err.with_help("powers are written `x.powi(2)` or `x.powf(0.5)`, not `x^2`");
         }

@@ -51,7 +51,7 @@ struct RawParameter {
     doc: String,
     #[serde(default)]
     unit: String,
-    default: f64,
+    default: Spanned<f64>,
     range: Option<Spanned<String>>,
 }
 
@@ -325,12 +325,13 @@ impl Reader<'_> {
                 )
             })?,
         };
-        if !p.default.is_finite() || !range.contains(p.default) {
+        let default = *p.default.get_ref();
+        if !default.is_finite() || !range.contains(default) {
             return Err(SpecError::new(
-                self.at(raw.span().start),
+                self.at(p.default.span().start),
                 format!(
                     "the default {} of `{}` is outside its range {}",
-                    p.default,
+                    default,
                     name.text,
                     range.notation()
                 ),
@@ -341,7 +342,7 @@ impl Reader<'_> {
             name,
             doc: p.doc.clone(),
             unit: p.unit.clone(),
-            default: p.default,
+            default,
             range,
         })
     }

@@ -28,17 +28,22 @@ impl<const N: usize> Lu<N> {
                     pivot = row;
                 }
             }
-            if !(m[pivot][col].abs() > 1e-14 * scale) {
+            // Written so that a NaN pivot also fails.
+            if m[pivot][col].abs().partial_cmp(&(1e-14 * scale))
+                != Some(std::cmp::Ordering::Greater)
+            {
                 return None;
             }
             m.swap(col, pivot);
             perm.swap(col, pivot);
             let inv = 1.0 / m[col][col];
-            for row in col + 1..N {
-                let factor = m[row][col] * inv;
-                m[row][col] = factor;
-                for k in col + 1..N {
-                    m[row][k] -= factor * m[col][k];
+            let (upper, lower) = m.split_at_mut(col + 1);
+            let pivot_row = &upper[col];
+            for row in lower.iter_mut() {
+                let factor = row[col] * inv;
+                row[col] = factor;
+                for (r, p) in row[col + 1..].iter_mut().zip(&pivot_row[col + 1..]) {
+                    *r -= factor * p;
                 }
             }
         }
@@ -74,21 +79,23 @@ impl<const N: usize> Lu<N> {
         for i in 0..N {
             for k in 0..i {
                 let l = self.lu[i][k];
-                for c in 0..C {
-                    x[i][c] -= l * x[k][c];
+                let xk = x[k];
+                for (xi, xk) in x[i].iter_mut().zip(&xk) {
+                    *xi -= l * xk;
                 }
             }
         }
         for i in (0..N).rev() {
             for k in i + 1..N {
                 let u = self.lu[i][k];
-                for c in 0..C {
-                    x[i][c] -= u * x[k][c];
+                let xk = x[k];
+                for (xi, xk) in x[i].iter_mut().zip(&xk) {
+                    *xi -= u * xk;
                 }
             }
             let inv = 1.0 / self.lu[i][i];
-            for c in 0..C {
-                x[i][c] *= inv;
+            for xi in x[i].iter_mut() {
+                *xi *= inv;
             }
         }
         x

@@ -179,17 +179,17 @@ impl ModelInfo {
     /// For each coordinate, the index of its position in the state (None if ignorable) and
     /// the index of its velocity.
     pub fn state_layout(&self) -> Vec<(Option<usize>, usize)> {
-        let mut layout = Vec::with_capacity(self.nq());
-        let mut k = 0;
-        for c in self.coordinates {
-            let position = (!c.ignorable).then(|| {
-                k += 1;
-                k - 1
-            });
-            layout.push((position, k));
-            k += 1;
-        }
-        layout
+        let mut next = 0;
+        self.coordinates
+            .iter()
+            .map(|c| {
+                let position = (!c.ignorable).then_some(next);
+                next += usize::from(!c.ignorable);
+                let velocity = next;
+                next += 1;
+                (position, velocity)
+            })
+            .collect()
     }
 }
 
@@ -206,12 +206,12 @@ pub struct Energies {
 
 /// The equations of a generated model with NQ coordinates, NP parameters and ND derived
 /// parameters, as produced by `lagrange-derive`.
+#[allow(clippy::type_complexity)]
 pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub info: ModelInfo,
     /// M(q) and F(q, q̇) with M q̈ = F.
     pub mass_forcing: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NQ]; NQ], &mut [f64; NQ]),
     /// ∂R/∂q, ∂R/∂q̇, ∂R/∂p of R = F − M q̈ at given (q, q̇, q̈).
-    #[allow(clippy::type_complexity)]
     pub residual_jacobians: fn(
         &[f64; NQ],
         &[f64; NQ],

@@ -1,0 +1,198 @@
+//! The `slosh` binary, run as a user would.
+
+use std::process::{Command, Output};
+
+fn slosh(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_slosh"))
+        .args(args)
+        .output()
+        .expect("the slosh binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "failed: {}", stderr(o));
+    serde_json::from_slice(&o.stdout).expect("valid JSON")
+}
+
+#[test]
+fn models_lists_every_generated_model_with_its_parameters() {
+    let v = json(&slosh(&["models", "--format", "json"]));
+    let models = v["models"].as_array().expect("a list");
+    assert_eq!(models.len(), slosh_model::models().len());
+    let paper = models
+        .iter()
+        .find(|m| m["name"] == "slosh_vehicle")
+        .expect("the paper's model");
+    let names: Vec<&str> = paper["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "eps", "rho", "beta", "kbar", "lambda", "cz", "cx", "ctheta", "cphi", "Fz", "Mbar"
+        ]
+    );
+    let eps = &paper["parameters"][0];
+    assert_eq!(eps["default"], 0.3);
+    assert_eq!(eps["range"], "[0, 1)");
+    assert_eq!(
+        paper["state_names"],
+        serde_json::json!(["z_dot", "x_dot", "theta", "theta_dot", "phi", "phi_dot"])
+    );
+    let table = stdout(&slosh(&["models"]));
+    assert!(table.contains("slosh_vehicle.dimensional"));
+    assert!(table.contains("slosh mass fraction"));
+}
+
+#[test]
+fn eval_json_matches_the_library() {
+    let v = json(&slosh(&[
+        "eval",
+        "slosh_vehicle",
+        "--state",
+        "theta=0.1,phi=-0.2",
+        "--set",
+        "eps=0.25",
+        "--set",
+        "beta=1.2",
+        "--format",
+        "json",
+    ]));
+    for key in [
+        "model",
+        "state_names",
+        "param_names",
+        "params",
+        "state",
+        "f",
+        "jacobian",
+        "param_jacobian",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["params"]["eps"], 0.25);
+    assert_eq!(v["params"]["beta"], 1.2);
+    assert_eq!(v["params"]["kbar"], 10.0);
+
+    let model = slosh_model::find("slosh_vehicle").unwrap();
+    let mut p = model.info().defaults();
+    p[0] = 0.25;
+    p[2] = 1.2;
+    let y = [0.0, 0.0, 0.1, 0.0, -0.2, 0.0];
+    let mut f = [0.0; 6];
+    model.rhs(&y, &p, &mut f).unwrap();
+    let printed: Vec<f64> = v["f"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(printed, f, "JSON carries the full-precision values");
+    let jacobian = v["jacobian"].as_array().unwrap();
+    assert_eq!(jacobian.len(), 6);
+    assert_eq!(jacobian[2][3], 1.0, "dtheta/dt = theta_dot");
+    assert_eq!(v["param_jacobian"][0].as_array().unwrap().len(), 11);
+}
+
+#[test]
+fn eval_table_and_csv_show_the_state_and_the_jacobians() {
+    let table = stdout(&slosh(&["eval", "slosh_vehicle", "--state", "theta=0.1"]));
+    assert!(table.contains("jacobian ∂f/∂y"));
+    assert!(table.contains("theta_dot"));
+    let csv = stdout(&slosh(&[
+        "eval",
+        "slosh_vehicle.dimensional",
+        "--format",
+        "csv",
+    ]));
+    assert_eq!(
+        csv.lines().count(),
+        7,
+        "a header and six state rows:\n{csv}"
+    );
+    assert!(csv.starts_with("state,value,f,d/dz_dot"));
+}
+
+#[test]
+fn model_shows_equations_and_code() {
+    let eq = stdout(&slosh(&["model", "slosh_vehicle", "--equations"]));
+    for row in ["[z]", "[x]", "[theta]", "[phi]"] {
+        assert!(eq.contains(row), "no row {row} in\n{eq}");
+    }
+    let code = stdout(&slosh(&["model", "slosh_vehicle", "--code"]));
+    assert!(code.contains("pub fn mass_forcing"));
+    assert!(code.contains("pub fn residual_jacobians"));
+}
+
+fn fails_with(args: &[&str], code: i32, message: &str) {
+    let o = slosh(args);
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "exit code of {args:?}: {}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains(message),
+        "{args:?}: expected `{message}` in `{}`",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("panicked"));
+}
+
+#[test]
+fn bad_input_gets_a_clear_error_and_exit_code_2() {
+    fails_with(
+        &["eval", "slosh_vehicel"],
+        2,
+        "unknown model `slosh_vehicel`; did you mean",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--set", "epsilon=0.2"],
+        2,
+        "no parameter `epsilon`; did you mean",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--set", "eps=1"],
+        2,
+        "`eps` = 1 is outside its allowed range [0, 1)",
+    );
+    fails_with(&["eval", "slosh_vehicle", "--set", "eps=-0.1"], 2, "[0, 1)");
+    fails_with(
+        &["eval", "slosh_vehicle", "--set", "eps=NaN"],
+        2,
+        "finite number",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--state", "theta"],
+        2,
+        "malformed --state entry `theta`",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--state", "theta=x"],
+        2,
+        "`x` is not a number",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--state", "psi=1"],
+        2,
+        "no state variable `psi`",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--state", "z=1"],
+        2,
+        "no state variable `z`; did you mean",
+    );
+    fails_with(&["model", "nope"], 2, "unknown model `nope`");
+}

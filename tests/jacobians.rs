@@ -67,7 +67,7 @@ fn check_model(model: &dyn Model, seed: u64) {
         let mut jy = DMatrix::zeros(ny, ny);
         let mut jp = DMatrix::zeros(ny, np);
         model
-            .jacobians(&y, &p, &mut f, &mut jy, &mut jp)
+            .jacobians(&y, &p, &mut f, &mut jy, Some(&mut jp))
             .unwrap_or_else(|e| panic!("{}: jacobians at y={y:?} p={p:?}: {e}", info.name));
         let context = || format!("point {point}: y={y:?} p={p:?}");
 
@@ -166,7 +166,9 @@ fn finite_difference_check_can_fail() {
     let mut f = vec![0.0; ny];
     let mut jy = DMatrix::zeros(ny, ny);
     let mut jp = DMatrix::zeros(ny, np);
-    model.jacobians(&y, &p, &mut f, &mut jy, &mut jp).unwrap();
+    model
+        .jacobians(&y, &p, &mut f, &mut jy, Some(&mut jp))
+        .unwrap();
     let col = 2; // theta
     let h = STEP * y[col].abs().max(1.0);
     let fd = derivative(

@@ -789,7 +789,7 @@ fn decoupled_limit_eps_zero() {
         let mut jy = nalgebra::DMatrix::zeros(6, 6);
         let mut jp = nalgebra::DMatrix::zeros(6, 11);
         model
-            .jacobians(&y, &p, &mut f, &mut jy, &mut jp)
+            .jacobians(&y, &p, &mut f, &mut jy, Some(&mut jp))
             .unwrap_or_else(|e| panic!("jacobians at eps = 0 ({context}): {e}"));
         assert!(
             jy.iter().chain(jp.iter()).all(|x| x.is_finite()),

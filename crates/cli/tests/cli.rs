@@ -91,7 +91,8 @@ fn eval_json_matches_the_library() {
     p[2] = 1.2;
     let y = [0.0, 0.0, 0.1, 0.0, -0.2, 0.0];
     let mut f = [0.0; 6];
-    model.rhs(&y, &p, &mut f).unwrap();
+    let mut jy = nalgebra::DMatrix::zeros(6, 6);
+    model.jacobians(&y, &p, &mut f, &mut jy, None).unwrap();
     let printed: Vec<f64> = v["f"]
         .as_array()
         .unwrap()
@@ -132,7 +133,7 @@ fn model_shows_equations_and_code() {
     }
     let code = stdout(&slosh(&["model", "slosh_vehicle", "--code"]));
     assert!(code.contains("pub fn mass_forcing"));
-    assert!(code.contains("pub fn residual_jacobians"));
+    assert!(code.contains("pub fn residual_state_jacobians"));
 }
 
 fn fails_with(args: &[&str], code: i32, message: &str) {

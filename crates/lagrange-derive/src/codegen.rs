@@ -7,7 +7,6 @@
 
 use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId, rational_to_f64};
 use crate::mechanics::Equations;
-use num_traits::{One, Signed, Zero};
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -34,11 +33,11 @@ impl Rendered {
     }
 
     /// The tokens, parenthesized if they bind weaker than `needed`.
-    fn at_least(&self, needed: u8) -> TokenStream {
-        let t = &self.tokens;
+    fn at_least(self, needed: u8) -> TokenStream {
         if self.strength >= needed {
-            t.clone()
+            self.tokens
         } else {
+            let t = self.tokens;
             quote!((#t))
         }
     }
@@ -108,6 +107,8 @@ impl<'g> BlockWriter<'g> {
                 paired.insert(s.min(c), (s, c));
             }
         }
+        let in_pair: std::collections::HashSet<ExprId> =
+            paired.values().flat_map(|&(s, c)| [s, c]).collect();
         let mut counter = 0usize;
         let mut fresh = || {
             counter += 1;
@@ -129,8 +130,7 @@ impl<'g> BlockWriter<'g> {
                 continue;
             }
             let is_leaf = matches!(graph.node(id), Node::Const(_) | Node::Symbol(_) | Node::Pi);
-            let is_half_of_pair = paired.values().any(|&(s, c)| s == id || c == id);
-            if uses.get(&id).copied().unwrap_or(0) >= 2 && !is_leaf && !is_half_of_pair {
+            if uses.get(&id).copied().unwrap_or(0) >= 2 && !is_leaf && !in_pair.contains(&id) {
                 let value = writer.render(id).tokens;
                 let name = fresh();
                 statements.push(quote!(let #name = #value;));
@@ -213,68 +213,171 @@ impl<'g> BlockWriter<'g> {
     }
 
     fn product(&self, c: &Rational, factors: &[(ExprId, i64)]) -> Rendered {
-        let numerator: Vec<Rendered> = factors
-            .iter()
-            .filter(|(_, n)| *n > 0)
-            .map(|&(b, n)| self.power(b, n))
-            .collect();
-        let denominator: Vec<Rendered> = factors
+        let magnitude = c.abs();
+        let numerator: Vec<(ExprId, i64)> =
+            factors.iter().copied().filter(|(_, n)| *n > 0).collect();
+        let denominator: Vec<(ExprId, i64)> = factors
             .iter()
             .filter(|(_, n)| *n < 0)
-            .map(|&(b, n)| self.power(b, -n))
+            .map(|&(b, n)| (b, -n))
             .collect();
-        let magnitude = c.abs();
-        let mut parts: Vec<TokenStream> = Vec::new();
-        if !magnitude.is_one() || numerator.is_empty() {
-            parts.push(literal(&magnitude));
-        }
-        parts.extend(numerator.iter().map(|r| r.at_least(2)));
-        let mut tokens = parts
-            .iter()
-            .skip(1)
-            .fold(parts[0].clone(), |acc, p| quote!(#acc * #p));
-        if !denominator.is_empty() {
-            let den = if denominator.len() == 1 {
-                denominator[0].at_least(3)
-            } else {
-                let ds: Vec<TokenStream> = denominator.iter().map(|r| r.at_least(2)).collect();
-                let joined = ds
-                    .iter()
-                    .skip(1)
-                    .fold(ds[0].clone(), |acc, d| quote!(#acc * #d));
-                quote!((#joined))
-            };
-            tokens = quote!(#tokens / #den);
-        }
-        let single_atom = parts.len() == 1 && denominator.is_empty();
-        if c.is_negative() {
-            let inner = if single_atom {
-                numerator.first().map_or(tokens.clone(), |r| r.at_least(3))
-            } else {
-                tokens
-            };
-            if single_atom {
-                return Rendered {
-                    tokens: quote!(-#inner),
+        if magnitude.is_one() && denominator.is_empty() && numerator.len() == 1 {
+            // A single factor: `x`, `x.powi(3)` or `-x`.
+            let (b, n) = numerator[0];
+            let r = self.power(b, n);
+            return if c.is_negative() {
+                let t = r.at_least(3);
+                Rendered {
+                    tokens: quote!(-#t),
                     strength: 2,
-                };
-            }
-            return Rendered {
-                tokens: quote!(-(#inner)),
-                strength: 2,
+                }
+            } else {
+                r
             };
         }
-        if single_atom {
-            return match numerator.into_iter().next() {
-                Some(r) => r,
-                None => Rendered::atom(tokens),
-            };
+        let mut tokens = TokenStream::new();
+        let mut first = true;
+        if !magnitude.is_one() || numerator.is_empty() {
+            tokens.extend(literal(&magnitude));
+            first = false;
+        }
+        for (b, n) in numerator {
+            if !first {
+                tokens.extend(quote!(*));
+            }
+            tokens.extend(self.power(b, n).at_least(2));
+            first = false;
+        }
+        if !denominator.is_empty() {
+            let single = denominator.len() == 1;
+            let mut den = TokenStream::new();
+            for (k, (b, n)) in denominator.into_iter().enumerate() {
+                if k > 0 {
+                    den.extend(quote!(*));
+                }
+                den.extend(self.power(b, n).at_least(if single { 3 } else { 2 }));
+            }
+            tokens.extend(if single {
+                quote!(/ #den)
+            } else {
+                quote!(/ (#den))
+            });
+        }
+        if c.is_negative() {
+            tokens = quote!(-(#tokens));
         }
         Rendered {
             tokens,
             strength: 2,
         }
     }
+}
+
+/// What is known at generation time about an entry of the mass matrix during elimination.
+#[derive(Clone, Copy, PartialEq)]
+enum Structure {
+    Zero,
+    One,
+    General,
+}
+
+/// Straight-line LU factorization of the mass matrix without pivoting, skipping the operations
+/// that its structure makes trivial (zero entries, unit pivots). A mass matrix is symmetric
+/// positive definite up to the positive row scales, so elimination without pivoting is stable;
+/// a pivot below 1e-14 of its diagonal entry makes the function return false, and the caller
+/// then uses a pivoted factorization.
+#[allow(clippy::needless_range_loop)] // indices are the matrix positions written into the code
+fn factor_body(eq: &Equations) -> (TokenStream, Vec<Vec<Structure>>) {
+    let g = &eq.graph;
+    let n = eq.nq();
+    let mut structure: Vec<Vec<Structure>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    let e = eq.mass[i * n + j];
+                    match g.as_const(e) {
+                        Some(c) if c.is_zero() => Structure::Zero,
+                        Some(c) if c.is_one() => Structure::One,
+                        _ => Structure::General,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let idx = |i: usize| Literal::usize_unsuffixed(i);
+    let mut statements = vec![quote!(*_lu = *_mass;)];
+    for k in 0..n {
+        let kk = idx(k);
+        match structure[k][k] {
+            Structure::Zero => return (quote!(let _ = (_mass, _lu, _inv); false), structure),
+            Structure::One => statements.push(quote!(_inv[#kk] = 1.0;)),
+            Structure::General => statements.push(quote! {
+                if !(_lu[#kk][#kk].abs() > 1e-14 * _mass[#kk][#kk].abs()) {
+                    return false;
+                }
+                _inv[#kk] = 1.0 / _lu[#kk][#kk];
+            }),
+        }
+        for i in k + 1..n {
+            if structure[i][k] == Structure::Zero {
+                continue;
+            }
+            let ii = idx(i);
+            if structure[k][k] != Structure::One {
+                statements.push(quote!(_lu[#ii][#kk] *= _inv[#kk];));
+            }
+            for j in k + 1..n {
+                if structure[k][j] == Structure::Zero {
+                    continue;
+                }
+                let jj = idx(j);
+                statements.push(quote!(_lu[#ii][#jj] -= _lu[#ii][#kk] * _lu[#kk][#jj];));
+                structure[i][j] = Structure::General;
+            }
+        }
+    }
+    (quote!(#(#statements)* true), structure)
+}
+
+/// Forward and back substitution with the factors of `factor_mass`, skipping the entries that
+/// are structurally zero and the unit pivots. `columns` selects the form that solves for
+/// several right-hand sides at once (`_x[i][c]`) instead of one vector (`_x[i]`).
+#[allow(clippy::needless_range_loop)]
+fn solve_body(structure: &[Vec<Structure>], columns: bool) -> TokenStream {
+    let n = structure.len();
+    let idx = |i: usize| Literal::usize_unsuffixed(i);
+    let mut statements = Vec::new();
+    let update = |i: usize, k: usize| {
+        let (ii, kk) = (idx(i), idx(k));
+        if columns {
+            quote!(for _c in 0..C { _x[#ii][_c] -= _lu[#ii][#kk] * _x[#kk][_c]; })
+        } else {
+            quote!(_x[#ii] -= _lu[#ii][#kk] * _x[#kk];)
+        }
+    };
+    for i in 0..n {
+        for k in 0..i {
+            if structure[i][k] != Structure::Zero {
+                statements.push(update(i, k));
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            if structure[i][k] != Structure::Zero {
+                statements.push(update(i, k));
+            }
+        }
+        if structure[i][i] != Structure::One {
+            let ii = idx(i);
+            statements.push(if columns {
+                quote!(for _c in 0..C { _x[#ii][_c] *= _inv[#ii]; })
+            } else {
+                quote!(_x[#ii] *= _inv[#ii];)
+            });
+        }
+    }
+    quote!(let _ = (_lu, _inv); #(#statements)*)
 }
 
 fn literal(r: &Rational) -> TokenStream {
@@ -305,7 +408,7 @@ fn doc(text: &str) -> TokenStream {
     quote!(#(#lines)*)
 }
 
-/// The source of the functions of one variant: `mass_forcing`, `residual_jacobians`,
+/// The source of the functions of one variant: `mass_forcing`, `factor_mass`, the residual Jacobians,
 /// `energies`, `generalized_forces` and `derived_parameters`, over fixed-size arrays.
 pub fn functions_source(eq: &Equations) -> String {
     let g = &eq.graph;
@@ -422,16 +525,14 @@ pub fn functions_source(eq: &Equations) -> String {
 
     let mut rj_roots = eq.residual_q.clone();
     rj_roots.extend(&eq.residual_v);
-    rj_roots.extend(&eq.residual_p);
     let rj_body = BlockWriter::block(g, &all_inputs, &rj_roots, |k, value| {
         if k < nq * nq {
             matrix_assign("_rq", nq)(k, value)
-        } else if k < 2 * nq * nq {
-            matrix_assign("_rv", nq)(k - nq * nq, value)
         } else {
-            matrix_assign("_rp", np)(k - 2 * nq * nq, value)
+            matrix_assign("_rv", nq)(k - nq * nq, value)
         }
     });
+    let rp_body = BlockWriter::block(g, &all_inputs, &eq.residual_p, matrix_assign("_rp", np));
 
     let energy_roots: Vec<ExprId> = [eq.kinetic, eq.potential, Some(eq.energy)]
         .iter()
@@ -456,6 +557,9 @@ pub fn functions_source(eq: &Equations) -> String {
         quote!(_out[#k] = #value;)
     });
 
+    let (factor, structure) = factor_body(eq);
+    let solve_vector = solve_body(&structure, false);
+    let solve_columns = solve_body(&structure, true);
     let tokens = quote! {
         #header
         ///
@@ -475,18 +579,55 @@ pub fn functions_source(eq: &Equations) -> String {
             #mf_body
         }
 
-        /// Derivatives of the residual R = F − M q̈ with respect to q, q̇ and p, at the given q̈.
-        /// At q̈ = M⁻¹F: ∂q̈/∂q = M⁻¹ ∂R/∂q, ∂q̈/∂q̇ = M⁻¹ ∂R/∂q̇, ∂q̈/∂p = M⁻¹ ∂R/∂p.
-        pub fn residual_jacobians(
+        /// LU factors of the mass matrix without pivoting (L below the diagonal with unit
+        /// diagonal, U on and above it, and the reciprocals of U's diagonal), skipping what
+        /// the structure of M makes trivial. False if a pivot is too small: then factor with
+        /// pivoting instead.
+        pub fn factor_mass(
+            _mass: &[[f64; #nq_lit]; #nq_lit],
+            _lu: &mut [[f64; #nq_lit]; #nq_lit],
+            _inv: &mut [f64; #nq_lit],
+        ) -> bool {
+            #factor
+        }
+
+        /// Solves M x = b in place with the factors of `factor_mass`.
+        pub fn solve_mass(_lu: &[[f64; #nq_lit]; #nq_lit], _inv: &[f64; #nq_lit], _x: &mut [f64; #nq_lit]) {
+            #solve_vector
+        }
+
+        /// Solves M X = B in place for C right-hand sides with the factors of `factor_mass`.
+        pub fn solve_mass_columns<const C: usize>(
+            _lu: &[[f64; #nq_lit]; #nq_lit],
+            _inv: &[f64; #nq_lit],
+            _x: &mut [[f64; C]; #nq_lit],
+        ) {
+            #solve_columns
+        }
+
+        /// Derivatives of the residual R = F − M q̈ with respect to q and q̇, at the given q̈.
+        /// At q̈ = M⁻¹F: ∂q̈/∂q = M⁻¹ ∂R/∂q and ∂q̈/∂q̇ = M⁻¹ ∂R/∂q̇.
+        pub fn residual_state_jacobians(
             _q: &[f64; #nq_lit],
             _v: &[f64; #nq_lit],
             _a: &[f64; #nq_lit],
             _p: &[f64; #np_lit],
             _rq: &mut [[f64; #nq_lit]; #nq_lit],
             _rv: &mut [[f64; #nq_lit]; #nq_lit],
-            _rp: &mut [[f64; #np_lit]; #nq_lit],
         ) {
             #rj_body
+        }
+
+        /// The derivative ∂R/∂p of the residual R = F − M q̈ at the given q̈; at q̈ = M⁻¹F,
+        /// ∂q̈/∂p = M⁻¹ ∂R/∂p (the (∂M/∂p)·q̈ term included).
+        pub fn residual_parameter_jacobian(
+            _q: &[f64; #nq_lit],
+            _v: &[f64; #nq_lit],
+            _a: &[f64; #nq_lit],
+            _p: &[f64; #np_lit],
+            _rp: &mut [[f64; #np_lit]; #nq_lit],
+        ) {
+            #rp_body
         }
 
         /// Kinetic energy T, potential energy V (NaN when the spec gives only L) and the
@@ -645,7 +786,12 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                             source: include_str!(concat!(env!("OUT_DIR"), #functions_file)),
                         },
                         mass_forcing,
-                        residual_jacobians,
+                        factor_mass,
+                        solve_mass,
+                        solve_mass_states: solve_mass_columns::<#nq>,
+                        solve_mass_parameters: solve_mass_columns::<#np>,
+                        residual_state_jacobians,
+                        residual_parameter_jacobian,
                         energies,
                         generalized_forces,
                         derived_parameters,

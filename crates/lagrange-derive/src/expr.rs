@@ -6,14 +6,10 @@
 //! sorted by id, with exact rational coefficients and integer exponents collected, constants
 //! folded. A child is always created before its parent, so ids are a topological order.
 
-use num_bigint::BigInt;
-use num_integer::Integer;
-use num_rational::BigRational;
-use num_traits::{One, Signed, ToPrimitive, Zero};
+pub use crate::rational::Rational;
+use indexmap::IndexSet;
+use rustc_hash::{FxBuildHasher, FxHashMap};
 use std::collections::HashMap;
-
-/// Exact rational coefficient.
-pub type Rational = BigRational;
 
 /// Index of a node in a [`Graph`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
@@ -105,61 +101,22 @@ pub enum Node {
 /// The arena of nodes, the symbol table and the derivative cache.
 #[derive(Default, Debug)]
 pub struct Graph {
-    nodes: Vec<Node>,
-    index: HashMap<Node, ExprId>,
+    /// The nodes; a node's position in the set is its id.
+    nodes: IndexSet<Node, FxBuildHasher>,
     symbols: Vec<String>,
     symbol_index: HashMap<String, SymbolId>,
-    derivatives: HashMap<(ExprId, SymbolId), ExprId>,
+    derivatives: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// Set when an exact coefficient overflowed: every result since is suspect.
+    overflowed: bool,
 }
 
 fn rational(n: i64) -> Rational {
-    Rational::from_integer(BigInt::from(n))
+    Rational::integer(n)
 }
 
-/// Converts a finite `f64` to the exact rational it denotes.
-pub fn rational_from_f64(x: f64) -> Option<Rational> {
-    Rational::from_float(x)
-}
-
-/// The exact rational a decimal literal such as `19.6` or `1e-3` denotes (not its binary
-/// approximation), so that `0.1` is exactly one tenth.
-pub fn rational_from_decimal(text: &str) -> Option<Rational> {
-    let text = text.replace('_', "");
-    let (mantissa, exponent) = match text.find(['e', 'E']) {
-        Some(at) => (&text[..at], text[at + 1..].parse::<i64>().ok()?),
-        None => (text.as_str(), 0),
-    };
-    let (int_part, frac_part) = match mantissa.find('.') {
-        Some(at) => (&mantissa[..at], &mantissa[at + 1..]),
-        None => (mantissa, ""),
-    };
-    if int_part.is_empty() && frac_part.is_empty() {
-        return None;
-    }
-    let digits = format!("{int_part}{frac_part}");
-    if !digits.chars().all(|c| c.is_ascii_digit()) {
-        return None;
-    }
-    let numerator: BigInt = digits.parse().ok()?;
-    let scale = exponent - frac_part.len() as i64;
-    if scale.abs() > 400 {
-        return None;
-    }
-    let ten = BigInt::from(10);
-    let power = num_traits::pow(ten, scale.unsigned_abs() as usize);
-    Some(if scale >= 0 {
-        Rational::from_integer(numerator * power)
-    } else {
-        Rational::new(numerator, power)
-    })
-}
-
-/// The `f64` nearest to a rational (correctly rounded for the small rationals of specs).
+/// The `f64` nearest to a rational.
 pub fn rational_to_f64(r: &Rational) -> f64 {
-    match (r.numer().to_f64(), r.denom().to_f64()) {
-        (Some(n), Some(d)) if n.abs() < 9.0e15 && d < 9.0e15 => n / d,
-        _ => r.to_f64().unwrap_or(f64::NAN),
-    }
+    r.to_f64()
 }
 
 impl Graph {
@@ -205,13 +162,19 @@ impl Graph {
     }
 
     fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
-        }
-        let id = ExprId(self.nodes.len() as u32);
-        self.nodes.push(node.clone());
-        self.index.insert(node, id);
-        id
+        let overflow = match &node {
+            Node::Const(c) => c.is_overflow(),
+            Node::Add(c, terms) => c.is_overflow() || terms.iter().any(|(w, _)| w.is_overflow()),
+            Node::Mul(c, _) => c.is_overflow(),
+            _ => false,
+        };
+        self.overflowed |= overflow;
+        ExprId(self.nodes.insert_full(node).0 as u32)
+    }
+
+    /// Whether an exact coefficient has overflowed 128 bits since the graph was made.
+    pub fn overflowed(&self) -> bool {
+        self.overflowed
     }
 
     // ----- leaves -------------------------------------------------------------------------
@@ -257,7 +220,7 @@ impl Graph {
 
     /// Whether a node is the exact constant zero.
     pub fn is_zero(&self, id: ExprId) -> bool {
-        self.as_const(id).is_some_and(Zero::is_zero)
+        self.as_const(id).is_some_and(|c| c.is_zero())
     }
 
     fn is_undefined(&self, id: ExprId) -> bool {
@@ -284,20 +247,20 @@ impl Graph {
 
     /// The sum of several expressions.
     pub fn sum(&mut self, items: &[ExprId]) -> ExprId {
-        let mut constant = Rational::zero();
+        let mut constant = Rational::ZERO;
         let mut terms: Vec<(Rational, ExprId)> = Vec::new();
         for &item in items {
             if self.is_undefined(item) {
                 return item;
             }
-            self.collect_term(&Rational::one(), item, &mut constant, &mut terms);
+            self.collect_term(&Rational::ONE, item, &mut constant, &mut terms);
         }
         self.make_sum(constant, terms)
     }
 
     /// `Σ cᵢ·eᵢ` with rational weights.
     pub fn linear_combination(&mut self, items: &[(Rational, ExprId)]) -> ExprId {
-        let mut constant = Rational::zero();
+        let mut constant = Rational::ZERO;
         let mut terms = Vec::new();
         for (weight, item) in items {
             if self.is_undefined(*item) {
@@ -336,7 +299,7 @@ impl Graph {
             Node::Mul(c, factors) if !c.is_one() => {
                 terms.push((weight * c, self.unit_product(factors)));
             }
-            _ => terms.push((weight.clone(), item)),
+            _ => terms.push((*weight, item)),
         }
     }
 
@@ -346,7 +309,12 @@ impl Graph {
             return *base;
         }
         // `make_product` interns the unit product before any scaled copy of it.
-        self.index[&Node::Mul(Rational::one(), factors.to_vec())]
+        let unit = Node::Mul(Rational::ONE, factors.to_vec());
+        ExprId(
+            self.nodes
+                .get_index_of(&unit)
+                .expect("interned before its scaled copies") as u32,
+        )
     }
 
     fn make_sum(&mut self, constant: Rational, mut terms: Vec<(Rational, ExprId)>) -> ExprId {
@@ -375,8 +343,8 @@ impl Graph {
                 }
                 let inverse = content.recip();
                 let primitive = Node::Add(
-                    &constant * &inverse,
-                    merged.into_iter().map(|(w, t)| (w * &inverse, t)).collect(),
+                    constant * inverse,
+                    merged.into_iter().map(|(w, t)| (w * inverse, t)).collect(),
                 );
                 let primitive = self.intern(primitive);
                 let c = self.constant(content);
@@ -403,13 +371,13 @@ impl Graph {
         if c.is_one() {
             return a;
         }
-        let c = self.constant(c.clone());
+        let c = self.constant(*c);
         self.product(&[c, a])
     }
 
     /// The product of several expressions.
     pub fn product(&mut self, items: &[ExprId]) -> ExprId {
-        let mut coefficient = Rational::one();
+        let mut coefficient = Rational::ONE;
         let mut factors: Vec<(ExprId, i64)> = Vec::new();
         for &item in items {
             if self.is_undefined(item)
@@ -472,7 +440,7 @@ impl Graph {
         let unit = if merged.len() == 1 && merged[0].1 == 1 {
             merged[0].0
         } else {
-            self.intern(Node::Mul(Rational::one(), merged.clone()))
+            self.intern(Node::Mul(Rational::ONE, merged.clone()))
         };
         if coefficient.is_one() {
             unit
@@ -486,7 +454,7 @@ impl Graph {
         if self.is_undefined(a) {
             return a;
         }
-        let mut coefficient = Rational::one();
+        let mut coefficient = Rational::ONE;
         let mut factors = Vec::new();
         if !self.collect_factor(a, n, &mut coefficient, &mut factors) {
             return self.undefined();
@@ -498,11 +466,11 @@ impl Graph {
     pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let Some(e) = self.as_const(b) {
             if e.is_integer()
-                && let Some(n) = e.to_integer().to_i64()
+                && let Ok(n) = i64::try_from(e.numer())
             {
                 return self.powi(a, n);
             }
-            if *e == Rational::new(BigInt::from(1), BigInt::from(2)) {
+            if *e == Rational::new(1, 2) {
                 return self.func(Func::Sqrt, a);
             }
         }
@@ -521,7 +489,7 @@ impl Graph {
             return a;
         }
         if let Some(c) = self.as_const(a) {
-            let c = c.clone();
+            let c = *c;
             match f {
                 Func::Sin | Func::Tan if c.is_zero() => return self.int(0),
                 Func::Cos | Func::Exp if c.is_zero() => return self.int(1),
@@ -629,10 +597,8 @@ impl Graph {
             Node::Undefined => e,
             Node::Symbol(t) => self.int(if t == s { 1 } else { 0 }),
             Node::Add(_, terms) => {
-                let parts: Vec<(Rational, ExprId)> = terms
-                    .iter()
-                    .map(|(w, t)| (w.clone(), self.diff(*t, s)))
-                    .collect();
+                let parts: Vec<(Rational, ExprId)> =
+                    terms.iter().map(|(w, t)| (*w, self.diff(*t, s))).collect();
                 self.linear_combination(&parts)
             }
             Node::Mul(c, factors) => {
@@ -669,7 +635,7 @@ impl Graph {
                         Func::Ln => self.powi(a, -1),
                         Func::Sqrt => {
                             let inv = self.powi(e, -1);
-                            self.scale(&Rational::new(1.into(), 2.into()), inv)
+                            self.scale(&Rational::new(1, 2), inv)
                         }
                     };
                     self.mul(outer, da)
@@ -706,7 +672,7 @@ impl Graph {
             Node::Const(_) | Node::Pi | Node::Undefined => e,
             Node::Symbol(s) => map.get(&s).copied().unwrap_or(e),
             Node::Add(c, terms) => {
-                let mut parts = vec![(Rational::one(), self.constant(c))];
+                let mut parts = vec![(Rational::ONE, self.constant(c))];
                 for (w, t) in terms {
                     parts.push((w, self.substitute(t, map, cache)));
                 }
@@ -801,7 +767,7 @@ impl Graph {
             Node::Pi => out.push_str("pi"),
             Node::Undefined => out.push_str("undefined"),
             Node::Add(c, terms) => {
-                self.write_sum(c, terms.iter().map(|(w, t)| (w.clone(), *t)), context, out)
+                self.write_sum(c, terms.iter().map(|(w, t)| (*w, *t)), context, out)
             }
             Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(self.node(*t), Node::Add(..))) =>
             {
@@ -826,7 +792,7 @@ impl Graph {
                     let numerator: Vec<_> = factors.iter().filter(|(_, n)| *n > 0).collect();
                     let denominator: Vec<_> = factors.iter().filter(|(_, n)| *n < 0).collect();
                     let mut first = true;
-                    if !magnitude.numer().is_one() || numerator.is_empty() {
+                    if magnitude.numer() != 1 || numerator.is_empty() {
                         out.push_str(&magnitude.numer().to_string());
                         first = false;
                     }
@@ -838,7 +804,7 @@ impl Graph {
                         first = false;
                     }
                     let mut denominators: Vec<String> = Vec::new();
-                    if !magnitude.denom().is_one() {
+                    if magnitude.denom() != 1 {
                         denominators.push(magnitude.denom().to_string());
                     }
                     for (b, n) in denominator {
@@ -929,41 +895,21 @@ fn paren(needed: bool, out: &mut String, body: impl FnOnce(&mut String)) {
 }
 
 fn format_rational(r: &Rational) -> String {
-    if r.is_integer() {
-        r.numer().to_string()
-    } else {
-        format!("{}/{}", r.numer(), r.denom())
-    }
+    r.to_string()
 }
 
 /// `c^n` for an integer n; `None` for zero to a negative power.
 fn rational_pow(c: &Rational, n: i64) -> Option<Rational> {
-    if n >= 0 {
-        Some(num_traits::pow(c.clone(), n as usize))
-    } else if c.is_zero() {
-        None
-    } else {
-        Some(num_traits::pow(c.recip(), n.unsigned_abs() as usize))
-    }
+    c.pow(n)
 }
 
 /// The greatest common divisor of the coefficients and the constant of a sum (as a positive
 /// rational), signed like the first term's coefficient.
 fn sum_content(constant: &Rational, terms: &[(Rational, ExprId)]) -> Rational {
-    let mut numerator = BigInt::zero();
-    let mut denominator = BigInt::one();
-    for w in terms
+    let content = terms
         .iter()
-        .map(|(w, _)| w)
-        .chain(std::iter::once(constant))
-    {
-        if w.is_zero() {
-            continue;
-        }
-        numerator = numerator.gcd(w.numer());
-        denominator = denominator.lcm(w.denom());
-    }
-    let content = Rational::new(numerator, denominator);
+        .map(|(w, _)| *w)
+        .fold(*constant, |g, w| g.gcd(w));
     if terms[0].0.is_negative() {
         -content
     } else {
@@ -972,7 +918,9 @@ fn sum_content(constant: &Rational, terms: &[(Rational, ExprId)]) -> Rational {
 }
 
 fn exact_sqrt(c: &Rational) -> Option<Rational> {
-    let n = c.numer().sqrt();
-    let d = c.denom().sqrt();
-    (&n * &n == *c.numer() && &d * &d == *c.denom()).then(|| Rational::new(n, d))
+    let root = |n: i128| -> Option<i128> {
+        let r = (n as f64).sqrt().round() as i128;
+        (r.checked_mul(r) == Some(n)).then_some(r)
+    };
+    Some(Rational::new(root(c.numer())?, root(c.denom())?))
 }

@@ -12,6 +12,7 @@ pub mod error;
 pub mod expr;
 pub mod mechanics;
 pub mod parse;
+pub mod rational;
 pub mod spec;
 
 pub use error::{Location, SpecError};

@@ -207,6 +207,16 @@ fn expr_error(spec: &Spec, source: &Source, e: crate::parse::ExprError) -> SpecE
 }
 
 fn check_size(spec: &Spec, graph: &Graph, what: &str, at: &Location) -> Result<(), SpecError> {
+    if graph.overflowed() {
+        return Err(SpecError::new(
+            at.clone(),
+            format!(
+                "an exact coefficient overflowed 128-bit integers while deriving {what} of `{}`",
+                spec.name
+            ),
+        )
+        .help("write long or very large/small decimals as parameters instead of literals"));
+    }
     if graph.len() > MAX_NODES {
         return Err(SpecError::new(
             at.clone(),

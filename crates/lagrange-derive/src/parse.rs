@@ -5,7 +5,7 @@
 //! functions (`sin(x)`, `powi(x, 2)`), `pi` (also `PI`, `std::f64::consts::PI`), and `dt(e)`
 //! for the total time derivative. Anything else is an error that points at the offending part.
 
-use crate::expr::{ExprId, Func, Graph, rational_from_decimal};
+use crate::expr::{ExprId, Func, Graph, Rational};
 use proc_macro2::Span;
 use syn::spanned::Spanned;
 use syn::{BinOp, Expr, Lit, UnOp};
@@ -295,7 +295,7 @@ impl Builder<'_> {
                 format!("unexpected literal suffix `{suffix}`"),
             ));
         }
-        match rational_from_decimal(&digits) {
+        match Rational::from_decimal(&digits) {
             Some(value) => Ok(self.graph.constant(value)),
             None => Err(ExprError::at(
                 lit.span(),

@@ -123,9 +123,11 @@ fn generated_functions_have_the_expected_items() {
                 "NQ",
                 "derived_parameters",
                 "energies",
+                "factor_mass",
                 "generalized_forces",
                 "mass_forcing",
-                "residual_jacobians"
+                "residual_parameter_jacobian",
+                "residual_state_jacobians"
             ],
             "items of `{}`",
             v.equations.model_name

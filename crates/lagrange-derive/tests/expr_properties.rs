@@ -6,7 +6,6 @@
 //! building, reordering and substituting must behave as the algebra says.
 
 use lagrange_derive::expr::{ExprId, Func, Graph, Rational, SymbolId};
-use num_bigint::BigInt;
 use proptest::prelude::*;
 use std::collections::HashMap;
 
@@ -163,7 +162,7 @@ fn naive(t: &Tree, x: &[f64]) -> Approx {
 }
 
 fn rational(p: i64, q: i64) -> Rational {
-    Rational::new(BigInt::from(p), BigInt::from(q))
+    Rational::new(p as i128, q as i128)
 }
 
 /// A graph with the symbols x0..x3 interned first, so that their ids index the values.

@@ -14,9 +14,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("slosh_vehicle: accelerations (M, F, 4x4 solve)", |b| {
         b.iter(|| MODEL.accelerations(black_box(&q), black_box(&v), black_box(&p)))
     });
-    c.bench_function("slosh_vehicle: accelerations with all Jacobians", |b| {
-        b.iter(|| MODEL.jacobians_fixed(black_box(&q), black_box(&v), black_box(&p)))
-    });
+    c.bench_function(
+        "slosh_vehicle: accelerations with their state Jacobians",
+        |b| b.iter(|| MODEL.jacobians_fixed(black_box(&q), black_box(&v), black_box(&p), false)),
+    );
+    c.bench_function(
+        "slosh_vehicle: accelerations with state and parameter Jacobians",
+        |b| b.iter(|| MODEL.jacobians_fixed(black_box(&q), black_box(&v), black_box(&p), true)),
+    );
     let y = [0.01, -0.02, 0.1, 0.3, -0.2, -0.4];
     let mut f = [0.0; 6];
     c.bench_function("slosh_vehicle: dyn Model::rhs f(y)", |b| {
@@ -24,8 +29,11 @@ fn bench(c: &mut Criterion) {
     });
     let mut jy = DMatrix::zeros(6, 6);
     let mut jp = DMatrix::zeros(6, 11);
+    c.bench_function("slosh_vehicle: dyn Model::jacobians f, df/dy", |b| {
+        b.iter(|| MODEL.jacobians(black_box(&y), black_box(&p), &mut f, &mut jy, None))
+    });
     c.bench_function("slosh_vehicle: dyn Model::jacobians f, df/dy, df/dp", |b| {
-        b.iter(|| MODEL.jacobians(black_box(&y), black_box(&p), &mut f, &mut jy, &mut jp))
+        b.iter(|| MODEL.jacobians(black_box(&y), black_box(&p), &mut f, &mut jy, Some(&mut jp)))
     });
 }
 

@@ -4,50 +4,61 @@
 //! name; this kernel works on plain arrays, allocates nothing and is what every model evaluation
 //! runs once.
 
-/// The factors of P·M = L·U, stored in one array (L below the diagonal, with unit diagonal).
+/// The factors of P·M = L·U, stored in one array (L below the diagonal, with unit diagonal),
+/// with the reciprocals of U's diagonal.
 pub struct Lu<const N: usize> {
     lu: [[f64; N]; N],
+    inv: [f64; N],
     perm: [usize; N],
 }
 
 impl<const N: usize> Lu<N> {
     /// Factors `m`; None if a pivot is zero or not finite, or below 1e-14 of the largest entry.
+    #[allow(clippy::needless_range_loop)]
     pub fn new(mut m: [[f64; N]; N]) -> Option<Lu<N>> {
-        let scale = m.iter().flatten().fold(0.0f64, |s, x| s.max(x.abs()));
-        if !scale.is_finite() || scale == 0.0 {
-            return None;
+        let mut scale = 0.0f64;
+        for row in &m {
+            for x in row {
+                scale = scale.max(x.abs());
+            }
         }
+        let threshold = 1e-14 * scale;
         let mut perm = [0; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
+        for i in 0..N {
+            perm[i] = i;
         }
         for col in 0..N {
             let mut pivot = col;
+            let mut best = m[col][col].abs();
             for row in col + 1..N {
-                if m[row][col].abs() > m[pivot][col].abs() {
+                let a = m[row][col].abs();
+                if a > best {
+                    best = a;
                     pivot = row;
                 }
             }
-            // Written so that a NaN pivot also fails.
-            if m[pivot][col].abs().partial_cmp(&(1e-14 * scale))
-                != Some(std::cmp::Ordering::Greater)
-            {
+            // Written so that a NaN pivot (or scale) also fails.
+            if best.is_nan() || best <= threshold || !scale.is_finite() {
                 return None;
             }
-            m.swap(col, pivot);
-            perm.swap(col, pivot);
+            if pivot != col {
+                m.swap(col, pivot);
+                perm.swap(col, pivot);
+            }
             let inv = 1.0 / m[col][col];
-            let (upper, lower) = m.split_at_mut(col + 1);
-            let pivot_row = &upper[col];
-            for row in lower.iter_mut() {
-                let factor = row[col] * inv;
-                row[col] = factor;
-                for (r, p) in row[col + 1..].iter_mut().zip(&pivot_row[col + 1..]) {
-                    *r -= factor * p;
+            for row in col + 1..N {
+                let factor = m[row][col] * inv;
+                m[row][col] = factor;
+                for k in col + 1..N {
+                    m[row][k] -= factor * m[col][k];
                 }
             }
         }
-        Some(Lu { lu: m, perm })
+        let mut inv = [0.0; N];
+        for i in 0..N {
+            inv[i] = 1.0 / m[i][i];
+        }
+        Some(Lu { lu: m, inv, perm })
     }
 
     /// Solves M x = b.
@@ -65,7 +76,7 @@ impl<const N: usize> Lu<N> {
             for k in i + 1..N {
                 x[i] -= self.lu[i][k] * x[k];
             }
-            x[i] /= self.lu[i][i];
+            x[i] *= self.inv[i];
         }
         x
     }
@@ -93,7 +104,7 @@ impl<const N: usize> Lu<N> {
                     *xi -= u * xk;
                 }
             }
-            let inv = 1.0 / self.lu[i][i];
+            let inv = self.inv[i];
             for xi in x[i].iter_mut() {
                 *xi *= inv;
             }

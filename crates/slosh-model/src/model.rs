@@ -211,16 +211,25 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub info: ModelInfo,
     /// M(q) and F(q, q̇) with M q̈ = F.
     pub mass_forcing: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NQ]; NQ], &mut [f64; NQ]),
-    /// ∂R/∂q, ∂R/∂q̇, ∂R/∂p of R = F − M q̈ at given (q, q̇, q̈).
-    pub residual_jacobians: fn(
+    /// Unpivoted LU factors of M that exploit its structure; false if a pivot is too small.
+    pub factor_mass: fn(&[[f64; NQ]; NQ], &mut [[f64; NQ]; NQ], &mut [f64; NQ]) -> bool,
+    /// Solves M x = b in place with the factors of `factor_mass`.
+    pub solve_mass: fn(&[[f64; NQ]; NQ], &[f64; NQ], &mut [f64; NQ]),
+    /// Solves M X = B in place for NQ, and for NP, right-hand sides.
+    pub solve_mass_states: fn(&[[f64; NQ]; NQ], &[f64; NQ], &mut [[f64; NQ]; NQ]),
+    pub solve_mass_parameters: fn(&[[f64; NQ]; NQ], &[f64; NQ], &mut [[f64; NP]; NQ]),
+    /// ∂R/∂q and ∂R/∂q̇ of R = F − M q̈ at given (q, q̇, q̈).
+    pub residual_state_jacobians: fn(
         &[f64; NQ],
         &[f64; NQ],
         &[f64; NQ],
         &[f64; NP],
         &mut [[f64; NQ]; NQ],
         &mut [[f64; NQ]; NQ],
-        &mut [[f64; NP]; NQ],
     ),
+    /// ∂R/∂p at given (q, q̇, q̈).
+    pub residual_parameter_jacobian:
+        fn(&[f64; NQ], &[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NP]; NQ]),
     /// T, V and the Jacobi integral.
     pub energies: fn(&[f64; NQ], &[f64; NQ], &[f64; NP]) -> [f64; 3],
     /// Q(q, q̇).
@@ -229,17 +238,60 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub derived_parameters: fn(&[f64; NP]) -> [f64; ND],
 }
 
+/// A factorization of the mass matrix: the generated one that exploits its structure, or the
+/// pivoted fallback.
+enum Factors<const N: usize> {
+    Structured { lu: [[f64; N]; N], inv: [f64; N] },
+    Pivoted(Lu<N>),
+}
+
 /// q̈ and its derivatives at a point, as fixed-size row-major arrays.
 pub struct FixedJacobians<const NQ: usize, const NP: usize> {
     /// q̈.
     pub accelerations: [f64; NQ],
-    /// ∂q̈/∂q (all coordinates), ∂q̈/∂q̇ and ∂q̈/∂p.
+    /// ∂q̈/∂q (all coordinates) and ∂q̈/∂q̇.
     pub d_q: [[f64; NQ]; NQ],
     pub d_v: [[f64; NQ]; NQ],
-    pub d_p: [[f64; NP]; NQ],
+    /// ∂q̈/∂p, when asked for.
+    pub d_p: Option<[[f64; NP]; NQ]>,
 }
 
 impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, ND> {
+    /// Factors M: the generated structured factorization, or partial pivoting when that one
+    /// meets a small pivot.
+    fn factor(&self, m: [[f64; NQ]; NQ]) -> Result<Factors<NQ>, EvalError> {
+        let mut lu = [[0.0; NQ]; NQ];
+        let mut inv = [0.0; NQ];
+        if (self.factor_mass)(&m, &mut lu, &mut inv) {
+            return Ok(Factors::Structured { lu, inv });
+        }
+        Lu::new(m).map(Factors::Pivoted).ok_or(EvalError::SingularMass)
+    }
+
+    fn solve(&self, factors: &Factors<NQ>, mut x: [f64; NQ]) -> [f64; NQ] {
+        match factors {
+            Factors::Structured { lu, inv } => (self.solve_mass)(lu, inv, &mut x),
+            Factors::Pivoted(lu) => x = lu.solve(&x),
+        }
+        x
+    }
+
+    fn solve_states(&self, factors: &Factors<NQ>, mut x: [[f64; NQ]; NQ]) -> [[f64; NQ]; NQ] {
+        match factors {
+            Factors::Structured { lu, inv } => (self.solve_mass_states)(lu, inv, &mut x),
+            Factors::Pivoted(lu) => x = lu.solve_columns(&x),
+        }
+        x
+    }
+
+    fn solve_parameters(&self, factors: &Factors<NQ>, mut x: [[f64; NP]; NQ]) -> [[f64; NP]; NQ] {
+        match factors {
+            Factors::Structured { lu, inv } => (self.solve_mass_parameters)(lu, inv, &mut x),
+            Factors::Pivoted(lu) => x = lu.solve_columns(&x),
+        }
+        x
+    }
+
     /// q̈ = M⁻¹F.
     pub fn accelerations(
         &self,
@@ -250,40 +302,40 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         let mut m = [[0.0; NQ]; NQ];
         let mut f = [0.0; NQ];
         (self.mass_forcing)(q, v, p, &mut m, &mut f);
-        let a = Lu::new(m).ok_or(EvalError::SingularMass)?.solve(&f);
+        let a = self.solve(&self.factor(m)?, f);
         finite(a.iter()).map(|_| a)
     }
 
-    /// q̈ and its exact derivatives with respect to q, q̇ and p.
+    /// q̈ and its exact derivatives with respect to q and q̇, and to p if `parameters` is set.
     pub fn jacobians_fixed(
         &self,
         q: &[f64; NQ],
         v: &[f64; NQ],
         p: &[f64; NP],
+        parameters: bool,
     ) -> Result<FixedJacobians<NQ, NP>, EvalError> {
         let mut m = [[0.0; NQ]; NQ];
         let mut f = [0.0; NQ];
         (self.mass_forcing)(q, v, p, &mut m, &mut f);
-        let lu = Lu::new(m).ok_or(EvalError::SingularMass)?;
-        let a = lu.solve(&f);
+        let lu = self.factor(m)?;
+        let a = self.solve(&lu, f);
         finite(a.iter())?;
         let mut rq = [[0.0; NQ]; NQ];
         let mut rv = [[0.0; NQ]; NQ];
-        let mut rp = [[0.0; NP]; NQ];
-        (self.residual_jacobians)(q, v, &a, p, &mut rq, &mut rv, &mut rp);
+        (self.residual_state_jacobians)(q, v, &a, p, &mut rq, &mut rv);
+        let d_p = parameters.then(|| {
+            let mut rp = [[0.0; NP]; NQ];
+            (self.residual_parameter_jacobian)(q, v, &a, p, &mut rp);
+            self.solve_parameters(&lu, rp)
+        });
         let j = FixedJacobians {
             accelerations: a,
-            d_q: lu.solve_columns(&rq),
-            d_v: lu.solve_columns(&rv),
-            d_p: lu.solve_columns(&rp),
+            d_q: self.solve_states(&lu, rq),
+            d_v: self.solve_states(&lu, rv),
+            d_p,
         };
-        finite(
-            j.d_q
-                .iter()
-                .chain(&j.d_v)
-                .flatten()
-                .chain(j.d_p.iter().flatten()),
-        )?;
+        finite(j.d_q.iter().chain(&j.d_v).flatten())?;
+        finite(j.d_p.iter().flatten().flatten())?;
         Ok(j)
     }
 
@@ -359,14 +411,14 @@ pub trait Model: Sync {
     /// The first-order vector field ẏ = f(y, p).
     fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError>;
 
-    /// f(y, p) with its exact Jacobians ∂f/∂y (NY × NY) and ∂f/∂p (NY × NP).
+    /// f(y, p) with its exact Jacobians ∂f/∂y (NY × NY) and, if given, ∂f/∂p (NY × NP).
     fn jacobians(
         &self,
         y: &[f64],
         p: &[f64],
         f: &mut [f64],
         jy: &mut DMatrix<f64>,
-        jp: &mut DMatrix<f64>,
+        jp: Option<&mut DMatrix<f64>>,
     ) -> Result<(), EvalError>;
 }
 
@@ -451,11 +503,12 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
         p: &[f64],
         f: &mut [f64],
         jy: &mut DMatrix<f64>,
-        jp: &mut DMatrix<f64>,
+        mut jp: Option<&mut DMatrix<f64>>,
     ) -> Result<(), EvalError> {
         self.check_state(y)?;
         let ny = y.len();
-        if f.len() != ny || jy.shape() != (ny, ny) || jp.shape() != (ny, NP) {
+        let jp_ok = jp.as_ref().is_none_or(|jp| jp.shape() == (ny, NP));
+        if f.len() != ny || jy.shape() != (ny, ny) || !jp_ok {
             return Err(EvalError::Dimension {
                 what: "output",
                 expected: ny,
@@ -463,9 +516,11 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
             });
         }
         let (q, v) = self.split(y);
-        let j = self.jacobians_fixed(&q, &v, self.parameters(p)?)?;
+        let j = self.jacobians_fixed(&q, &v, self.parameters(p)?, jp.is_some())?;
         jy.fill(0.0);
-        jp.fill(0.0);
+        if let Some(jp) = jp.as_deref_mut() {
+            jp.fill(0.0);
+        }
         let layout = self.info.state_layout();
         for (i, &(position, velocity)) in layout.iter().enumerate() {
             if let Some(pos) = position {
@@ -479,8 +534,10 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
                 }
                 jy[(velocity, vk)] = j.d_v[i][k];
             }
-            for col in 0..NP {
-                jp[(velocity, col)] = j.d_p[i][col];
+            if let (Some(jp), Some(d_p)) = (jp.as_deref_mut(), &j.d_p) {
+                for col in 0..NP {
+                    jp[(velocity, col)] = d_p[i][col];
+                }
             }
         }
         Ok(())

@@ -35,7 +35,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     let mut jy = DMatrix::zeros(ny, ny);
     let mut jp = DMatrix::zeros(ny, np);
     model
-        .jacobians(&y, &p, &mut f, &mut jy, &mut jp)
+        .jacobians(&y, &p, &mut f, &mut jy, Some(&mut jp))
         .map_err(|e| Failure::runtime(format!("cannot evaluate `{}`: {e}", info.name)))?;
     let derived = model.derived_parameters(&p).map_err(Failure::runtime)?;
     let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {

@@ -6,10 +6,12 @@
 //! [`find`] looks one up by name; dropping a new spec in `models/` adds it with no Rust edit.
 
 pub mod error;
+pub mod field;
 pub mod lu;
 pub mod model;
 
 pub use error::{EvalError, ParameterError};
+pub use field::ModelField;
 pub use model::{
     CoordinateInfo, DerivedInfo, Energies, FixedJacobians, GeneratedModel, Model, ModelInfo,
     ParameterInfo,

@@ -265,7 +265,9 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         if (self.factor_mass)(&m, &mut lu, &mut inv) {
             return Ok(Factors::Structured { lu, inv });
         }
-        Lu::new(m).map(Factors::Pivoted).ok_or(EvalError::SingularMass)
+        Lu::new(m)
+            .map(Factors::Pivoted)
+            .ok_or(EvalError::SingularMass)
     }
 
     fn solve(&self, factors: &Factors<NQ>, mut x: [f64; NQ]) -> [f64; NQ] {

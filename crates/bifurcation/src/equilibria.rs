@@ -1,0 +1,794 @@
+//! Pseudo-arclength continuation of equilibria in one parameter.
+//!
+//! The unknowns are u = (x, μ). From a point u₀ with unit tangent τ₀ (the null vector of
+//! [f_x f_μ]) the predictor is u₀ + Δs τ₀ and the corrector solves f(u) = 0, τ₀·(u − u₀) = Δs
+//! by Newton's method with the bordered Jacobian [f_x f_μ; τ₀ᵀ], which stays regular through
+//! folds. Every point carries its eigenvalues. Folds, branch points and Hopf points are
+//! detected by sign changes of test functions between consecutive points and located by a
+//! safeguarded secant iteration on the arclength.
+
+use crate::field::VectorField;
+use crate::newton::{self, NewtonFailure, NewtonOptions};
+use crate::normal_forms;
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+use std::fmt;
+
+/// Options of a continuation run.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ContinuationOptions {
+    /// The first step in arclength; its sign sets the direction in the parameter.
+    pub initial_step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    /// The run stops when the parameter leaves [min, max].
+    pub min: f64,
+    pub max: f64,
+    /// The run stops after this many points.
+    pub max_points: usize,
+    pub newton: NewtonOptions,
+    /// Detect and locate folds, branch points and Hopf points.
+    pub detect_special_points: bool,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> ContinuationOptions {
+        ContinuationOptions {
+            initial_step: 0.01,
+            min_step: 1e-8,
+            max_step: 0.1,
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+            max_points: 500,
+            newton: NewtonOptions::default(),
+            detect_special_points: true,
+        }
+    }
+}
+
+/// An equilibrium on a branch.
+#[derive(Debug, Clone, Serialize)]
+pub struct Point {
+    pub state: Vec<f64>,
+    /// The continuation parameter.
+    pub parameter: f64,
+    /// Eigenvalues of ∂f/∂x as (re, im), sorted by decreasing real part.
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// Number of eigenvalues with positive real part.
+    pub unstable: usize,
+    pub stable: bool,
+    /// Arclength from the first point.
+    pub arclength: f64,
+}
+
+/// Kinds of special points, named as AUTO-07p and MATCONT name them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum SpecialKind {
+    /// Limit point (fold, saddle-node).
+    LP,
+    /// Branch point.
+    BP,
+    /// Hopf bifurcation.
+    HB,
+    /// End point of the run.
+    EP,
+}
+
+impl fmt::Display for SpecialKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
+}
+
+/// A located special point.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpecialPoint {
+    pub kind: SpecialKind,
+    pub point: Point,
+    /// The normal-form coefficient: the fold coefficient a (LP), the cubic coefficient of the
+    /// reduced equation at a pitchfork (BP), the first Lyapunov coefficient l₁ (HB).
+    pub coefficient: Option<f64>,
+    /// "supercritical" or "subcritical" where that applies.
+    pub criticality: Option<String>,
+    /// The tangent of the branch at the point (state, parameter), for branch switching.
+    #[serde(skip)]
+    pub tangent: Vec<f64>,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Serialize)]
+pub enum Termination {
+    /// The parameter reached a bound of [min, max].
+    Bound(f64),
+    /// `max_points` points were computed.
+    PointLimit,
+    /// The continuation could not go on: where, why, and what may help.
+    Failed {
+        parameter: f64,
+        state: Vec<f64>,
+        reason: String,
+        suggestion: String,
+    },
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Branch {
+    pub parameter_index: usize,
+    pub points: Vec<Point>,
+    pub special_points: Vec<SpecialPoint>,
+    pub termination: Termination,
+}
+
+/// Why a run could not start.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StartError {
+    /// No equilibrium near the given start.
+    NoEquilibrium(NewtonFailure),
+    /// The parameter index or a vector length is wrong.
+    Invalid(String),
+}
+
+impl fmt::Display for StartError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StartError::NoEquilibrium(e) => {
+                write!(f, "no equilibrium near the starting point: {e}")
+            }
+            StartError::Invalid(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for StartError {}
+
+/// Continuation of the equilibria of `field` in the parameter `index`, the other parameters
+/// held at `parameters`.
+pub struct EquilibriumContinuation<'a, F: VectorField + ?Sized> {
+    pub field: &'a F,
+    pub parameters: Vec<f64>,
+    pub index: usize,
+}
+
+/// f, [f_x f_μ] and f_x at a point.
+type Linearized = (DVector<f64>, DMatrix<f64>, DMatrix<f64>);
+
+/// A converged point with its tangent and test functions.
+#[derive(Clone)]
+struct Solved {
+    u: DVector<f64>,
+    tangent: DVector<f64>,
+    jx: DMatrix<f64>,
+    eigenvalues: Vec<Complex<f64>>,
+    /// LP: the parameter component of the tangent; BP: det of the bordered Jacobian;
+    /// HB: Π_{i<j} (λᵢ + λⱼ).
+    tests: [f64; 3],
+}
+
+impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
+    fn n(&self) -> usize {
+        self.field.dim()
+    }
+
+    fn params_at(&self, mu: f64) -> Vec<f64> {
+        let mut p = self.parameters.clone();
+        p[self.index] = mu;
+        p
+    }
+
+    /// f(x, μ) and [f_x f_μ] at u = (x, μ).
+    fn residual(
+        &self,
+        u: &DVector<f64>,
+    ) -> Result<Linearized, String> {
+        let n = self.n();
+        let p = self.params_at(u[n]);
+        let mut f = vec![0.0; n];
+        let mut jx = DMatrix::zeros(n, n);
+        self.field
+            .jacobian(&u.as_slice()[..n], &p, &mut f, &mut jx)
+            .map_err(|e| e.to_string())?;
+        let mut jp = DMatrix::zeros(n, p.len());
+        self.field
+            .parameter_jacobian(&u.as_slice()[..n], &p, &mut jp)
+            .map_err(|e| e.to_string())?;
+        let mut hu = DMatrix::zeros(n, n + 1);
+        hu.view_mut((0, 0), (n, n)).copy_from(&jx);
+        hu.set_column(n, &jp.column(self.index));
+        Ok((DVector::from_vec(f), hu, jx))
+    }
+
+    /// The unit tangent (null vector of [f_x f_μ]) oriented along `previous`.
+    fn tangent(hu: &DMatrix<f64>, previous: &DVector<f64>) -> Option<DVector<f64>> {
+        let n = hu.nrows();
+        let mut a = DMatrix::zeros(n + 1, n + 1);
+        a.view_mut((0, 0), (n, n + 1)).copy_from(hu);
+        a.set_row(n, &previous.transpose());
+        let mut rhs = DVector::zeros(n + 1);
+        rhs[n] = 1.0;
+        // Exactly at a branch point the tangent is not unique: keep the previous one.
+        let Some(t) = a
+            .lu()
+            .solve(&rhs)
+            .filter(|t| t.iter().all(|x| x.is_finite()))
+        else {
+            return Some(previous.normalize());
+        };
+        let norm = t.norm();
+        (norm > 0.0).then(|| {
+            let t = t / norm;
+            if t.dot(previous) < 0.0 { -t } else { t }
+        })
+    }
+
+    fn solved(&self, u: DVector<f64>, previous_tangent: &DVector<f64>) -> Result<Solved, String> {
+        let n = self.n();
+        let (_, hu, jx) = self.residual(&u)?;
+        let tangent = Self::tangent(&hu, previous_tangent)
+            .ok_or("the tangent is undefined (singular bordered Jacobian)")?;
+        let mut bordered = DMatrix::zeros(n + 1, n + 1);
+        bordered.view_mut((0, 0), (n, n + 1)).copy_from(&hu);
+        bordered.set_row(n, &tangent.transpose());
+        let det_bp = bordered.determinant();
+        let eigenvalues: Vec<Complex<f64>> = jx.complex_eigenvalues().iter().copied().collect();
+        let mut hopf = Complex::new(1.0, 0.0);
+        for i in 0..eigenvalues.len() {
+            for j in i + 1..eigenvalues.len() {
+                hopf *= eigenvalues[i] + eigenvalues[j];
+            }
+        }
+        Ok(Solved {
+            tests: [tangent[n], det_bp, hopf.re],
+            u,
+            tangent,
+            jx,
+            eigenvalues,
+        })
+    }
+
+    /// Newton on f(u) = 0, τ·(u − u₀) = s from the predictor u₀ + s τ.
+    fn correct(
+        &self,
+        from: &DVector<f64>,
+        tangent: &DVector<f64>,
+        s: f64,
+        options: &NewtonOptions,
+    ) -> Result<DVector<f64>, NewtonFailure> {
+        let n = self.n();
+        let predictor = from + tangent * s;
+        let result = newton::solve(
+            |u| {
+                let (f, hu, _) = self.residual(u)?;
+                let mut g = DVector::zeros(n + 1);
+                g.rows_mut(0, n).copy_from(&f);
+                g[n] = tangent.dot(&(u - from)) - s;
+                let mut j = DMatrix::zeros(n + 1, n + 1);
+                j.view_mut((0, 0), (n, n + 1)).copy_from(&hu);
+                j.set_row(n, &tangent.transpose());
+                Ok((g, j))
+            },
+            predictor,
+            options,
+        )?;
+        Ok(result.solution)
+    }
+
+    fn point(&self, s: &Solved, arclength: f64) -> Point {
+        let n = self.n();
+        let mut eigenvalues: Vec<(f64, f64)> = s.eigenvalues.iter().map(|l| (l.re, l.im)).collect();
+        eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
+        let scale = 1.0
+            + eigenvalues
+                .iter()
+                .fold(0.0f64, |m, (re, im)| m.max(re.abs()).max(im.abs()));
+        let unstable = eigenvalues
+            .iter()
+            .filter(|(re, _)| *re > 1e-12 * scale)
+            .count();
+        Point {
+            state: s.u.as_slice()[..n].to_vec(),
+            parameter: s.u[n],
+            eigenvalues,
+            unstable,
+            stable: unstable == 0,
+            arclength,
+        }
+    }
+
+    /// Runs the continuation from near the equilibrium `x0` at the current parameter value;
+    /// `observer` sees every point as it is computed.
+    pub fn run_with(
+        &self,
+        x0: &[f64],
+        options: &ContinuationOptions,
+        observer: &mut dyn FnMut(&Point),
+    ) -> Result<Branch, StartError> {
+        let n = self.n();
+        if x0.len() != n {
+            return Err(StartError::Invalid(format!(
+                "the start has {} states, the field {n}",
+                x0.len()
+            )));
+        }
+        if self.index >= self.parameters.len() {
+            return Err(StartError::Invalid(format!(
+                "parameter index {} out of range",
+                self.index
+            )));
+        }
+        let mu0 = self.parameters[self.index];
+        // The first point: Newton in x at fixed μ.
+        let start = newton::solve(
+            |x| {
+                let mut u = x.clone().insert_row(n, mu0);
+                u[n] = mu0;
+                let (f, _, jx) = self.residual(&u)?;
+                Ok((f, jx))
+            },
+            DVector::from_column_slice(x0),
+            &options.newton,
+        )
+        .map_err(StartError::NoEquilibrium)?;
+        let u0 = start.solution.insert_row(n, mu0);
+        let mut e_mu = DVector::zeros(n + 1);
+        e_mu[n] = options.initial_step.signum();
+        let mut current = self.solved(u0, &e_mu).map_err(|m| {
+            StartError::NoEquilibrium(NewtonFailure::Evaluation {
+                iteration: 0,
+                message: m,
+            })
+        })?;
+        // Point the first step towards the requested direction of the parameter.
+        if current.tangent[n] * options.initial_step < 0.0 {
+            current.tangent = -current.tangent.clone();
+        }
+        self.continue_from(current, options, observer)
+    }
+
+    /// Pseudo-arclength steps from a solved point with its oriented tangent.
+    fn continue_from(
+        &self,
+        mut current: Solved,
+        options: &ContinuationOptions,
+        observer: &mut dyn FnMut(&Point),
+    ) -> Result<Branch, StartError> {
+        let n = self.n();
+        let mut branch = Branch {
+            parameter_index: self.index,
+            points: Vec::new(),
+            special_points: Vec::new(),
+            termination: Termination::PointLimit,
+        };
+        let mut arclength = 0.0;
+        let first = self.point(&current, arclength);
+        observer(&first);
+        branch.points.push(first);
+        let mut ds = options
+            .initial_step
+            .abs()
+            .clamp(options.min_step, options.max_step);
+        while branch.points.len() < options.max_points {
+            let next = match self.correct(&current.u, &current.tangent, ds, &options.newton) {
+                Ok(u) => self
+                    .solved(u, &current.tangent)
+                    .map_err(|m| NewtonFailure::Evaluation {
+                        iteration: 0,
+                        message: m,
+                    }),
+                Err(e) => Err(e),
+            };
+            let next = match next {
+                Ok(next) if (&next.u - &current.u).norm() < 2.0 * ds + 1e-12 => next,
+                failed => {
+                    ds *= 0.5;
+                    if ds < options.min_step {
+                        let reason = match failed {
+                            Err(e) => e.to_string(),
+                            Ok(_) => "the corrector jumped away from the branch".to_string(),
+                        };
+                        branch.termination = Termination::Failed {
+                            parameter: current.u[n],
+                            state: current.u.as_slice()[..n].to_vec(),
+                            reason: format!("the step fell below the minimum {:.1e}: {reason}", options.min_step),
+                            suggestion: "lower min_step, or start closer to the branch; a singular point of the field may be here".into(),
+                        };
+                        break;
+                    }
+                    continue;
+                }
+            };
+            // Stop exactly at a bound of the parameter.
+            let mu = next.u[n];
+            if mu > options.max || mu < options.min {
+                let bound = if mu > options.max {
+                    options.max
+                } else {
+                    options.min
+                };
+                if let Some(end) = self.end_at(&current, bound, options) {
+                    if options.detect_special_points {
+                        self.detect(&current, &end, &mut branch, arclength, options);
+                    }
+                    arclength += (&end.u - &current.u).norm();
+                    let p = self.point(&end, arclength);
+                    observer(&p);
+                    branch.special_points.push(SpecialPoint {
+                        kind: SpecialKind::EP,
+                        point: p.clone(),
+                        coefficient: None,
+                        criticality: None,
+                        tangent: end.tangent.as_slice().to_vec(),
+                    });
+                    branch.points.push(p);
+                }
+                branch.termination = Termination::Bound(bound);
+                break;
+            }
+            if options.detect_special_points {
+                self.detect(&current, &next, &mut branch, arclength, options);
+            }
+            arclength += (&next.u - &current.u).norm();
+            let p = self.point(&next, arclength);
+            observer(&p);
+            branch.points.push(p);
+            current = next;
+            ds = (ds * 1.3).min(options.max_step);
+        }
+        branch
+            .special_points
+            .sort_by(|a, b| a.point.arclength.total_cmp(&b.point.arclength));
+        Ok(branch)
+    }
+
+    /// Follows the branch that crosses the current one at the branch point `bp` (found by a
+    /// run of this continuation). The new branch starts along the null direction of [f_x f_μ]
+    /// orthogonal to the old tangent, with the sign of `options.initial_step` applied to the
+    /// direction whose largest state component is positive.
+    pub fn switch_branch(
+        &self,
+        bp: &SpecialPoint,
+        options: &ContinuationOptions,
+        observer: &mut dyn FnMut(&Point),
+    ) -> Result<Branch, StartError> {
+        let n = self.n();
+        if bp.kind != SpecialKind::BP {
+            return Err(StartError::Invalid(format!(
+                "branch switching needs a branch point, not {}",
+                bp.kind
+            )));
+        }
+        let mut u_bp =
+            DVector::from_column_slice(&bp.point.state).insert_row(n, bp.point.parameter);
+        u_bp[n] = bp.point.parameter;
+        let old_tangent = DVector::from_column_slice(&bp.tangent);
+        let (_, hu, _) = self.residual(&u_bp).map_err(|m| {
+            StartError::NoEquilibrium(NewtonFailure::Evaluation {
+                iteration: 0,
+                message: m,
+            })
+        })?;
+        // The null space of the n × (n+1) matrix is two-dimensional at a branch point: take the
+        // right singular vectors of the two smallest singular values of Hu padded to square.
+        let mut square = DMatrix::zeros(n + 1, n + 1);
+        square.view_mut((0, 0), (n, n + 1)).copy_from(&hu);
+        let svd = square.svd(false, true);
+        let v_t = svd
+            .v_t
+            .ok_or_else(|| StartError::Invalid("no SVD at the branch point".into()))?;
+        let mut order: Vec<usize> = (0..n + 1).collect();
+        order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+        let mut direction = DVector::zeros(n + 1);
+        for &k in &order[..2] {
+            let v: DVector<f64> = v_t.row(k).transpose();
+            let candidate = &v - &old_tangent * old_tangent.dot(&v);
+            if candidate.norm() > direction.norm() {
+                direction = candidate;
+            }
+        }
+        let norm = direction.norm();
+        if norm < 1e-6 {
+            return Err(StartError::Invalid(
+                "no second branch direction at this branch point".into(),
+            ));
+        }
+        direction /= norm;
+        let largest = direction.rows(0, n).amax();
+        let lead = (0..n)
+            .find(|&i| direction[i].abs() >= 0.999 * largest)
+            .unwrap_or(0);
+        if direction[lead] * options.initial_step < 0.0 {
+            direction = -direction;
+        }
+        let h = options.initial_step.abs().max(options.min_step);
+        let u = self
+            .correct(&u_bp, &direction, h, &options.newton)
+            .map_err(StartError::NoEquilibrium)?;
+        let mut first = self.solved(u, &direction).map_err(|m| {
+            StartError::NoEquilibrium(NewtonFailure::Evaluation {
+                iteration: 0,
+                message: m,
+            })
+        })?;
+        if first.tangent.dot(&direction) < 0.0 {
+            first.tangent = -first.tangent.clone();
+        }
+        self.continue_from(first, options, observer)
+    }
+
+    /// Runs the continuation without an observer.
+    pub fn run(&self, x0: &[f64], options: &ContinuationOptions) -> Result<Branch, StartError> {
+        self.run_with(x0, options, &mut |_| {})
+    }
+
+    /// The point of the branch where the parameter equals `bound`, between `from` and the next.
+    fn end_at(&self, from: &Solved, bound: f64, options: &ContinuationOptions) -> Option<Solved> {
+        let n = self.n();
+        let mut e = DVector::zeros(n + 1);
+        e[n] = 1.0;
+        // Constraint μ = bound: the same corrector with the parameter direction as "tangent".
+        let u = self
+            .correct(&from.u, &e, bound - from.u[n], &options.newton)
+            .ok()?;
+        self.solved(u, &from.tangent).ok()
+    }
+
+    /// Finds sign changes of the test functions between two consecutive points and locates them.
+    fn detect(
+        &self,
+        a: &Solved,
+        b: &Solved,
+        branch: &mut Branch,
+        arclength: f64,
+        options: &ContinuationOptions,
+    ) {
+        for (k, kind) in [SpecialKind::LP, SpecialKind::BP, SpecialKind::HB]
+            .into_iter()
+            .enumerate()
+        {
+            let product = a.tests[k] * b.tests[k];
+            if product.is_nan() || product >= 0.0 {
+                continue;
+            }
+            let Some(located) = self.locate(a, b, k, options) else {
+                continue;
+            };
+            if kind == SpecialKind::HB && !is_hopf(&located.eigenvalues) {
+                continue; // a neutral saddle: real eigenvalues ±κ, not a bifurcation
+            }
+            let point = self.point(&located, arclength + (&located.u - &a.u).norm());
+            let (coefficient, criticality) = match kind {
+                SpecialKind::LP => (
+                    normal_forms::fold(
+                        self.field,
+                        &point,
+                        &self.params_at(point.parameter),
+                        &located.jx,
+                    )
+                    .ok(),
+                    None,
+                ),
+                SpecialKind::BP => match normal_forms::pitchfork(
+                    self.field,
+                    &point,
+                    &self.params_at(point.parameter),
+                    self.index,
+                    &located.jx,
+                ) {
+                    Ok((c, crit)) => (Some(c), crit),
+                    Err(_) => (None, None),
+                },
+                SpecialKind::HB => match normal_forms::hopf(
+                    self.field,
+                    &point,
+                    &self.params_at(point.parameter),
+                    &located.jx,
+                ) {
+                    Ok(l1) => (
+                        Some(l1),
+                        Some(
+                            if l1 < 0.0 {
+                                "supercritical"
+                            } else {
+                                "subcritical"
+                            }
+                            .to_string(),
+                        ),
+                    ),
+                    Err(_) => (None, None),
+                },
+                SpecialKind::EP => (None, None),
+            };
+            branch.special_points.push(SpecialPoint {
+                kind,
+                point,
+                coefficient,
+                criticality,
+                tangent: located.tangent.as_slice().to_vec(),
+            });
+        }
+    }
+
+    /// The zero of test function `k` between `a` and `b`, by the Illinois variant of regula
+    /// falsi on the arclength from `a` (superlinear, and the bracket always shrinks).
+    fn locate(
+        &self,
+        a: &Solved,
+        b: &Solved,
+        k: usize,
+        options: &ContinuationOptions,
+    ) -> Option<Solved> {
+        let s_b = a.tangent.dot(&(&b.u - &a.u));
+        let (mut lo, mut hi) = ((0.0, a.tests[k]), (s_b, b.tests[k]));
+        let mut best = b.clone();
+        let mut side = 0i8;
+        let tight = NewtonOptions {
+            tolerance: 1e-14,
+            max_iterations: 20,
+        };
+        for _ in 0..60 {
+            let s = (lo.0 * hi.1 - hi.0 * lo.1) / (hi.1 - lo.1);
+            let s = if s.is_finite() && s > lo.0.min(hi.0) && s < lo.0.max(hi.0) {
+                s
+            } else {
+                0.5 * (lo.0 + hi.0)
+            };
+            let u = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
+            let solved = self.solved(u, &a.tangent).ok()?;
+            let value = solved.tests[k];
+            best = solved;
+            if value == 0.0 {
+                break;
+            }
+            if value * lo.1 < 0.0 {
+                hi = (s, value);
+                if side == -1 {
+                    lo.1 *= 0.5;
+                }
+                side = -1;
+            } else {
+                lo = (s, value);
+                if side == 1 {
+                    hi.1 *= 0.5;
+                }
+                side = 1;
+            }
+            if (hi.0 - lo.0).abs() <= 1e-14 * (1.0 + best.u.amax()) {
+                break;
+            }
+        }
+        let _ = options;
+        Some(best)
+    }
+}
+
+/// Whether the eigenvalues contain a purely imaginary pair ±iω, ω > 0 (to rounding).
+fn is_hopf(eigenvalues: &[Complex<f64>]) -> bool {
+    let scale = 1.0 + eigenvalues.iter().fold(0.0f64, |m, l| m.max(l.norm()));
+    eigenvalues
+        .iter()
+        .any(|l| l.im > 1e-8 * scale && l.re.abs() < 1e-6 * scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::FieldError;
+
+    /// ẋ = μ x + s x³ (s = −1 supercritical, +1 subcritical) and the fold ẋ = μ − x².
+    struct Scalar {
+        kind: u8,
+    }
+
+    impl VectorField for Scalar {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn parameter_names(&self) -> Vec<String> {
+            vec!["mu".into()]
+        }
+        fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+            out[0] = match self.kind {
+                0 => p[0] - x[0] * x[0],
+                1 => p[0] * x[0] - x[0].powi(3),
+                _ => p[0] * x[0] + x[0].powi(3),
+            };
+            Ok(())
+        }
+        fn jacobian(
+            &self,
+            x: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+            jx: &mut DMatrix<f64>,
+        ) -> Result<(), FieldError> {
+            self.eval(x, p, out)?;
+            jx[(0, 0)] = match self.kind {
+                0 => -2.0 * x[0],
+                1 => p[0] - 3.0 * x[0] * x[0],
+                _ => p[0] + 3.0 * x[0] * x[0],
+            };
+            Ok(())
+        }
+        fn parameter_jacobian(
+            &self,
+            x: &[f64],
+            _p: &[f64],
+            jp: &mut DMatrix<f64>,
+        ) -> Result<(), FieldError> {
+            jp[(0, 0)] = if self.kind == 0 { 1.0 } else { x[0] };
+            Ok(())
+        }
+    }
+
+    fn options(min: f64, max: f64) -> ContinuationOptions {
+        ContinuationOptions {
+            min,
+            max,
+            initial_step: 0.01,
+            max_step: 0.05,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn fold_of_the_saddle_node_normal_form() {
+        let c = EquilibriumContinuation {
+            field: &Scalar { kind: 0 },
+            parameters: vec![1.0],
+            index: 0,
+        };
+        let branch = c
+            .run(
+                &[1.0],
+                &ContinuationOptions {
+                    initial_step: -0.01,
+                    ..options(-1.0, 2.0)
+                },
+            )
+            .unwrap();
+        let folds: Vec<_> = branch
+            .special_points
+            .iter()
+            .filter(|s| s.kind == SpecialKind::LP)
+            .collect();
+        assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
+        assert!(
+            folds[0].point.parameter.abs() < 1e-10,
+            "{}",
+            folds[0].point.parameter
+        );
+        assert!((folds[0].coefficient.unwrap() + 1.0).abs() < 1e-6);
+        // The branch turns: it ends on the lower half x = −√μ.
+        let last = branch.points.last().unwrap();
+        assert!(last.state[0] < 0.0);
+        assert!(matches!(branch.termination, Termination::Bound(b) if b == 2.0));
+    }
+
+    #[test]
+    fn pitchforks_are_located_and_classified() {
+        for (kind, expected) in [(1, "supercritical"), (2, "subcritical")] {
+            let c = EquilibriumContinuation {
+                field: &Scalar { kind },
+                parameters: vec![-0.5],
+                index: 0,
+            };
+            let branch = c.run(&[0.0], &options(-1.0, 1.0)).unwrap();
+            let bps: Vec<_> = branch
+                .special_points
+                .iter()
+                .filter(|s| s.kind == SpecialKind::BP)
+                .collect();
+            assert_eq!(bps.len(), 1);
+            assert!(
+                bps[0].point.parameter.abs() < 1e-12,
+                "{}",
+                bps[0].point.parameter
+            );
+            assert_eq!(bps[0].criticality.as_deref(), Some(expected));
+            let c3 = bps[0].coefficient.unwrap();
+            assert!((c3.abs() - 1.0).abs() < 1e-4, "{c3}");
+            assert!(branch.points.first().unwrap().stable);
+            assert!(!branch.points.last().unwrap().stable);
+        }
+    }
+}

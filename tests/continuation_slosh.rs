@@ -1,0 +1,131 @@
+//! Continuation of the paper's model: the static instability of the trivial equilibrium is a
+//! branch point at S = 0 (eq. 20), ε* = k̄/(k̄ + λβ).
+
+use bifurcation::{ContinuationOptions, EquilibriumContinuation, SpecialKind};
+use slosh_model::{ModelField, find};
+
+#[test]
+fn trivial_branch_loses_stability_at_the_critical_slosh_mass_fraction() {
+    let model = find("slosh_vehicle").unwrap();
+    let info = model.info();
+    let field = ModelField::new(model);
+    let mut p = info.defaults();
+    let eps = info.parameter_index("eps").unwrap();
+    p[eps] = 0.05;
+    let continuation = EquilibriumContinuation {
+        field: &field,
+        parameters: p.clone(),
+        index: eps,
+    };
+    let options = ContinuationOptions {
+        min: 0.05,
+        max: 0.6,
+        initial_step: 0.01,
+        max_step: 0.02,
+        ..Default::default()
+    };
+    let branch = continuation.run(&[0.0; 6], &options).unwrap();
+    let (kbar, lambda, beta) = (
+        p[info.parameter_index("kbar").unwrap()],
+        p[info.parameter_index("lambda").unwrap()],
+        p[info.parameter_index("beta").unwrap()],
+    );
+    let critical = kbar / (kbar + lambda * beta);
+    assert!((critical - 0.2538071066).abs() < 1e-10);
+    let kinds: Vec<SpecialKind> = branch.special_points.iter().map(|s| s.kind).collect();
+    assert_eq!(
+        kinds,
+        [SpecialKind::BP, SpecialKind::EP],
+        "{:#?}",
+        branch.special_points
+    );
+    let bp = &branch.special_points[0];
+    let error = (bp.point.parameter - critical).abs() / critical;
+    assert!(
+        error < 1e-11,
+        "BP at {} vs {critical}: relative error {error:e}",
+        bp.point.parameter
+    );
+    assert!(bp.point.state.iter().all(|x| x.abs() < 1e-12));
+    assert_eq!(bp.criticality.as_deref(), Some("supercritical"), "{bp:?}");
+    // Stable before, one unstable eigenvalue after.
+    for point in &branch.points {
+        let expected = usize::from(point.parameter > critical);
+        assert_eq!(
+            point.unstable, expected,
+            "at eps = {}: {:?}",
+            point.parameter, point.eigenvalues
+        );
+    }
+}
+
+/// The root of sin θ/θ = k̄(1 − ε)/(ελβ) in (0, π), by bisection: the non-trivial equilibrium
+/// with φ = −θ past the pitchfork.
+fn nontrivial_theta(eps: f64, kbar: f64, lambda: f64, beta: f64) -> f64 {
+    let target = kbar * (1.0 - eps) / (eps * lambda * beta);
+    let g = |t: f64| t.sin() / t - target;
+    let (mut lo, mut hi) = (1e-9, std::f64::consts::PI);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn switching_at_the_branch_point_follows_the_tumbled_equilibrium() {
+    let model = find("slosh_vehicle").unwrap();
+    let info = model.info();
+    let field = ModelField::new(model);
+    let mut p = info.defaults();
+    let eps = info.parameter_index("eps").unwrap();
+    p[eps] = 0.2;
+    let continuation = EquilibriumContinuation {
+        field: &field,
+        parameters: p.clone(),
+        index: eps,
+    };
+    let options = ContinuationOptions {
+        min: 0.2,
+        max: 0.3,
+        initial_step: 0.01,
+        max_step: 0.02,
+        ..Default::default()
+    };
+    let trivial = continuation.run(&[0.0; 6], &options).unwrap();
+    let bp = trivial
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::BP)
+        .expect("a branch point");
+    let switched = continuation
+        .switch_branch(bp, &options, &mut |_| {})
+        .unwrap();
+    let end = switched.points.last().unwrap();
+    assert!(
+        (end.parameter - 0.3).abs() < 1e-14,
+        "ends at the bound, not {}",
+        end.parameter
+    );
+    let theta = end.state[info.state_index("theta").unwrap()];
+    let phi = end.state[info.state_index("phi").unwrap()];
+    let expected = nontrivial_theta(0.3, 10.0, 19.6, 1.5);
+    assert!((expected - 1.1501700950).abs() < 1e-9);
+    assert!(
+        (theta - expected).abs() < 1e-10,
+        "theta = {theta}, expected {expected}"
+    );
+    assert!((phi + theta).abs() < 1e-10, "phi = {phi} should be -theta");
+    assert!(
+        end.stable,
+        "the tumbled equilibrium is stable: {:?}",
+        end.eigenvalues
+    );
+    assert!(
+        switched
+            .points
+            .iter()
+            .skip(1)
+            .all(|pt| pt.stable && pt.parameter > bp.point.parameter)
+    );
+}

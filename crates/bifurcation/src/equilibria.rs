@@ -177,10 +177,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
     }
 
     /// f(x, μ) and [f_x f_μ] at u = (x, μ).
-    fn residual(
-        &self,
-        u: &DVector<f64>,
-    ) -> Result<Linearized, String> {
+    fn residual(&self, u: &DVector<f64>) -> Result<Linearized, String> {
         let n = self.n();
         let p = self.params_at(u[n]);
         let mut f = vec![0.0; n];

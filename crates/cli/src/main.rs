@@ -28,6 +28,11 @@ enum Command {
         after_help = "Example:\n  slosh eval slosh_vehicle --state theta=0.1,phi=-0.2 --set eps=0.3 --format json"
     )]
     Eval(commands::eval::Args),
+    /// Follow a branch of equilibria in one parameter, with stability and special points.
+    #[command(
+        after_help = "Example:\n  slosh continue slosh_vehicle --vary eps --from 0.05 --to 0.6 --switch\n  slosh continue slosh_vehicle --vary beta --from 0 --to 4 --format json --out branch.json"
+    )]
+    Continue(commands::continuation::Args),
 }
 
 /// A failure to report: the message, and the exit code (2 for bad input, 1 otherwise).
@@ -60,6 +65,7 @@ fn main() -> ExitCode {
         Command::Models(args) => commands::models::run(&args),
         Command::Model(args) => commands::model::run(&args),
         Command::Eval(args) => commands::eval::run(&args),
+        Command::Continue(args) => commands::continuation::run(&args),
     };
     match result {
         Ok(text) => {

@@ -197,3 +197,91 @@ fn bad_input_gets_a_clear_error_and_exit_code_2() {
     );
     fails_with(&["model", "nope"], 2, "unknown model `nope`");
 }
+
+#[test]
+fn continue_finds_the_branch_point_and_switches() {
+    let v = json(&slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.3",
+        "--switch",
+        "--format",
+        "json",
+    ]));
+    let special = v["special_points"].as_array().unwrap();
+    let bp = special.iter().find(|s| s["kind"] == "BP").expect("a BP");
+    let eps = bp["params"]["eps"].as_f64().unwrap();
+    let critical = 10.0 / (10.0 + 19.6 * 1.5);
+    assert!((eps - critical).abs() < 1e-11 * critical, "BP at {eps}");
+    assert_eq!(bp["criticality"], "supercritical");
+    let points = v["points"].as_array().unwrap();
+    let last = points.last().unwrap();
+    assert_eq!(last["branch"], 2);
+    assert!((last["params"]["eps"].as_f64().unwrap() - 0.3).abs() < 1e-14);
+    assert!((last["state"]["theta"].as_f64().unwrap() - 1.1501700950).abs() < 1e-9);
+    assert_eq!(last["stable"], true);
+    assert_eq!(last["eigenvalues"].as_array().unwrap().len(), 6);
+    let table = stdout(&slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+    ]));
+    assert!(table.contains("BP at eps = 0.2538071066"), "{table}");
+}
+
+#[test]
+fn continue_rejects_bad_ranges() {
+    fails_with(
+        &[
+            "continue",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0.1",
+            "--to",
+            "1.2",
+        ],
+        2,
+        "--to 1.2: parameter `eps` must lie in [0, 1)",
+    );
+    fails_with(
+        &[
+            "continue",
+            "slosh_vehicle",
+            "--vary",
+            "epz",
+            "--from",
+            "0.1",
+            "--to",
+            "0.2",
+        ],
+        2,
+        "no parameter `epz`",
+    );
+    fails_with(
+        &[
+            "continue",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0.1",
+            "--to",
+            "0.2",
+            "--switch",
+        ],
+        1,
+        "no branch point",
+    );
+}

@@ -39,14 +39,20 @@ fn check(x: &[f64], p: &[f64], n: usize, m: usize) -> Result<(), FieldError> {
         return Err(FieldError(format!("expected {n} states, got {}", x.len())));
     }
     if p.len() != m {
-        return Err(FieldError(format!("expected {m} parameters, got {}", p.len())));
+        return Err(FieldError(format!(
+            "expected {m} parameters, got {}",
+            p.len()
+        )));
     }
     Ok(())
 }
 
 fn check_vec(v: &[f64], n: usize, what: &str) -> Result<(), FieldError> {
     if v.len() != n {
-        return Err(FieldError(format!("expected {what} of length {n}, got {}", v.len())));
+        return Err(FieldError(format!(
+            "expected {what} of length {n}, got {}",
+            v.len()
+        )));
     }
     Ok(())
 }
@@ -116,19 +122,36 @@ impl VectorField for Fold {
         out[0] = p[0] - x[0] * x[0];
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         reset(jx, 1, 1);
         jx[(0, 0)] = -2.0 * x[0];
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 1, 1)?;
         reset(jp, 1, 1);
         jp[(0, 0)] = 1.0;
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 1, 1)?;
         check_vec(u, 1, "u")?;
         check_vec(v, 1, "v")?;
@@ -187,7 +210,11 @@ impl Pitchfork {
     /// Nontrivial equilibria ±√(−μ/s) at μ (empty where they do not exist), positive first.
     pub fn nontrivial_equilibria(&self, mu: f64) -> Vec<f64> {
         let r = -mu / self.s;
-        if r <= 0.0 { Vec::new() } else { vec![r.sqrt(), -r.sqrt()] }
+        if r <= 0.0 {
+            Vec::new()
+        } else {
+            vec![r.sqrt(), -r.sqrt()]
+        }
     }
 }
 
@@ -208,19 +235,36 @@ impl VectorField for Pitchfork {
         out[0] = p[0] * x + self.s * x * x * x;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         reset(jx, 1, 1);
         jx[(0, 0)] = p[0] + 3.0 * self.s * x[0] * x[0];
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 1, 1)?;
         reset(jp, 1, 1);
         jp[(0, 0)] = x[0];
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 1, 1)?;
         check_vec(u, 1, "u")?;
         check_vec(v, 1, "v")?;
@@ -308,7 +352,13 @@ impl VectorField for HopfNormalForm {
         out[1] = om * u + mu * v + ell * r2 * v;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         let (u, v) = (x[0], x[1]);
         let (mu, om, ell) = (p[0], p[1], p[2]);
@@ -319,7 +369,12 @@ impl VectorField for HopfNormalForm {
         jx[(1, 1)] = mu + ell * (u * u + 3.0 * v * v);
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 2, 3)?;
         let (u, v) = (x[0], x[1]);
         let r2 = u * u + v * v;
@@ -332,14 +387,22 @@ impl VectorField for HopfNormalForm {
         jp[(1, 2)] = r2 * v;
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 2, 3)?;
         check_vec(u, 2, "u")?;
         check_vec(v, 2, "v")?;
         // D²[ℓ (x·x) x](u, v) = 2ℓ[(x·u) v + (x·v) u + (u·v) x].
         let ell = p[2];
         let (xu, xv, uv) = (dot(x, u), dot(x, v), dot(u, v));
-        Ok(DVector::from_fn(2, |i, _| 2.0 * ell * (xu * v[i] + xv * u[i] + uv * x[i])))
+        Ok(DVector::from_fn(2, |i, _| {
+            2.0 * ell * (xu * v[i] + xv * u[i] + uv * x[i])
+        }))
     }
     fn third_derivative(
         &self,
@@ -356,7 +419,9 @@ impl VectorField for HopfNormalForm {
         // D³[ℓ (x·x) x](u, v, w) = 2ℓ[(u·v) w + (u·w) v + (v·w) u].
         let ell = p[2];
         let (uv, uw, vw) = (dot(u, v), dot(u, w), dot(v, w));
-        Ok(DVector::from_fn(2, |i, _| 2.0 * ell * (uv * w[i] + uw * v[i] + vw * u[i])))
+        Ok(DVector::from_fn(2, |i, _| {
+            2.0 * ell * (uv * w[i] + uw * v[i] + vw * u[i])
+        }))
     }
 }
 
@@ -439,7 +504,13 @@ impl VectorField for Lorenz {
         out[2] = u * v - b * w;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         let (u, v, w) = (x[0], x[1], x[2]);
         let (sigma, r, b) = (p[0], p[1], p[2]);
@@ -454,7 +525,12 @@ impl VectorField for Lorenz {
         jx[(2, 2)] = -b;
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 3, 3)?;
         reset(jp, 3, 3);
         jp[(0, 0)] = x[1] - x[0];
@@ -462,7 +538,13 @@ impl VectorField for Lorenz {
         jp[(2, 2)] = -x[2];
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 3, 3)?;
         check_vec(u, 3, "u")?;
         check_vec(v, 3, "v")?;
@@ -555,7 +637,13 @@ impl VectorField for Brusselator {
         out[1] = b * u - g;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         let (u, v) = (x[0], x[1]);
         let b = p[1];
@@ -566,7 +654,12 @@ impl VectorField for Brusselator {
         jx[(1, 1)] = -u * u;
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 2, 2)?;
         reset(jp, 2, 2);
         jp[(0, 0)] = 1.0;
@@ -574,7 +667,13 @@ impl VectorField for Brusselator {
         jp[(1, 1)] = x[0];
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 2, 2)?;
         check_vec(u, 2, "u")?;
         check_vec(v, 2, "v")?;
@@ -688,7 +787,13 @@ impl VectorField for BogdanovTakens {
         out[1] = p[0] + p[1] * u + u * u + self.s * u * v;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         let (u, v) = (x[0], x[1]);
         reset(jx, 2, 2);
@@ -697,14 +802,25 @@ impl VectorField for BogdanovTakens {
         jx[(1, 1)] = self.s * u;
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 2, 2)?;
         reset(jp, 2, 2);
         jp[(1, 0)] = 1.0;
         jp[(1, 1)] = x[0];
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 2, 2)?;
         check_vec(u, 2, "u")?;
         check_vec(v, 2, "v")?;
@@ -789,20 +905,37 @@ impl VectorField for Cusp {
         out[0] = p[0] + p[1] * x - x * x * x;
         Ok(())
     }
-    fn jacobian(&self, x: &[f64], p: &[f64], out: &mut [f64], jx: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         reset(jx, 1, 1);
         jx[(0, 0)] = p[1] - 3.0 * x[0] * x[0];
         Ok(())
     }
-    fn parameter_jacobian(&self, x: &[f64], p: &[f64], jp: &mut DMatrix<f64>) -> Result<(), FieldError> {
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
         check(x, p, 1, 2)?;
         reset(jp, 1, 2);
         jp[(0, 0)] = 1.0;
         jp[(0, 1)] = x[0];
         Ok(())
     }
-    fn hessian_product(&self, x: &[f64], p: &[f64], u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
         check(x, p, 1, 2)?;
         check_vec(u, 1, "u")?;
         check_vec(v, 1, "v")?;

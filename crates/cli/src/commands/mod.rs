@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod continuation;
 pub mod eval;
 pub mod model;
 pub mod models;

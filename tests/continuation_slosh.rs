@@ -129,3 +129,83 @@ fn switching_at_the_branch_point_follows_the_tumbled_equilibrium() {
             .all(|pt| pt.stable && pt.parameter > bp.point.parameter)
     );
 }
+
+/// S of eq. (20).
+fn static_factor(eps: f64, beta: f64, kbar: f64, lambda: f64) -> f64 {
+    kbar - eps * lambda * beta / (1.0 - eps)
+}
+
+#[test]
+fn stability_boundaries_in_eps_beta_lie_on_s_equal_zero() {
+    use bifurcation::{CurveContinuation, CurveKind, CurveOptions};
+    let model = find("slosh_vehicle").unwrap();
+    let info = model.info();
+    let field = ModelField::new(model);
+    let (eps, beta, kbar) = (
+        info.parameter_index("eps").unwrap(),
+        info.parameter_index("beta").unwrap(),
+        info.parameter_index("kbar").unwrap(),
+    );
+    for k in [5.0, 10.0, 15.0, 20.0] {
+        let mut p = info.defaults();
+        p[kbar] = k;
+        p[eps] = 0.01;
+        let continuation = EquilibriumContinuation {
+            field: &field,
+            parameters: p.clone(),
+            index: eps,
+        };
+        let options = ContinuationOptions {
+            min: 0.01,
+            max: 0.95,
+            max_step: 0.05,
+            ..Default::default()
+        };
+        let branch = continuation.run(&[0.0; 6], &options).unwrap();
+        let bp = branch
+            .special_points
+            .iter()
+            .find(|s| s.kind == SpecialKind::BP)
+            .expect("a branch point");
+        p[eps] = bp.point.parameter;
+        let curve = CurveContinuation {
+            field: &field,
+            parameters: p.clone(),
+            indices: [eps, beta],
+            kind: CurveKind::BranchPoint,
+        };
+        let bounds = [(0.0, 0.95), (0.05, 4.0)];
+        let mut points = Vec::new();
+        let mut first_end = None;
+        for direction in [1.0, -1.0] {
+            let options = CurveOptions {
+                initial_step: 0.02 * direction,
+                max_step: 0.1,
+                bounds,
+                ..Default::default()
+            };
+            let c = curve.run(&bp.point.state, &options).unwrap();
+            assert!(c.failure.is_none(), "{:?}", c.failure);
+            first_end.get_or_insert(c.points.last().unwrap().parameters);
+            points.extend(c.points);
+        }
+        assert!(points.len() > 20, "{} points", points.len());
+        let mut worst: f64 = 0.0;
+        for pt in &points {
+            let [e, b] = pt.parameters;
+            worst = worst.max(static_factor(e, b, k, 19.6).abs() / k);
+        }
+        assert!(worst < 1e-10, "kbar = {k}: max |S|/kbar = {worst:e}");
+        // Both ends lie on the boundary of the box (the curve crosses it).
+        let on_boundary = |q: [f64; 2]| {
+            (0..2).any(|j| (q[j] - bounds[j].0).abs() < 1e-12 || (q[j] - bounds[j].1).abs() < 1e-12)
+        };
+        let ends = [first_end.expect("set"), points.last().unwrap().parameters];
+        for end in ends {
+            assert!(
+                on_boundary(end),
+                "kbar = {k}: the curve ends inside the box at {end:?}"
+            );
+        }
+    }
+}

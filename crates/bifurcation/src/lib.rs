@@ -6,11 +6,13 @@
 //! ([`ContinuationOptions`]) and the result ([`Branch`]) are separate values; a run reports
 //! each point to an observer as it is computed, so callers can stream and show progress.
 
+pub mod curves;
 pub mod equilibria;
 pub mod field;
 pub mod newton;
 pub mod normal_forms;
 
+pub use curves::{Curve, CurveContinuation, CurveKind, CurveOptions, CurvePoint};
 pub use equilibria::{
     Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
     StartError, Termination,

@@ -90,12 +90,23 @@ where
                 residual,
             });
         }
-        let step = jac
+        let Some(step) = jac
             .clone()
             .lu()
             .solve(&g)
             .filter(|s| s.iter().all(|x| x.is_finite()))
-            .ok_or(NewtonFailure::SingularJacobian { iteration })?;
+        else {
+            // A singular Jacobian at a point that already solves the system to the tolerance
+            // (as at a branch point, up to rounding) is a solution.
+            if residual <= options.tolerance * (1.0 + u.amax()) {
+                return Ok(NewtonResult {
+                    solution: u,
+                    iterations: iteration - 1,
+                    residual,
+                });
+            }
+            return Err(NewtonFailure::SingularJacobian { iteration });
+        };
         let mut lambda = 1.0;
         let mut trial = &u - &step;
         let mut evaluated = system(&trial);

@@ -324,6 +324,38 @@ fn first_lyapunov(sys: &dyn VectorField, x: &[f64], p: &[f64], omega: f64) -> f6
     g.re / (2.0 * omega)
 }
 
+/// The pitchfork cubic coefficient c = ⅙⟨p, C(q,q,q) + 3B(q,h₂)⟩, |q| = 1, ⟨p,q⟩ = 1,
+/// A h₂ = −B(q,q), ⟨p,h₂⟩ = 0, at a branch point with ⟨p, B(q,q)⟩ = 0.
+fn pitchfork_coefficient(sys: &dyn VectorField, x: &[f64], p: &[f64]) -> f64 {
+    let n = sys.dim();
+    let a = jac_of(sys, x, p);
+    let svd = a.clone().svd(true, true);
+    let k = svd.singular_values.imin();
+    assert!(svd.singular_values[k] < 1e-12);
+    let q: DVector<f64> = svd.v_t.unwrap().row(k).transpose();
+    let pl: DVector<f64> = svd.u.unwrap().column(k).into();
+    let pl = &pl / pl.dot(&q);
+    let bqq = sys
+        .hessian_product(x, p, q.as_slice(), q.as_slice())
+        .unwrap();
+    assert!(pl.dot(&bqq).abs() < 1e-12, "not a symmetric branch point");
+    let mut bordered = DMatrix::zeros(n + 1, n + 1);
+    bordered.view_mut((0, 0), (n, n)).copy_from(&a);
+    bordered.view_mut((0, n), (n, 1)).copy_from(&q);
+    bordered.view_mut((n, 0), (1, n)).copy_from(&pl.transpose());
+    let mut rhs = DVector::zeros(n + 1);
+    rhs.rows_mut(0, n).copy_from(&(-&bqq));
+    let h = bordered.lu().solve(&rhs).unwrap();
+    let h2: DVector<f64> = h.rows(0, n).into();
+    let cqqq = sys
+        .third_derivative(x, p, q.as_slice(), q.as_slice(), q.as_slice())
+        .unwrap();
+    let bqh = sys
+        .hessian_product(x, p, q.as_slice(), h2.as_slice())
+        .unwrap();
+    pl.dot(&(cqqq + bqh * 3.0)) / 6.0
+}
+
 // ---------------------------------------------------------------------------------------------
 // Derivative checks
 // ---------------------------------------------------------------------------------------------
@@ -482,6 +514,7 @@ fn pitchfork_answers() {
                 .unwrap()[0],
             6.0 * sys.s
         );
+        assert!((pitchfork_coefficient(&sys, &[x0], &[mu0]) - sys.s).abs() < 1e-14);
     }
 }
 
@@ -524,6 +557,12 @@ fn lorenz_answers() {
         assert!(j.determinant().abs() < 1e-12);
         assert!((&j * DVector::from_column_slice(&[1.0, 1.0, 0.0])).amax() < 1e-15);
         assert!(pjac_of(&sys, &[0.0; 3], &p_bp).column(1).amax() == 0.0);
+        let c = pitchfork_coefficient(&sys, &[0.0; 3], &p_bp);
+        let expected = Lorenz::pitchfork_coefficient(sigma, b);
+        assert!(
+            (c - expected).abs() < 1e-12,
+            "Lorenz pitchfork c = {c}, expected {expected}"
+        );
         // C± and their Hopf.
         let r_h = Lorenz::hopf_r(sigma, b);
         for r in [1.0, 1.5, 13.9, r_h, 28.0] {
@@ -563,6 +602,7 @@ fn lorenz_answers() {
     assert!((Lorenz::FIRST_LYAPUNOV_CLASSIC - exact).abs() < 1e-17);
     let exact = 7_487_238.0 * 374f64.sqrt() / 1_131_219_748_057.0;
     assert!((Lorenz::FIRST_LYAPUNOV_16_4 - exact).abs() < 1e-17);
+    assert!((Lorenz::pitchfork_coefficient(10.0, 8.0 / 3.0) + 15.0 / 88.0).abs() < 1e-15);
 }
 
 #[test]

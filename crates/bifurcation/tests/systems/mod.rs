@@ -11,8 +11,14 @@
 //! * ⟨p, q⟩ = p̄ᵀq (conjugate-linear in the first argument).
 //! * Fold normal form coefficient (Kuznetsov, *Elements of Applied Bifurcation Theory*,
 //!   3rd ed., §3.2 and §5.3): with A q = 0, Aᵀ p = 0, ⟨p, q⟩ = 1, the restriction to the
-//!   centre manifold is ẏ = β + a y² + O(…) with `a = ½ ⟨p, B(q, q)⟩`.
-//! * First Lyapunov coefficient (Kuznetsov (3.20), §5.4): with A q = iω q, Aᵀ p = −iω p,
+//!   centre manifold is ẏ = β + a y² + O(…) with `a = ½ ⟨p, B(q, q)⟩`. **The sign of a
+//!   flips with q → −q** (p → −p with it), so a value of a is quoted for a stated q; a test
+//!   against an implementation that takes q from an SVD should compare |a| (or fix the
+//!   orientation of q first).
+//! * Branch point (pitchfork) cubic coefficient, as in `bifurcation::normal_forms`:
+//!   `c = ⅙⟨p, C(q,q,q) + 3B(q, h₂)⟩` with |q| = 1, ⟨p,q⟩ = 1, A h₂ = −B(q,q) (when
+//!   ⟨p,B(q,q)⟩ = 0), ⟨p,h₂⟩ = 0; invariant under q → −q; c < 0 supercritical.
+//! * First Lyapunov coefficient (Kuznetsov §3.5 and §5.4): with A q = iω q, Aᵀ p = −iω p,
 //!   ⟨p, q⟩ = 1 **and ⟨q, q⟩ = 1**,
 //!   `l₁ = (1/(2ω)) Re(⟨p, C(q,q,q̄)⟩ − 2⟨p, B(q, A⁻¹B(q,q̄))⟩ + ⟨p, B(q̄, (2iωI − A)⁻¹B(q,q))⟩)`.
 //!   The value (not its sign) depends on the normalisation of q; every l₁ quoted here uses
@@ -187,7 +193,8 @@ impl VectorField for Fold {
 ///   (stable for the supercritical case, unstable for the subcritical one);
 /// * a branch point (BP) at (x, μ) = (0, 0): f = f_x = f_μ = 0, f_xx = 0, f_xμ = 1, f_μμ = 0,
 ///   so the two branch tangents are (ẋ, μ̇) = (0, 1) (trivial) and (1, 0) (nontrivial);
-/// * along the nontrivial branch, d²μ/dx² = −2s at x = 0; B(u,v) = 6s x uv, C = 6s uvw.
+/// * along the nontrivial branch, d²μ/dx² = −2s at x = 0; B(u,v) = 6s x uv, C = 6s uvw;
+/// * pitchfork cubic coefficient c = ⅙C(1,1,1) = s (−1 supercritical, +1 subcritical).
 #[derive(Debug, Clone, Copy)]
 pub struct Pitchfork {
     /// Coefficient of x³: −1 supercritical, +1 subcritical.
@@ -437,8 +444,11 @@ impl VectorField for HopfNormalForm {
 /// * origin O is an equilibrium for all parameters; its Jacobian has eigenvalue −b and the
 ///   roots of λ² + (σ+1)λ + σ(1 − r), so det J(O) = bσ(r − 1) and there is a **branch point
 ///   (symmetric pitchfork, Z₂: (x,y,z) → (−x,−y,z)) at r = 1**, where also ∂f/∂r = (0, x, 0)
-///   vanishes at O. Eigenvalues at the BP: 0, −(σ+1), −b; null vector (1, 1, 0). The
-///   pitchfork is supercritical (C± exist for r > 1 and are stable for 1 < r < r_H);
+///   vanishes at O. Eigenvalues at the BP: 0, −(σ+1), −b; null vector q = (1, 1, 0)/√2,
+///   left null vector ∝ (1, σ, 0). ⟨p, B(q,q)⟩ = 0 and the **pitchfork cubic coefficient is
+///   c = −σ/(2b(1+σ))** (σ = 10, b = 8/3: −15/88 = −0.17045…), supercritical: C± exist for
+///   r > 1 (and are stable for 1 < r < r_H). Hand check: B(q,q) = (0,0,1), h₂ = (0,0,1/b),
+///   B(q,h₂) = (0, −1/(√2 b), 0), p = √2/(1+σ)·(1, σ, 0);
 /// * for r > 1 the equilibria C± = (±√(b(r−1)), ±√(b(r−1)), r − 1), with characteristic
 ///   polynomial λ³ + (σ+b+1)λ² + b(r+σ)λ + 2bσ(r−1);
 /// * **Hopf of C± at r_H = σ(σ+b+3)/(σ−b−1)** (needs σ > b + 1), with eigenvalues ±iω,
@@ -466,6 +476,11 @@ impl Lorenz {
 
     /// r at the pitchfork of the origin.
     pub const PITCHFORK_R: f64 = 1.0;
+
+    /// Cubic coefficient of the pitchfork at r = 1: −σ/(2b(1+σ)).
+    pub fn pitchfork_coefficient(sigma: f64, b: f64) -> f64 {
+        -sigma / (2.0 * b * (1.0 + sigma))
+    }
 
     /// r_H = σ(σ+b+3)/(σ−b−1).
     pub fn hopf_r(sigma: f64, b: f64) -> f64 {
@@ -701,7 +716,7 @@ impl VectorField for Brusselator {
 // 6. Bogdanov–Takens normal form
 // ---------------------------------------------------------------------------------------------
 
-/// Bogdanov–Takens normal form (Kuznetsov (8.52)), states `[x, y]`, parameters
+/// Bogdanov–Takens normal form (Kuznetsov §8.4), states `[x, y]`, parameters
 /// `[beta1, beta2]`, with s = ±1 ([`BogdanovTakens::new`]):
 ///
 /// ẋ = y,  ẏ = β₁ + β₂x + x² + s x y.
@@ -855,7 +870,7 @@ impl VectorField for BogdanovTakens {
 ///   (β₁, β₂) = (−2x³, 3x²); fold normal form coefficient a = ½f_xx = −3x (convention
 ///   ẋ = μ + a x²), nonzero except at the cusp;
 /// * for fixed β₂ > 0, continuation in β₁ has two folds, at β₁ = ∓2(β₂/3)^{3/2} with
-///   x = ±√(β₂/3); for β₂ < 0 there are none;
+///   x = ±√(β₂/3); for β₂ < 0 there are none (a = −3x is for q = +1; see the module docs);
 /// * **cusp point at (β₁, β₂) = (0, 0)**, x = 0: f = f_x = f_xx = 0, cusp coefficient
 ///   c = (1/6)⟨p, C(q,q,q)⟩ = −1 (q = p = 1);
 /// * B(u,v) = −6x uv, C(u,v,w) = −6uvw.

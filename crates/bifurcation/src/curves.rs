@@ -114,7 +114,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     fn linearize(
         &self,
         z: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DMatrix<f64>, DMatrix<f64>), String> {
+    ) -> Result<Derivatives, String> {
         let n = self.n();
         let p = self.params(z);
         let x = &z.as_slice()[..n];

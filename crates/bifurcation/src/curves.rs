@@ -111,10 +111,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         p
     }
 
-    fn linearize(
-        &self,
-        z: &DVector<f64>,
-    ) -> Result<Derivatives, String> {
+    fn linearize(&self, z: &DVector<f64>) -> Result<Derivatives, String> {
         let n = self.n();
         let p = self.params(z);
         let x = &z.as_slice()[..n];
@@ -146,7 +143,12 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     }
 
     fn g_at(&self, z: &DVector<f64>, borders: &Borders) -> Result<f64, String> {
-        let (_, jx, _) = self.linearize(z)?;
+        let n = self.n();
+        let mut f = vec![0.0; n];
+        let mut jx = DMatrix::zeros(n, n);
+        self.field
+            .jacobian(&z.as_slice()[..n], &self.params(z), &mut f, &mut jx)
+            .map_err(|e| e.0)?;
         self.g(&jx, borders)
             .map(|r| r.0)
             .ok_or_else(|| "singular bordered matrix".into())

@@ -33,6 +33,11 @@ enum Command {
         after_help = "Example:\n  slosh continue slosh_vehicle --vary eps --from 0.05 --to 0.6 --switch\n  slosh continue slosh_vehicle --vary beta --from 0 --to 4 --format json --out branch.json"
     )]
     Continue(commands::continuation::Args),
+    /// Trace stability boundaries (fold or branch-point curves) in two parameters.
+    #[command(
+        after_help = "Example:\n  slosh boundary slosh_vehicle --vary eps,beta --range beta=0.05:4 --family kbar=5,10,15,20\n  slosh boundary slosh_vehicle --vary kbar,lambda --range kbar=0:40 --range lambda=1:40 --family eps=0.1,0.2,0.3,0.4"
+    )]
+    Boundary(commands::boundary::Args),
 }
 
 /// A failure to report: the message, and the exit code (2 for bad input, 1 otherwise).
@@ -66,10 +71,12 @@ fn main() -> ExitCode {
         Command::Model(args) => commands::model::run(&args),
         Command::Eval(args) => commands::eval::run(&args),
         Command::Continue(args) => commands::continuation::run(&args),
+        Command::Boundary(args) => commands::boundary::run(&args),
     };
     match result {
         Ok(text) => {
-            print!("{text}");
+            // A closed pipe (`slosh ... | head`) is not an error of ours.
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
             ExitCode::SUCCESS
         }
         Err(failure) => {

@@ -285,3 +285,112 @@ fn continue_rejects_bad_ranges() {
         "no branch point",
     );
 }
+
+#[test]
+fn boundary_traces_the_papers_stability_boundaries_on_s_equal_zero() {
+    let v = json(&slosh(&[
+        "boundary",
+        "slosh_vehicle",
+        "--vary",
+        "eps,beta",
+        "--range",
+        "beta=0.05:4",
+        "--range",
+        "eps=0:0.95",
+        "--family",
+        "kbar=5,10,15,20",
+        "--format",
+        "json",
+    ]));
+    let curves = v["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 4);
+    for c in curves {
+        assert_eq!(c["kind"], "BP");
+        let points = c["points"].as_array().unwrap();
+        assert!(points.len() > 20);
+        for pt in points {
+            let q = &pt["params"];
+            let (eps, beta, kbar, lambda) = (
+                q["eps"].as_f64().unwrap(),
+                q["beta"].as_f64().unwrap(),
+                q["kbar"].as_f64().unwrap(),
+                q["lambda"].as_f64().unwrap(),
+            );
+            let s = kbar - eps * lambda * beta / (1.0 - eps);
+            assert!(
+                s.abs() < 1e-10 * kbar,
+                "S = {s} at eps={eps}, beta={beta}, kbar={kbar}"
+            );
+        }
+    }
+    let v = json(&slosh(&[
+        "boundary",
+        "slosh_vehicle",
+        "--vary",
+        "kbar,lambda",
+        "--range",
+        "kbar=0.5:40",
+        "--range",
+        "lambda=1:40",
+        "--family",
+        "eps=0.1,0.2,0.3,0.4",
+        "--format",
+        "json",
+    ]));
+    for c in v["curves"].as_array().unwrap() {
+        for pt in c["points"].as_array().unwrap() {
+            let q = &pt["params"];
+            let (eps, beta, kbar, lambda) = (
+                q["eps"].as_f64().unwrap(),
+                q["beta"].as_f64().unwrap(),
+                q["kbar"].as_f64().unwrap(),
+                q["lambda"].as_f64().unwrap(),
+            );
+            let s = kbar - eps * lambda * beta / (1.0 - eps);
+            assert!(
+                s.abs() < 1e-10 * kbar.max(1.0),
+                "S = {s} at kbar={kbar}, lambda={lambda}, eps={eps}"
+            );
+        }
+    }
+}
+
+#[test]
+fn boundary_rejects_bad_input() {
+    fails_with(
+        &["boundary", "slosh_vehicle", "--vary", "eps"],
+        2,
+        "give two parameters",
+    );
+    fails_with(
+        &["boundary", "slosh_vehicle", "--vary", "eps,beta"],
+        2,
+        "give --range beta=LO:HI",
+    );
+    fails_with(
+        &[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=4:0",
+        ],
+        2,
+        "lower bound must be below",
+    );
+    fails_with(
+        &[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0:4",
+            "--family",
+            "kbar=x",
+        ],
+        2,
+        "not a number",
+    );
+}

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod boundary;
 pub mod continuation;
 pub mod eval;
 pub mod model;

@@ -12,8 +12,10 @@
 //!   g = 0, ⟨c, x − x_prev⟩ = 0 for (x, μ₁, μ₂, a), whose Jacobian is regular there; its
 //!   solutions have a = 0, which every point reports.
 //!
-//! The derivatives of g are central differences of g (exact derivatives of the field are used
-//! for everything else); the residual tolerance, not the Jacobian, sets the accuracy.
+//! The derivative of g is −wᵀ(∂A/∂z)v with the null vectors v, w of the bordered system; the
+//! second derivatives in it are central differences of the exact Jacobian (two Jacobians for
+//! all state directions, two per parameter). The residual tolerance, not the Jacobian, sets
+//! the accuracy of the points.
 
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
@@ -117,12 +119,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let x = &z.as_slice()[..n];
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
-        self.field
-            .jacobian(x, &p, &mut f, &mut jx)
-            .map_err(|e| e.0)?;
         let mut jp = DMatrix::zeros(n, p.len());
         self.field
-            .parameter_jacobian(x, &p, &mut jp)
+            .jacobians(x, &p, &mut f, &mut jx, &mut jp)
             .map_err(|e| e.0)?;
         Ok((DVector::from_vec(f), jx, jp))
     }
@@ -181,13 +180,31 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 .copy_from(&borders.c.transpose());
         }
         res[n] = g;
-        // ∂g/∂z by central differences of g over x and the two parameters.
-        for k in 0..n + 2 {
-            let h = 1e-6 * (1.0 + z[k].abs());
-            let (mut zp, mut zm) = (z.clone(), z.clone());
-            zp[k] += h;
-            zm[k] -= h;
-            jac[(n, k)] = (self.g_at(&zp, borders)? - self.g_at(&zm, borders)?) / (2.0 * h);
+        // ∂g/∂z = −wᵀ (∂A/∂z) v. Along x, (∂A/∂x)·v is the directional derivative of the
+        // Jacobian along v (a central difference of two Jacobians gives all n components);
+        // along each parameter a central difference of the Jacobian in that parameter.
+        let (_, v, w) = self.g(&jx, borders).ok_or("singular bordered matrix")?;
+        let x = &z.as_slice()[..n];
+        let p = self.params(z);
+        let jacobian_at = |x: &[f64], p: &[f64]| -> Result<DMatrix<f64>, String> {
+            let mut f = vec![0.0; n];
+            let mut j = DMatrix::zeros(n, n);
+            self.field.jacobian(x, p, &mut f, &mut j).map_err(|e| e.0)?;
+            Ok(j)
+        };
+        let h = 1e-6 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / v.norm().max(1e-300);
+        let xp: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a + h * b).collect();
+        let xm: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a - h * b).collect();
+        let directional = (jacobian_at(&xp, &p)? - jacobian_at(&xm, &p)?) / (2.0 * h);
+        let gx = -(directional.transpose() * &w);
+        jac.view_mut((n, 0), (1, n)).copy_from(&gx.transpose());
+        for (j, &index) in self.indices.iter().enumerate() {
+            let hp = 1e-6 * (1.0 + p[index].abs());
+            let (mut pp, mut pm) = (p.clone(), p.clone());
+            pp[index] += hp;
+            pm[index] -= hp;
+            let d = (jacobian_at(x, &pp)? - jacobian_at(x, &pm)?) / (2.0 * hp);
+            jac[(n, n + j)] = -w.dot(&(d * &v));
         }
         Ok((res, jac))
     }

@@ -182,12 +182,9 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         let p = self.params_at(u[n]);
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
-        self.field
-            .jacobian(&u.as_slice()[..n], &p, &mut f, &mut jx)
-            .map_err(|e| e.to_string())?;
         let mut jp = DMatrix::zeros(n, p.len());
         self.field
-            .parameter_jacobian(&u.as_slice()[..n], &p, &mut jp)
+            .jacobians(&u.as_slice()[..n], &p, &mut f, &mut jx, &mut jp)
             .map_err(|e| e.to_string())?;
         let mut hu = DMatrix::zeros(n, n + 1);
         hu.view_mut((0, 0), (n, n)).copy_from(&jx);
@@ -394,9 +391,10 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                     continue;
                 }
             };
-            // Stop exactly at a bound of the parameter.
+            // Stop exactly at a bound of the parameter (a step landing on it stops there too,
+            // rather than computing the same point again as the end point).
             let mu = next.u[n];
-            if mu > options.max || mu < options.min {
+            if mu >= options.max || mu <= options.min {
                 let bound = if mu > options.max {
                     options.max
                 } else {
@@ -542,11 +540,20 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             .into_iter()
             .enumerate()
         {
-            let product = a.tests[k] * b.tests[k];
-            if product.is_nan() || product >= 0.0 {
+            let (ta, tb) = (a.tests[k], b.tests[k]);
+            // A test function exactly zero at b (a step or a bound landing on the point, as on
+            // a trivial branch with round steps) is a zero at b; one exactly zero at a was
+            // reported with the previous interval (or a is the start).
+            let at_b = tb == 0.0 && ta != 0.0 && ta.is_finite();
+            if !(ta * tb < 0.0 || at_b) {
                 continue;
             }
-            let Some(located) = self.locate(a, b, k, options) else {
+            let located = if at_b {
+                Some(b.clone())
+            } else {
+                self.locate(a, b, k, options)
+            };
+            let Some(located) = located else {
                 continue;
             };
             if kind == SpecialKind::HB && !is_hopf(&located.eigenvalues) {

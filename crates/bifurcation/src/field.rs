@@ -50,6 +50,19 @@ pub trait VectorField {
         jp: &mut DMatrix<f64>,
     ) -> Result<(), FieldError>;
 
+    /// f, ∂f/∂x and ∂f/∂p together; override when computing them at once is cheaper.
+    fn jacobians(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.jacobian(x, p, out, jx)?;
+        self.parameter_jacobian(x, p, jp)
+    }
+
     /// The second derivative B(u, v) = Σ ∂²f/∂xⱼ∂xₖ uⱼ vₖ; by default a central difference of
     /// the Jacobian along u applied to v (error O(h²) with h scaled to x).
     fn hessian_product(

@@ -58,6 +58,19 @@ impl VectorField for ModelField<'_> {
             .map_err(field_error)
     }
 
+    fn jacobians(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.model
+            .jacobians(x, p, out, jx, Some(jp))
+            .map_err(field_error)
+    }
+
     fn parameter_jacobian(
         &self,
         x: &[f64],

@@ -395,7 +395,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             // rather than computing the same point again as the end point).
             let mu = next.u[n];
             if mu >= options.max || mu <= options.min {
-                let bound = if mu > options.max {
+                let bound = if mu >= options.max {
                     options.max
                 } else {
                     options.min

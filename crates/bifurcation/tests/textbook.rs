@@ -822,6 +822,11 @@ fn a_corrector_that_cannot_converge_is_a_reported_failure() {
         &options(-1.0, 2.0, -0.01, 0.1),
     );
     assert_counts(&branch, 1, 0, 0, "sharp fold, default min_step");
-    assert!(of_kind(&branch, SpecialKind::LP)[0].point.parameter.abs() <= 1e-10);
+    let lp = of_kind(&branch, SpecialKind::LP)[0];
+    assert!(lp.point.parameter.abs() <= 1e-10 && lp.point.state[0].abs() <= 1e-10);
+    // |a| = ½|f_xx| = 1/ε², here from the finite-difference default of B (exact up to rounding
+    // for a quadratic field).
+    let a = lp.coefficient.expect("fold coefficient");
+    assert!(rel(a.abs(), 1.0 / (epsilon * epsilon)) <= 1e-8, "a = {a}");
     assert_bound(&branch, 2.0, "sharp fold, default min_step");
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 use slosh_model::{Model, models};
-use slosh_suite::{Interval, Rng, Worst, derivative, sample_near};
+use slosh_suite::{Rng, Worst, derivative, random_parameters};
 
 /// Points per model.
 const POINTS: usize = 40;
@@ -11,28 +11,6 @@ const POINTS: usize = 40;
 const STEP: f64 = 1e-6;
 /// Agreement required, relative to max(1, |entry|).
 const TOLERANCE: f64 = 1e-6;
-
-fn interval(p: &slosh_model::ParameterInfo) -> Interval {
-    Interval {
-        min: p.min,
-        min_inclusive: p.min_inclusive,
-        max: p.max,
-        max_inclusive: p.max_inclusive,
-    }
-}
-
-/// Parameters near the defaults, inside their ranges.
-fn random_parameters(model: &dyn Model, rng: &mut Rng) -> Vec<f64> {
-    let info = model.info();
-    let p: Vec<f64> = info
-        .parameters
-        .iter()
-        .map(|pi| sample_near(rng, pi.default, &interval(pi), 0.2, 0.5))
-        .collect();
-    info.check_parameters(&p)
-        .unwrap_or_else(|e| panic!("{}: sampled parameters {p:?}: {e}", info.name));
-    p
-}
 
 /// A random state: positions in [-1.5, 1.5], velocities in [-2, 2].
 fn random_state(model: &dyn Model, rng: &mut Rng) -> Vec<f64> {
@@ -117,7 +95,7 @@ fn check_model(model: &dyn Model, seed: u64) {
         // d f / d p, one-sided at the edge of a parameter's range.
         for (col, pi) in info.parameters.iter().enumerate() {
             let h = STEP * p[col].abs().max(1.0);
-            let range = interval(pi);
+            let range = slosh_suite::Interval::from(pi);
             let fd = derivative(
                 &mut |x| {
                     let mut pp = p.clone();

@@ -5,7 +5,7 @@
 //! positions included.
 
 use slosh_model::{Model, find, models};
-use slosh_suite::{Interval, Rng, Worst, derivative4, residual_and_scale, sample_near};
+use slosh_suite::{Rng, Worst, derivative4, random_parameters, residual_and_scale};
 
 /// Points per model.
 const POINTS: usize = 100;
@@ -13,27 +13,6 @@ const POINTS: usize = 100;
 const STEP: f64 = 1e-4;
 /// Agreement required, relative to |dT/dt| + |dV/dt| + Σ |Q_i q̇_i|.
 const TOLERANCE: f64 = 1e-7;
-
-fn interval(p: &slosh_model::ParameterInfo) -> Interval {
-    Interval {
-        min: p.min,
-        min_inclusive: p.min_inclusive,
-        max: p.max,
-        max_inclusive: p.max_inclusive,
-    }
-}
-
-fn random_parameters(model: &dyn Model, rng: &mut Rng) -> Vec<f64> {
-    let info = model.info();
-    let p: Vec<f64> = info
-        .parameters
-        .iter()
-        .map(|pi| sample_near(rng, pi.default, &interval(pi), 0.2, 0.5))
-        .collect();
-    info.check_parameters(&p)
-        .unwrap_or_else(|e| panic!("{}: sampled parameters {p:?}: {e}", info.name));
-    p
-}
 
 /// Full coordinates: ignorable positions in [-5, 5], the others in [-1.5, 1.5]; velocities
 /// in [-2, 2].

@@ -239,6 +239,30 @@ impl Worst {
     }
 }
 
+impl From<&slosh_model::ParameterInfo> for Interval {
+    fn from(p: &slosh_model::ParameterInfo) -> Interval {
+        Interval {
+            min: p.min,
+            min_inclusive: p.min_inclusive,
+            max: p.max,
+            max_inclusive: p.max_inclusive,
+        }
+    }
+}
+
+/// Parameters of a model near their defaults (relative spread 0.2), inside their ranges.
+pub fn random_parameters(model: &dyn slosh_model::Model, rng: &mut Rng) -> Vec<f64> {
+    let info = model.info();
+    let p: Vec<f64> = info
+        .parameters
+        .iter()
+        .map(|pi| sample_near(rng, pi.default, &Interval::from(pi), 0.2, 0.5))
+        .collect();
+    info.check_parameters(&p)
+        .unwrap_or_else(|e| panic!("{}: sampled parameters {p:?}: {e}", info.name));
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,28 +302,4 @@ mod tests {
         let g = derivative4(&mut |h: f64| (0.3 + h).exp(), 1e-3);
         assert!((g - 0.3f64.exp()).abs() < 1e-10);
     }
-}
-
-impl From<&slosh_model::ParameterInfo> for Interval {
-    fn from(p: &slosh_model::ParameterInfo) -> Interval {
-        Interval {
-            min: p.min,
-            min_inclusive: p.min_inclusive,
-            max: p.max,
-            max_inclusive: p.max_inclusive,
-        }
-    }
-}
-
-/// Parameters of a model near their defaults (relative spread 0.2), inside their ranges.
-pub fn random_parameters(model: &dyn slosh_model::Model, rng: &mut Rng) -> Vec<f64> {
-    let info = model.info();
-    let p: Vec<f64> = info
-        .parameters
-        .iter()
-        .map(|pi| sample_near(rng, pi.default, &Interval::from(pi), 0.2, 0.5))
-        .collect();
-    info.check_parameters(&p)
-        .unwrap_or_else(|e| panic!("{}: sampled parameters {p:?}: {e}", info.name));
-    p
 }

@@ -127,7 +127,9 @@ fn generated_functions_have_the_expected_items() {
                 "generalized_forces",
                 "mass_forcing",
                 "residual_parameter_jacobian",
-                "residual_state_jacobians"
+                "residual_state_jacobians",
+                "solve_mass",
+                "solve_mass_columns"
             ],
             "items of `{}`",
             v.equations.model_name

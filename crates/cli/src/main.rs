@@ -40,10 +40,12 @@ enum Command {
     Boundary(commands::boundary::Args),
 }
 
-/// A failure to report: the message, and the exit code (2 for bad input, 1 otherwise).
+/// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
+/// was computed before it (printed to standard output, so that partial results are not lost).
 pub struct Failure {
     pub message: String,
     pub code: u8,
+    pub partial: String,
 }
 
 impl Failure {
@@ -52,6 +54,7 @@ impl Failure {
         Failure {
             message: message.to_string(),
             code: 2,
+            partial: String::new(),
         }
     }
 
@@ -60,6 +63,7 @@ impl Failure {
         Failure {
             message: message.to_string(),
             code: 1,
+            partial: String::new(),
         }
     }
 }
@@ -80,6 +84,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(failure) => {
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), failure.partial.as_bytes());
             eprintln!("error: {}", failure.message);
             ExitCode::from(failure.code)
         }

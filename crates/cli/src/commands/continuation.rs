@@ -145,11 +145,12 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         {
             return Err(Failure {
                 message: format!(
-                    "{text}continuation of branch {} stopped at {}={parameter}: {reason}; {suggestion}",
+                    "continuation of branch {} stopped at {}={parameter}: {reason}; {suggestion}",
                     k + 1,
                     args.vary
                 ),
                 code: 1,
+                partial: text,
             });
         }
     }

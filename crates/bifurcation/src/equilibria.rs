@@ -192,38 +192,45 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         Ok((DVector::from_vec(f), hu, jx))
     }
 
-    /// The unit tangent (null vector of [f_x f_μ]) oriented along `previous`.
-    fn tangent(hu: &DMatrix<f64>, previous: &DVector<f64>) -> Option<DVector<f64>> {
+    /// The unit tangent (null vector of [f_x f_μ]) oriented along `previous`, and the
+    /// determinant of [f_x f_μ; previousᵀ] from the same factorization. That determinant is
+    /// (previous·τ) det[f_x f_μ; τᵀ], so it has the sign of the branch-point test function.
+    fn tangent(hu: &DMatrix<f64>, previous: &DVector<f64>) -> Option<(DVector<f64>, f64)> {
         let n = hu.nrows();
         let mut a = DMatrix::zeros(n + 1, n + 1);
         a.view_mut((0, 0), (n, n + 1)).copy_from(hu);
         a.set_row(n, &previous.transpose());
         let mut rhs = DVector::zeros(n + 1);
         rhs[n] = 1.0;
+        let lu = a.lu();
+        let det = lu.determinant();
         // Exactly at a branch point the tangent is not unique: keep the previous one.
-        let Some(t) = a
-            .lu()
-            .solve(&rhs)
-            .filter(|t| t.iter().all(|x| x.is_finite()))
-        else {
-            return Some(previous.normalize());
+        let Some(t) = lu.solve(&rhs).filter(|t| t.iter().all(|x| x.is_finite())) else {
+            return Some((previous.normalize(), det));
         };
         let norm = t.norm();
         (norm > 0.0).then(|| {
             let t = t / norm;
-            if t.dot(previous) < 0.0 { -t } else { t }
+            (if t.dot(previous) < 0.0 { -t } else { t }, det)
         })
     }
 
-    fn solved(&self, u: DVector<f64>, previous_tangent: &DVector<f64>) -> Result<Solved, String> {
+    /// The point at `u` with its tangent, eigenvalues and test functions; `hu` is [f_x f_μ]
+    /// at `u` when the caller has it already.
+    fn solved(
+        &self,
+        u: DVector<f64>,
+        previous_tangent: &DVector<f64>,
+        hu: Option<DMatrix<f64>>,
+    ) -> Result<Solved, String> {
         let n = self.n();
-        let (_, hu, jx) = self.residual(&u)?;
-        let tangent = Self::tangent(&hu, previous_tangent)
+        let hu = match hu {
+            Some(hu) => hu,
+            None => self.residual(&u)?.1,
+        };
+        let jx: DMatrix<f64> = hu.columns(0, n).into();
+        let (tangent, det_bp) = Self::tangent(&hu, previous_tangent)
             .ok_or("the tangent is undefined (singular bordered Jacobian)")?;
-        let mut bordered = DMatrix::zeros(n + 1, n + 1);
-        bordered.view_mut((0, 0), (n, n + 1)).copy_from(&hu);
-        bordered.set_row(n, &tangent.transpose());
-        let det_bp = bordered.determinant();
         let eigenvalues: Vec<Complex<f64>> = jx.complex_eigenvalues().iter().copied().collect();
         let mut hopf = Complex::new(1.0, 0.0);
         for i in 0..eigenvalues.len() {
@@ -247,7 +254,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         tangent: &DVector<f64>,
         s: f64,
         options: &NewtonOptions,
-    ) -> Result<DVector<f64>, NewtonFailure> {
+    ) -> Result<(DVector<f64>, DMatrix<f64>), NewtonFailure> {
         let n = self.n();
         let predictor = from + tangent * s;
         let result = newton::solve(
@@ -264,7 +271,9 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             predictor,
             options,
         )?;
-        Ok(result.solution)
+        // The first n rows of the corrector's Jacobian are [f_x f_μ] at the solution.
+        let hu = result.jacobian.rows(0, n).into();
+        Ok((result.solution, hu))
     }
 
     fn point(&self, s: &Solved, arclength: f64) -> Point {
@@ -326,7 +335,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         let u0 = start.solution.insert_row(n, mu0);
         let mut e_mu = DVector::zeros(n + 1);
         e_mu[n] = options.initial_step.signum();
-        let mut current = self.solved(u0, &e_mu).map_err(|m| {
+        let mut current = self.solved(u0, &e_mu, None).map_err(|m| {
             StartError::NoEquilibrium(NewtonFailure::Evaluation {
                 iteration: 0,
                 message: m,
@@ -363,12 +372,12 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             .clamp(options.min_step, options.max_step);
         while branch.points.len() < options.max_points {
             let next = match self.correct(&current.u, &current.tangent, ds, &options.newton) {
-                Ok(u) => self
-                    .solved(u, &current.tangent)
-                    .map_err(|m| NewtonFailure::Evaluation {
+                Ok((u, hu)) => self.solved(u, &current.tangent, Some(hu)).map_err(|m| {
+                    NewtonFailure::Evaluation {
                         iteration: 0,
                         message: m,
-                    }),
+                    }
+                }),
                 Err(e) => Err(e),
             };
             let next = match next {
@@ -495,10 +504,10 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             direction = -direction;
         }
         let h = options.initial_step.abs().max(options.min_step);
-        let u = self
+        let (u, hu) = self
             .correct(&u_bp, &direction, h, &options.newton)
             .map_err(StartError::NoEquilibrium)?;
-        let mut first = self.solved(u, &direction).map_err(|m| {
+        let mut first = self.solved(u, &direction, Some(hu)).map_err(|m| {
             StartError::NoEquilibrium(NewtonFailure::Evaluation {
                 iteration: 0,
                 message: m,
@@ -521,10 +530,10 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         let mut e = DVector::zeros(n + 1);
         e[n] = 1.0;
         // Constraint μ = bound: the same corrector with the parameter direction as "tangent".
-        let u = self
+        let (u, hu) = self
             .correct(&from.u, &e, bound - from.u[n], &options.newton)
             .ok()?;
-        self.solved(u, &from.tangent).ok()
+        self.solved(u, &from.tangent, Some(hu)).ok()
     }
 
     /// Finds sign changes of the test functions between two consecutive points and locates them.
@@ -636,8 +645,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             } else {
                 0.5 * (lo.0 + hi.0)
             };
-            let u = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
-            let solved = self.solved(u, &a.tangent).ok()?;
+            let (u, hu) = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
+            let solved = self.solved(u, &a.tangent, Some(hu)).ok()?;
             let value = solved.tests[k];
             best = solved;
             if value == 0.0 {

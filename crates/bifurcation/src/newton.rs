@@ -62,6 +62,8 @@ pub struct NewtonResult {
     pub solution: DVector<f64>,
     pub iterations: usize,
     pub residual: f64,
+    /// The Jacobian at the solution (already evaluated by the last iteration).
+    pub jacobian: DMatrix<f64>,
 }
 
 /// Solves G(u) = 0 from `u0`, where `system(u)` returns G(u) and its Jacobian. A step that
@@ -88,6 +90,7 @@ where
                 solution: u,
                 iterations: iteration - 1,
                 residual,
+                jacobian: jac,
             });
         }
         let Some(step) = jac
@@ -103,6 +106,7 @@ where
                     solution: u,
                     iterations: iteration - 1,
                     residual,
+                    jacobian: jac,
                 });
             }
             return Err(NewtonFailure::SingularJacobian { iteration });
@@ -136,6 +140,7 @@ where
                 solution: u,
                 iterations: iteration,
                 residual,
+                jacobian: jac,
             });
         }
     }

@@ -569,6 +569,7 @@ pub fn functions_source(eq: &Equations) -> String {
         pub const ND: usize = #nd_lit;
 
         /// The mass matrix M(q) and the forcing F(q, q̇) of the equations M q̈ = F.
+        #[inline]
         pub fn mass_forcing(
             _q: &[f64; #nq_lit],
             _v: &[f64; #nq_lit],
@@ -583,6 +584,7 @@ pub fn functions_source(eq: &Equations) -> String {
         /// diagonal, U on and above it, and the reciprocals of U's diagonal), skipping what
         /// the structure of M makes trivial. False if a pivot is too small: then factor with
         /// pivoting instead.
+        #[inline]
         pub fn factor_mass(
             _mass: &[[f64; #nq_lit]; #nq_lit],
             _lu: &mut [[f64; #nq_lit]; #nq_lit],
@@ -591,7 +593,27 @@ pub fn functions_source(eq: &Equations) -> String {
             #factor
         }
 
+        /// q̈ = M⁻¹F in one pass (M, F, the structured factorization and the solve inlined
+        /// together); false if the factorization needs pivoting.
+        pub fn accelerations(
+            _q: &[f64; #nq_lit],
+            _v: &[f64; #nq_lit],
+            _p: &[f64; #np_lit],
+            _a: &mut [f64; #nq_lit],
+        ) -> bool {
+            let mut _mass = [[0.0; #nq_lit]; #nq_lit];
+            mass_forcing(_q, _v, _p, &mut _mass, _a);
+            let mut _lu = [[0.0; #nq_lit]; #nq_lit];
+            let mut _inv = [0.0; #nq_lit];
+            if !factor_mass(&_mass, &mut _lu, &mut _inv) {
+                return false;
+            }
+            solve_mass(&_lu, &_inv, _a);
+            true
+        }
+
         /// Solves M x = b in place with the factors of `factor_mass`.
+        #[inline]
         pub fn solve_mass(_lu: &[[f64; #nq_lit]; #nq_lit], _inv: &[f64; #nq_lit], _x: &mut [f64; #nq_lit]) {
             #solve_vector
         }
@@ -786,6 +808,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                             source: include_str!(concat!(env!("OUT_DIR"), #functions_file)),
                         },
                         mass_forcing,
+                        accelerations,
                         factor_mass,
                         solve_mass,
                         solve_mass_states: solve_mass_columns::<#nq>,

@@ -121,6 +121,7 @@ fn generated_functions_have_the_expected_items() {
                 "ND",
                 "NP",
                 "NQ",
+                "accelerations",
                 "derived_parameters",
                 "energies",
                 "factor_mass",

@@ -211,6 +211,8 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub info: ModelInfo,
     /// M(q) and F(q, q̇) with M q̈ = F.
     pub mass_forcing: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NQ]; NQ], &mut [f64; NQ]),
+    /// q̈ = M⁻¹F in one pass through the structured factorization; false if it needs pivoting.
+    pub accelerations: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [f64; NQ]) -> bool,
     /// Unpivoted LU factors of M that exploit its structure; false if a pivot is too small.
     pub factor_mass: fn(&[[f64; NQ]; NQ], &mut [[f64; NQ]; NQ], &mut [f64; NQ]) -> bool,
     /// Solves M x = b in place with the factors of `factor_mass`.
@@ -301,6 +303,10 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         v: &[f64; NQ],
         p: &[f64; NP],
     ) -> Result<[f64; NQ], EvalError> {
+        let mut a = [0.0; NQ];
+        if (self.accelerations)(q, v, p, &mut a) {
+            return finite(a.iter()).map(|_| a);
+        }
         let mut m = [[0.0; NQ]; NQ];
         let mut f = [0.0; NQ];
         (self.mass_forcing)(q, v, p, &mut m, &mut f);

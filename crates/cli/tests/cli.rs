@@ -133,7 +133,7 @@ fn model_shows_equations_and_code() {
     }
     let code = stdout(&slosh(&["model", "slosh_vehicle", "--code"]));
     assert!(code.contains("pub fn mass_forcing"));
-    assert!(code.contains("pub fn residual_state_jacobians"));
+    assert!(code.contains("pub fn residual_jacobians"));
 }
 
 fn fails_with(args: &[&str], code: i32, message: &str) {

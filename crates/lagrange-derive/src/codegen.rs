@@ -9,7 +9,7 @@ use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId, rational_to_f64
 use crate::mechanics::Equations;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet};
 
 /// How a symbol is read from the function's inputs: `theta = _q[2]`.
 struct Input {
@@ -56,12 +56,24 @@ impl<'g> BlockWriter<'g> {
         roots: &[ExprId],
         assign: impl Fn(usize, TokenStream) -> TokenStream,
     ) -> TokenStream {
+        Self::block_with_tail(graph, inputs, roots, assign, None)
+    }
+
+    /// Like `block`, with the assignments of the roots from index `tail.0` on wrapped in the
+    /// block opened by `tail.1` (such as `if let Some(x) = x`), so that they are optional.
+    fn block_with_tail(
+        graph: &'g Graph,
+        inputs: &[Input],
+        roots: &[ExprId],
+        assign: impl Fn(usize, TokenStream) -> TokenStream,
+        tail: Option<(usize, TokenStream)>,
+    ) -> TokenStream {
         let mut writer = BlockWriter {
             graph,
-            names: HashMap::new(),
+            names: HashMap::default(),
         };
         let reachable = graph.reachable(roots);
-        let mut uses: HashMap<ExprId, usize> = HashMap::new();
+        let mut uses: HashMap<ExprId, usize> = HashMap::default();
         for &id in &reachable {
             for child in graph.children(id) {
                 *uses.entry(child).or_default() += 1;
@@ -72,7 +84,7 @@ impl<'g> BlockWriter<'g> {
         }
         let mut statements = Vec::new();
         // Inputs that are used.
-        let used: std::collections::HashSet<SymbolId> = reachable
+        let used: FxHashSet<SymbolId> = reachable
             .iter()
             .filter_map(|&id| match graph.node(id) {
                 Node::Symbol(s) => Some(*s),
@@ -92,7 +104,7 @@ impl<'g> BlockWriter<'g> {
             writer.names.insert(id, name);
         }
         // Sines and cosines of the same argument, computed together.
-        let mut trig: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::new();
+        let mut trig: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::default();
         for &id in &reachable {
             match graph.node(id) {
                 Node::Func(Func::Sin, a) => trig.entry(*a).or_default().0 = Some(id),
@@ -100,15 +112,14 @@ impl<'g> BlockWriter<'g> {
                 _ => {}
             }
         }
-        let mut paired: HashMap<ExprId, (ExprId, ExprId)> = HashMap::new();
+        let mut paired: HashMap<ExprId, (ExprId, ExprId)> = HashMap::default();
         for &(s, c) in trig.values() {
             if let (Some(s), Some(c)) = (s, c) {
                 // Emitted where the first of the two would be.
                 paired.insert(s.min(c), (s, c));
             }
         }
-        let in_pair: std::collections::HashSet<ExprId> =
-            paired.values().flat_map(|&(s, c)| [s, c]).collect();
+        let in_pair: FxHashSet<ExprId> = paired.values().flat_map(|&(s, c)| [s, c]).collect();
         let mut counter = 0usize;
         let mut fresh = || {
             counter += 1;
@@ -137,9 +148,19 @@ impl<'g> BlockWriter<'g> {
                 writer.names.insert(id, name);
             }
         }
-        for (k, &r) in roots.iter().enumerate() {
+        let split = tail.as_ref().map_or(roots.len(), |(from, _)| *from);
+        for (k, &r) in roots.iter().enumerate().take(split) {
             let value = writer.render(r).tokens;
             statements.push(assign(k, value));
+        }
+        if let Some((from, opening)) = tail {
+            let optional: Vec<TokenStream> = roots
+                .iter()
+                .enumerate()
+                .skip(from)
+                .map(|(k, &r)| assign(k, writer.render(r).tokens))
+                .collect();
+            statements.push(quote!(#opening { #(#optional)* }));
         }
         quote!(#(#statements)*)
     }
@@ -525,14 +546,22 @@ pub fn functions_source(eq: &Equations) -> String {
 
     let mut rj_roots = eq.residual_q.clone();
     rj_roots.extend(&eq.residual_v);
-    let rj_body = BlockWriter::block(g, &all_inputs, &rj_roots, |k, value| {
-        if k < nq * nq {
-            matrix_assign("_rq", nq)(k, value)
-        } else {
-            matrix_assign("_rv", nq)(k - nq * nq, value)
-        }
-    });
-    let rp_body = BlockWriter::block(g, &all_inputs, &eq.residual_p, matrix_assign("_rp", np));
+    rj_roots.extend(&eq.residual_p);
+    let rj_body = BlockWriter::block_with_tail(
+        g,
+        &all_inputs,
+        &rj_roots,
+        |k, value| {
+            if k < nq * nq {
+                matrix_assign("_rq", nq)(k, value)
+            } else if k < 2 * nq * nq {
+                matrix_assign("_rv", nq)(k - nq * nq, value)
+            } else {
+                matrix_assign("_rp", np)(k - 2 * nq * nq, value)
+            }
+        },
+        Some((2 * nq * nq, quote!(if let Some(_rp) = _rp))),
+    );
 
     let energy_roots: Vec<ExprId> = [eq.kinetic, eq.potential, Some(eq.energy)]
         .iter()
@@ -627,29 +656,19 @@ pub fn functions_source(eq: &Equations) -> String {
             #solve_columns
         }
 
-        /// Derivatives of the residual R = F − M q̈ with respect to q and q̇, at the given q̈.
-        /// At q̈ = M⁻¹F: ∂q̈/∂q = M⁻¹ ∂R/∂q and ∂q̈/∂q̇ = M⁻¹ ∂R/∂q̇.
-        pub fn residual_state_jacobians(
+        /// Derivatives of the residual R = F − M q̈ with respect to q and q̇ and, if `_rp` is
+        /// given, p, at the given q̈. At q̈ = M⁻¹F: ∂q̈/∂q = M⁻¹ ∂R/∂q, ∂q̈/∂q̇ = M⁻¹ ∂R/∂q̇ and
+        /// ∂q̈/∂p = M⁻¹ ∂R/∂p (the (∂M/∂p)·q̈ term included).
+        pub fn residual_jacobians(
             _q: &[f64; #nq_lit],
             _v: &[f64; #nq_lit],
             _a: &[f64; #nq_lit],
             _p: &[f64; #np_lit],
             _rq: &mut [[f64; #nq_lit]; #nq_lit],
             _rv: &mut [[f64; #nq_lit]; #nq_lit],
+            _rp: Option<&mut [[f64; #np_lit]; #nq_lit]>,
         ) {
             #rj_body
-        }
-
-        /// The derivative ∂R/∂p of the residual R = F − M q̈ at the given q̈; at q̈ = M⁻¹F,
-        /// ∂q̈/∂p = M⁻¹ ∂R/∂p (the (∂M/∂p)·q̈ term included).
-        pub fn residual_parameter_jacobian(
-            _q: &[f64; #nq_lit],
-            _v: &[f64; #nq_lit],
-            _a: &[f64; #nq_lit],
-            _p: &[f64; #np_lit],
-            _rp: &mut [[f64; #np_lit]; #nq_lit],
-        ) {
-            #rp_body
         }
 
         /// Kinetic energy T, potential energy V (NaN when the spec gives only L) and the
@@ -813,8 +832,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                         solve_mass,
                         solve_mass_states: solve_mass_columns::<#nq>,
                         solve_mass_parameters: solve_mass_columns::<#np>,
-                        residual_state_jacobians,
-                        residual_parameter_jacobian,
+                        residual_jacobians,
                         energies,
                         generalized_forces,
                         derived_parameters,

@@ -127,8 +127,7 @@ fn generated_functions_have_the_expected_items() {
                 "factor_mass",
                 "generalized_forces",
                 "mass_forcing",
-                "residual_parameter_jacobian",
-                "residual_state_jacobians",
+                "residual_jacobians",
                 "solve_mass",
                 "solve_mass_columns"
             ],

@@ -220,18 +220,16 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     /// Solves M X = B in place for NQ, and for NP, right-hand sides.
     pub solve_mass_states: fn(&[[f64; NQ]; NQ], &[f64; NQ], &mut [[f64; NQ]; NQ]),
     pub solve_mass_parameters: fn(&[[f64; NQ]; NQ], &[f64; NQ], &mut [[f64; NP]; NQ]),
-    /// ∂R/∂q and ∂R/∂q̇ of R = F − M q̈ at given (q, q̇, q̈).
-    pub residual_state_jacobians: fn(
+    /// ∂R/∂q, ∂R/∂q̇ and (if asked for) ∂R/∂p of R = F − M q̈ at given (q, q̇, q̈).
+    pub residual_jacobians: fn(
         &[f64; NQ],
         &[f64; NQ],
         &[f64; NQ],
         &[f64; NP],
         &mut [[f64; NQ]; NQ],
         &mut [[f64; NQ]; NQ],
+        Option<&mut [[f64; NP]; NQ]>,
     ),
-    /// ∂R/∂p at given (q, q̇, q̈).
-    pub residual_parameter_jacobian:
-        fn(&[f64; NQ], &[f64; NQ], &[f64; NQ], &[f64; NP], &mut [[f64; NP]; NQ]),
     /// T, V and the Jacobi integral.
     pub energies: fn(&[f64; NQ], &[f64; NQ], &[f64; NP]) -> [f64; 3],
     /// Q(q, q̇).
@@ -330,12 +328,9 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         finite(a.iter())?;
         let mut rq = [[0.0; NQ]; NQ];
         let mut rv = [[0.0; NQ]; NQ];
-        (self.residual_state_jacobians)(q, v, &a, p, &mut rq, &mut rv);
-        let d_p = parameters.then(|| {
-            let mut rp = [[0.0; NP]; NQ];
-            (self.residual_parameter_jacobian)(q, v, &a, p, &mut rp);
-            self.solve_parameters(&lu, rp)
-        });
+        let mut rp = [[0.0; NP]; NQ];
+        (self.residual_jacobians)(q, v, &a, p, &mut rq, &mut rv, parameters.then_some(&mut rp));
+        let d_p = parameters.then(|| self.solve_parameters(&lu, rp));
         let j = FixedJacobians {
             accelerations: a,
             d_q: self.solve_states(&lu, rq),

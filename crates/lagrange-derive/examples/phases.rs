@@ -5,7 +5,11 @@ use std::time::Instant;
 fn main() {
     let path = std::env::args().nth(1).expect("usage: phases SPEC.toml");
     let text = std::fs::read_to_string(&path).expect("readable spec");
-    for _ in 0..3 {
+    for _ in 0..std::env::var("PHASES_REPEAT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3)
+    {
         let t0 = Instant::now();
         let spec = lagrange_derive::spec::parse_spec(&path, "model", &text).expect("valid spec");
         let t1 = Instant::now();

@@ -7,9 +7,10 @@
 
 use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId, rational_to_f64};
 use crate::mechanics::Equations;
-use proc_macro2::{Ident, Literal, TokenStream};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet};
+use syn::{BinOp, Expr, Pat, Stmt};
 
 /// How a symbol is read from the function's inputs: `theta = _q[2]`.
 struct Input {
@@ -18,56 +19,172 @@ struct Input {
     index: usize,
 }
 
-/// Rendered expression with its binding strength: 1 sum, 2 product or negation, 3 atom.
-struct Rendered {
-    tokens: TokenStream,
-    strength: u8,
-}
-
-impl Rendered {
-    fn atom(tokens: TokenStream) -> Rendered {
-        Rendered {
-            tokens,
-            strength: 3,
-        }
-    }
-
-    /// The tokens, parenthesized if they bind weaker than `needed`.
-    fn at_least(self, needed: u8) -> TokenStream {
-        if self.strength >= needed {
-            self.tokens
-        } else {
-            let t = self.tokens;
-            quote!((#t))
-        }
+/// How strongly an expression binds: 1 sum, 2 product or negation, 3 atom.
+///
+/// Expressions are built as `syn` syntax trees, not token streams: re-parsing thousands of
+/// generated operators was most of the generation time.
+fn strength(e: &Expr) -> u8 {
+    match e {
+        Expr::Binary(b) if matches!(b.op, BinOp::Add(_) | BinOp::Sub(_)) => 1,
+        Expr::Binary(_) | Expr::Unary(_) => 2,
+        _ => 3,
     }
 }
 
-/// Emits the body that evaluates `roots` and hands each to `assign`.
+/// The expression, parenthesized if it binds weaker than `needed`.
+fn at_least(e: Expr, needed: u8) -> Expr {
+    if strength(&e) >= needed {
+        e
+    } else {
+        Expr::Paren(syn::ExprParen {
+            attrs: Vec::new(),
+            paren_token: Default::default(),
+            expr: Box::new(e),
+        })
+    }
+}
+
+fn path(name: &Ident) -> Expr {
+    Expr::Path(syn::ExprPath {
+        attrs: Vec::new(),
+        qself: None,
+        path: name.clone().into(),
+    })
+}
+
+fn binary(left: Expr, op: BinOp, right: Expr) -> Expr {
+    Expr::Binary(syn::ExprBinary {
+        attrs: Vec::new(),
+        left: Box::new(left),
+        op,
+        right: Box::new(right),
+    })
+}
+
+/// Applies `f` to the leading factor of a product (`a` in `a * b / c`) or to an atom, so that
+/// the result reads, and rounds, like the product written out left to right: `-2.0 * x * y`.
+fn on_leading_factor(e: Expr, f: impl FnOnce(Expr) -> Expr) -> Expr {
+    match e {
+        Expr::Binary(mut b) if matches!(b.op, BinOp::Mul(_) | BinOp::Div(_)) => {
+            let leading = std::mem::replace(&mut *b.left, Expr::Verbatim(TokenStream::new()));
+            *b.left = on_leading_factor(leading, f);
+            Expr::Binary(b)
+        }
+        e => f(e),
+    }
+}
+
+/// −e of a product or an atom (exact in floating point, whichever factor carries the sign).
+fn negate(e: Expr) -> Expr {
+    on_leading_factor(e, |lead| {
+        Expr::Unary(syn::ExprUnary {
+            attrs: Vec::new(),
+            op: syn::UnOp::Neg(Default::default()),
+            expr: Box::new(at_least(lead, 3)),
+        })
+    })
+}
+
+/// c·e of a product or an atom, written `c * e`.
+fn scale(c: Expr, e: Expr) -> Expr {
+    on_leading_factor(e, |lead| binary(c, BinOp::Mul(Default::default()), lead))
+}
+
+fn method_call(receiver: Expr, method: &str, args: Vec<Expr>) -> Expr {
+    Expr::MethodCall(syn::ExprMethodCall {
+        attrs: Vec::new(),
+        receiver: Box::new(receiver),
+        dot_token: Default::default(),
+        method: Ident::new(method, Span::call_site()),
+        turbofish: None,
+        paren_token: Default::default(),
+        args: args.into_iter().collect(),
+    })
+}
+
+fn number(x: f64) -> Expr {
+    Expr::Lit(syn::ExprLit {
+        attrs: Vec::new(),
+        lit: syn::Lit::new(Literal::f64_unsuffixed(x)),
+    })
+}
+
+/// `array[i][j]...`
+fn element(array: &str, indices: &[usize]) -> Expr {
+    let mut e = path(&Ident::new(array, Span::call_site()));
+    for &i in indices {
+        e = Expr::Index(syn::ExprIndex {
+            attrs: Vec::new(),
+            expr: Box::new(e),
+            bracket_token: Default::default(),
+            index: Box::new(Expr::Lit(syn::ExprLit {
+                attrs: Vec::new(),
+                lit: syn::Lit::new(Literal::usize_unsuffixed(i)),
+            })),
+        });
+    }
+    e
+}
+
+fn pattern(name: &Ident) -> Pat {
+    Pat::Ident(syn::PatIdent {
+        attrs: Vec::new(),
+        by_ref: None,
+        mutability: None,
+        ident: name.clone(),
+        subpat: None,
+    })
+}
+
+fn let_statement(pat: Pat, value: Expr) -> Stmt {
+    Stmt::Local(syn::Local {
+        attrs: Vec::new(),
+        let_token: Default::default(),
+        modifiers: Default::default(),
+        pat,
+        init: Some(syn::LocalInit {
+            eq_token: Default::default(),
+            expr: Box::new(value),
+            diverge: None,
+        }),
+        semi_token: Default::default(),
+    })
+}
+
+fn assign_statement(place: Expr, value: Expr) -> Stmt {
+    let assign = Expr::Assign(syn::ExprAssign {
+        attrs: Vec::new(),
+        left: Box::new(place),
+        eq_token: Default::default(),
+        right: Box::new(value),
+    });
+    Stmt::Expr(assign, Some(Default::default()))
+}
+
+/// The statements that evaluate a set of roots: the required ones, and those that assign the
+/// optional roots (see `BlockWriter::block`).
+struct Body {
+    required: Vec<Stmt>,
+    optional: Vec<Stmt>,
+}
+
+/// Emits the body that evaluates `roots` and stores root k into the place `place(k)`.
 struct BlockWriter<'g> {
     graph: &'g Graph,
     names: HashMap<ExprId, Ident>,
 }
 
 impl<'g> BlockWriter<'g> {
+    /// The roots from index `optional_from` on are assigned by separate statements, which the
+    /// caller wraps (in `if let Some(x) = x`, say) so that computing them is optional; the
+    /// shared subexpressions of all roots come first.
     fn block(
         graph: &'g Graph,
         inputs: &[Input],
         roots: &[ExprId],
-        assign: impl Fn(usize, TokenStream) -> TokenStream,
-    ) -> TokenStream {
-        Self::block_with_tail(graph, inputs, roots, assign, None)
-    }
-
-    /// Like `block`, with the assignments of the roots from index `tail.0` on wrapped in the
-    /// block opened by `tail.1` (such as `if let Some(x) = x`), so that they are optional.
-    fn block_with_tail(
-        graph: &'g Graph,
-        inputs: &[Input],
-        roots: &[ExprId],
-        assign: impl Fn(usize, TokenStream) -> TokenStream,
-        tail: Option<(usize, TokenStream)>,
-    ) -> TokenStream {
+        place: impl Fn(usize) -> Expr,
+        optional_from: usize,
+    ) -> Body {
         let mut writer = BlockWriter {
             graph,
             names: HashMap::default(),
@@ -82,7 +199,7 @@ impl<'g> BlockWriter<'g> {
         for &r in roots {
             *uses.entry(r).or_default() += 1;
         }
-        let mut statements = Vec::new();
+        let mut required = Vec::new();
         // Inputs that are used.
         let used: FxHashSet<SymbolId> = reachable
             .iter()
@@ -93,9 +210,10 @@ impl<'g> BlockWriter<'g> {
             .collect();
         for input in inputs.iter().filter(|i| used.contains(&i.symbol)) {
             let name = format_ident!("{}", graph.symbol_name(input.symbol));
-            let array = format_ident!("{}", input.array);
-            let index = Literal::usize_unsuffixed(input.index);
-            statements.push(quote!(let #name = #array[#index];));
+            required.push(let_statement(
+                pattern(&name),
+                element(input.array, &[input.index]),
+            ));
             let id = reachable
                 .iter()
                 .copied()
@@ -133,107 +251,105 @@ impl<'g> BlockWriter<'g> {
                 let Node::Func(_, arg) = graph.node(s) else {
                     unreachable!("paired nodes are sines")
                 };
-                let receiver = writer.render(*arg).at_least(3);
+                let receiver = at_least(writer.render(*arg), 3);
                 let (ns, nc) = (fresh(), fresh());
-                statements.push(quote!(let (#ns, #nc) = #receiver.sin_cos();));
+                let pair = Pat::Tuple(syn::PatTuple {
+                    attrs: Vec::new(),
+                    paren_token: Default::default(),
+                    elems: [pattern(&ns), pattern(&nc)].into_iter().collect(),
+                });
+                required.push(let_statement(
+                    pair,
+                    method_call(receiver, "sin_cos", Vec::new()),
+                ));
                 writer.names.insert(s, ns);
                 writer.names.insert(c, nc);
                 continue;
             }
             let is_leaf = matches!(graph.node(id), Node::Const(_) | Node::Symbol(_) | Node::Pi);
             if uses.get(&id).copied().unwrap_or(0) >= 2 && !is_leaf && !in_pair.contains(&id) {
-                let value = writer.render(id).tokens;
+                let value = writer.render(id);
                 let name = fresh();
-                statements.push(quote!(let #name = #value;));
+                required.push(let_statement(pattern(&name), value));
                 writer.names.insert(id, name);
             }
         }
-        let split = tail.as_ref().map_or(roots.len(), |(from, _)| *from);
-        for (k, &r) in roots.iter().enumerate().take(split) {
-            let value = writer.render(r).tokens;
-            statements.push(assign(k, value));
+        let mut optional = Vec::new();
+        for (k, &r) in roots.iter().enumerate() {
+            let statement = assign_statement(place(k), writer.render(r));
+            if k < optional_from {
+                required.push(statement);
+            } else {
+                optional.push(statement);
+            }
         }
-        if let Some((from, opening)) = tail {
-            let optional: Vec<TokenStream> = roots
-                .iter()
-                .enumerate()
-                .skip(from)
-                .map(|(k, &r)| assign(k, writer.render(r).tokens))
-                .collect();
-            statements.push(quote!(#opening { #(#optional)* }));
-        }
-        quote!(#(#statements)*)
+        Body { required, optional }
     }
 
-    fn render(&self, id: ExprId) -> Rendered {
+    fn render(&self, id: ExprId) -> Expr {
         if let Some(name) = self.names.get(&id) {
-            return Rendered::atom(quote!(#name));
+            return path(name);
         }
         let g = self.graph;
         match g.node(id) {
             Node::Const(c) => constant(c),
-            Node::Symbol(s) => {
-                let name = format_ident!("{}", g.symbol_name(*s));
-                Rendered::atom(quote!(#name))
-            }
-            Node::Pi => Rendered::atom(quote!(::core::f64::consts::PI)),
-            Node::Undefined => Rendered::atom(quote!(f64::NAN)),
+            Node::Symbol(s) => path(&format_ident!("{}", g.symbol_name(*s))),
+            Node::Pi => syn::parse_quote!(::core::f64::consts::PI),
+            Node::Undefined => syn::parse_quote!(f64::NAN),
             Node::Func(f, a) => {
-                let receiver = self.render(*a).at_least(3);
-                let method = format_ident!("{}", f.name());
-                Rendered::atom(quote!(#receiver.#method()))
+                let receiver = at_least(self.render(*a), 3);
+                method_call(receiver, f.name(), Vec::new())
             }
             Node::Pow(a, b) => {
-                let receiver = self.render(*a).at_least(3);
-                let exponent = self.render(*b).tokens;
-                Rendered::atom(quote!(#receiver.powf(#exponent)))
+                let receiver = at_least(self.render(*a), 3);
+                method_call(receiver, "powf", vec![self.render(*b)])
             }
             Node::Mul(c, factors) => self.product(c, factors),
             Node::Add(c, terms) => {
-                let mut tokens = TokenStream::new();
-                for (k, (w, t)) in terms.iter().enumerate() {
+                let mut sum: Option<Expr> = None;
+                for (w, t) in terms {
                     let magnitude = w.abs();
+                    let term = at_least(self.render(*t), 2);
                     let term = if magnitude.is_one() {
-                        self.render(*t).at_least(2)
+                        term
                     } else {
-                        let lit = literal(&magnitude);
-                        let t = self.render(*t).at_least(2);
-                        quote!(#lit * #t)
+                        scale(literal(&magnitude), term)
                     };
-                    tokens.extend(match (k == 0, w.is_negative()) {
-                        (true, false) => term,
-                        (true, true) => quote!(-#term),
-                        (false, false) => quote!(+ #term),
-                        (false, true) => quote!(- #term),
+                    sum = Some(match sum {
+                        None if w.is_negative() => negate(term),
+                        None => term,
+                        Some(s) if w.is_negative() => {
+                            binary(s, BinOp::Sub(Default::default()), term)
+                        }
+                        Some(s) => binary(s, BinOp::Add(Default::default()), term),
                     });
                 }
-                if !c.is_zero() {
-                    let lit = literal(&c.abs());
-                    tokens.extend(if c.is_negative() {
-                        quote!(- #lit)
-                    } else {
-                        quote!(+ #lit)
-                    });
-                }
-                Rendered {
-                    tokens,
-                    strength: 1,
+                let sum = sum.expect("a sum has terms");
+                if c.is_zero() {
+                    sum
+                } else if c.is_negative() {
+                    binary(sum, BinOp::Sub(Default::default()), literal(&c.abs()))
+                } else {
+                    binary(sum, BinOp::Add(Default::default()), literal(&c.abs()))
                 }
             }
         }
     }
 
-    fn power(&self, base: ExprId, n: i64) -> Rendered {
+    fn power(&self, base: ExprId, n: i64) -> Expr {
         let b = self.render(base);
         if n == 1 {
             return b;
         }
-        let receiver = b.at_least(3);
-        let n = Literal::i32_unsuffixed(n as i32);
-        Rendered::atom(quote!(#receiver.powi(#n)))
+        let receiver = at_least(b, 3);
+        let n = Expr::Lit(syn::ExprLit {
+            attrs: Vec::new(),
+            lit: syn::Lit::new(Literal::i32_unsuffixed(n as i32)),
+        });
+        method_call(receiver, "powi", vec![n])
     }
 
-    fn product(&self, c: &Rational, factors: &[(ExprId, i64)]) -> Rendered {
+    fn product(&self, c: &Rational, factors: &[(ExprId, i64)]) -> Expr {
         let magnitude = c.abs();
         let numerator: Vec<(ExprId, i64)> =
             factors.iter().copied().filter(|(_, n)| *n > 0).collect();
@@ -246,50 +362,37 @@ impl<'g> BlockWriter<'g> {
             // A single factor: `x`, `x.powi(3)` or `-x`.
             let (b, n) = numerator[0];
             let r = self.power(b, n);
-            return if c.is_negative() {
-                let t = r.at_least(3);
-                Rendered {
-                    tokens: quote!(-#t),
-                    strength: 2,
-                }
-            } else {
-                r
-            };
+            return if c.is_negative() { negate(r) } else { r };
         }
-        let mut tokens = TokenStream::new();
-        let mut first = true;
+        let mut product: Option<Expr> = None;
         if !magnitude.is_one() || numerator.is_empty() {
-            tokens.extend(literal(&magnitude));
-            first = false;
+            product = Some(literal(&magnitude));
         }
         for (b, n) in numerator {
-            if !first {
-                tokens.extend(quote!(*));
-            }
-            tokens.extend(self.power(b, n).at_least(2));
-            first = false;
-        }
-        if !denominator.is_empty() {
-            let single = denominator.len() == 1;
-            let mut den = TokenStream::new();
-            for (k, (b, n)) in denominator.into_iter().enumerate() {
-                if k > 0 {
-                    den.extend(quote!(*));
-                }
-                den.extend(self.power(b, n).at_least(if single { 3 } else { 2 }));
-            }
-            tokens.extend(if single {
-                quote!(/ #den)
-            } else {
-                quote!(/ (#den))
+            let factor = at_least(self.power(b, n), 2);
+            product = Some(match product {
+                None => factor,
+                Some(p) => binary(p, BinOp::Mul(Default::default()), factor),
             });
         }
-        if c.is_negative() {
-            tokens = quote!(-(#tokens));
+        let mut product = product.expect("a product has a factor or a coefficient");
+        if !denominator.is_empty() {
+            let single = denominator.len() == 1;
+            let mut den: Option<Expr> = None;
+            for (b, n) in denominator {
+                let factor = at_least(self.power(b, n), if single { 3 } else { 2 });
+                den = Some(match den {
+                    None => factor,
+                    Some(d) => binary(d, BinOp::Mul(Default::default()), factor),
+                });
+            }
+            let den = at_least(den.expect("a denominator has factors"), 3);
+            product = binary(product, BinOp::Div(Default::default()), den);
         }
-        Rendered {
-            tokens,
-            strength: 2,
+        if c.is_negative() {
+            negate(product)
+        } else {
+            product
         }
     }
 }
@@ -401,21 +504,13 @@ fn solve_body(structure: &[Vec<Structure>], columns: bool) -> TokenStream {
     quote!(let _ = (_lu, _inv); #(#statements)*)
 }
 
-fn literal(r: &Rational) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(rational_to_f64(r));
-    quote!(#lit)
+fn literal(r: &Rational) -> Expr {
+    number(rational_to_f64(r))
 }
 
-fn constant(c: &Rational) -> Rendered {
+fn constant(c: &Rational) -> Expr {
     let lit = literal(&c.abs());
-    if c.is_negative() {
-        Rendered {
-            tokens: quote!(-#lit),
-            strength: 2,
-        }
-    } else {
-        Rendered::atom(lit)
-    }
+    if c.is_negative() { negate(lit) } else { lit }
 }
 
 fn doc(text: &str) -> TokenStream {
@@ -503,17 +598,6 @@ pub fn functions_source(eq: &Equations) -> String {
         })
         .collect();
 
-    let matrix_assign = |name: &'static str, cols: usize| {
-        move |k: usize, value: TokenStream| {
-            let array = format_ident!("{}", name);
-            let (i, j) = (
-                Literal::usize_unsuffixed(k / cols),
-                Literal::usize_unsuffixed(k % cols),
-            );
-            quote!(#array[#i][#j] = #value;)
-        }
-    };
-
     let coordinate_list = eq
         .coordinates
         .iter()
@@ -535,32 +619,36 @@ pub fn functions_source(eq: &Equations) -> String {
 
     let mut mf_roots = eq.mass.clone();
     mf_roots.extend(&eq.forcing);
-    let mf_body = BlockWriter::block(g, &state_inputs(), &mf_roots, |k, value| {
-        if k < nq * nq {
-            matrix_assign("_mass", nq)(k, value)
-        } else {
-            let i = Literal::usize_unsuffixed(k - nq * nq);
-            quote!(_forcing[#i] = #value;)
-        }
-    });
+    let mf_body = BlockWriter::block(
+        g,
+        &state_inputs(),
+        &mf_roots,
+        |k| {
+            if k < nq * nq {
+                element("_mass", &[k / nq, k % nq])
+            } else {
+                element("_forcing", &[k - nq * nq])
+            }
+        },
+        mf_roots.len(),
+    );
 
     let mut rj_roots = eq.residual_q.clone();
     rj_roots.extend(&eq.residual_v);
     rj_roots.extend(&eq.residual_p);
-    let rj_body = BlockWriter::block_with_tail(
+    let rj_body = BlockWriter::block(
         g,
         &all_inputs,
         &rj_roots,
-        |k, value| {
-            if k < nq * nq {
-                matrix_assign("_rq", nq)(k, value)
-            } else if k < 2 * nq * nq {
-                matrix_assign("_rv", nq)(k - nq * nq, value)
-            } else {
-                matrix_assign("_rp", np)(k - 2 * nq * nq, value)
-            }
+        |k| {
+            let (array, k, cols) = match k / (nq * nq) {
+                0 => ("_rq", k, nq),
+                1 => ("_rv", k - nq * nq, nq),
+                _ => ("_rp", k - 2 * nq * nq, np),
+            };
+            element(array, &[k / cols, k % cols])
         },
-        Some((2 * nq * nq, quote!(if let Some(_rp) = _rp))),
+        2 * nq * nq,
     );
 
     let energy_roots: Vec<ExprId> = [eq.kinetic, eq.potential, Some(eq.energy)]
@@ -569,22 +657,30 @@ pub fn functions_source(eq: &Equations) -> String {
         .copied()
         .collect();
     let has_tv = eq.kinetic.is_some();
-    let energy_body = BlockWriter::block(g, &state_inputs(), &energy_roots, |k, value| {
-        let k = if has_tv { k } else { 2 };
-        let k = Literal::usize_unsuffixed(k);
-        quote!(_energies[#k] = #value;)
-    });
+    let energy_body = BlockWriter::block(
+        g,
+        &state_inputs(),
+        &energy_roots,
+        |k| element("_energies", &[if has_tv { k } else { 2 }]),
+        energy_roots.len(),
+    );
 
-    let q_body = BlockWriter::block(g, &state_inputs(), &eq.generalized_forces, |k, value| {
-        let k = Literal::usize_unsuffixed(k);
-        quote!(_out[#k] = #value;)
-    });
+    let q_body = BlockWriter::block(
+        g,
+        &state_inputs(),
+        &eq.generalized_forces,
+        |k| element("_out", &[k]),
+        eq.generalized_forces.len(),
+    );
 
     let derived_roots: Vec<ExprId> = eq.derived.iter().map(|(_, e)| *e).collect();
-    let d_body = BlockWriter::block(g, &parameters, &derived_roots, |k, value| {
-        let k = Literal::usize_unsuffixed(k);
-        quote!(_out[#k] = #value;)
-    });
+    let d_body = BlockWriter::block(
+        g,
+        &parameters,
+        &derived_roots,
+        |k| element("_out", &[k]),
+        derived_roots.len(),
+    );
 
     let (factor, structure) = factor_body(eq);
     let solve_vector = solve_body(&structure, false);
@@ -606,7 +702,7 @@ pub fn functions_source(eq: &Equations) -> String {
             _mass: &mut [[f64; #nq_lit]; #nq_lit],
             _forcing: &mut [f64; #nq_lit],
         ) {
-            #mf_body
+            mass_forcing_body!();
         }
 
         /// LU factors of the mass matrix without pivoting (L below the diagonal with unit
@@ -668,14 +764,17 @@ pub fn functions_source(eq: &Equations) -> String {
             _rv: &mut [[f64; #nq_lit]; #nq_lit],
             _rp: Option<&mut [[f64; #np_lit]; #nq_lit]>,
         ) {
-            #rj_body
+            residual_body!();
+            if let Some(_rp) = _rp {
+                residual_parameter_body!();
+            }
         }
 
         /// Kinetic energy T, potential energy V (NaN when the spec gives only L) and the
         /// Jacobi integral Σ q̇ ∂L/∂q̇ − L.
         pub fn energies(_q: &[f64; #nq_lit], _v: &[f64; #nq_lit], _p: &[f64; #np_lit]) -> [f64; 3] {
             let mut _energies = [f64::NAN; 3];
-            #energy_body
+            energies_body!();
             _energies
         }
 
@@ -686,17 +785,52 @@ pub fn functions_source(eq: &Equations) -> String {
             _p: &[f64; #np_lit],
             _out: &mut [f64; #nq_lit],
         ) {
-            #q_body
+            generalized_forces_body!();
         }
 
         /// Derived parameters of this parameter set, from the parameters.
         pub fn derived_parameters(_p: &[f64; #np_lit]) -> [f64; #nd_lit] {
             let mut _out = [0.0; #nd_lit];
-            #d_body
+            derived_parameters_body!();
             _out
         }
     };
-    format_tokens(tokens)
+    let mut file: syn::File = syn::parse2(tokens).expect("generated code is valid Rust");
+    let mut bodies: HashMap<String, Vec<Stmt>> = HashMap::default();
+    bodies.insert("mass_forcing_body".into(), mf_body.required);
+    bodies.insert("residual_body".into(), rj_body.required);
+    bodies.insert("residual_parameter_body".into(), rj_body.optional);
+    bodies.insert("energies_body".into(), energy_body.required);
+    bodies.insert("generalized_forces_body".into(), q_body.required);
+    bodies.insert("derived_parameters_body".into(), d_body.required);
+    for item in &mut file.items {
+        if let syn::Item::Fn(f) = item {
+            splice(&mut f.block.stmts, &mut bodies);
+        }
+    }
+    assert!(bodies.is_empty(), "every body has its place");
+    prettyplease::unparse(&file)
+}
+
+/// Replaces each marker statement `name!();` by the statements `bodies[name]`, also inside
+/// `if` blocks.
+fn splice(statements: &mut Vec<Stmt>, bodies: &mut HashMap<String, Vec<Stmt>>) {
+    for statement in std::mem::take(statements) {
+        match statement {
+            Stmt::Macro(m) if m.mac.path.get_ident().is_some() => {
+                let name = m.mac.path.get_ident().expect("checked").to_string();
+                match bodies.remove(&name) {
+                    Some(body) => statements.extend(body),
+                    None => statements.push(Stmt::Macro(m)),
+                }
+            }
+            Stmt::Expr(Expr::If(mut e), semi) => {
+                splice(&mut e.then_branch.stmts, bodies);
+                statements.push(Stmt::Expr(Expr::If(e), semi));
+            }
+            other => statements.push(other),
+        }
+    }
 }
 
 fn format_tokens(tokens: TokenStream) -> String {

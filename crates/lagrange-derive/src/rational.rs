@@ -16,13 +16,23 @@ pub struct Rational {
     den: i128,
 }
 
-fn gcd(mut a: i128, mut b: i128) -> i128 {
-    a = a.abs();
-    b = b.abs();
-    while b != 0 {
-        (a, b) = (b, a % b);
+/// Greatest common divisor of |a| and |b| (Stein's binary algorithm: no 128-bit divisions,
+/// which dominated the cost of rational arithmetic). Neither argument may be `i128::MIN`.
+fn gcd(a: i128, b: i128) -> i128 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
+    if a == 0 || b == 0 {
+        return (a | b) as i128;
     }
-    a
+    let shift = (a | b).trailing_zeros();
+    a >>= a.trailing_zeros();
+    while b != 0 {
+        b >>= b.trailing_zeros();
+        if a > b {
+            (a, b) = (b, a);
+        }
+        b -= a;
+    }
+    (a << shift) as i128
 }
 
 impl Rational {
@@ -35,6 +45,9 @@ impl Rational {
     pub fn new(num: i128, den: i128) -> Rational {
         if den == 0 || num == i128::MIN || den == i128::MIN {
             return Rational::OVERFLOW;
+        }
+        if den == 1 {
+            return Rational { num, den };
         }
         let g = gcd(num, den).max(1);
         let sign = if den < 0 { -1 } else { 1 };
@@ -195,6 +208,12 @@ impl Add for Rational {
         if self.is_overflow() || o.is_overflow() {
             return Rational::OVERFLOW;
         }
+        if self.den == 1 && o.den == 1 {
+            return self
+                .num
+                .checked_add(o.num)
+                .map_or(Rational::OVERFLOW, |n| Rational::new(n, 1));
+        }
         let g = gcd(self.den, o.den);
         let (a, b) = (self.den / g, o.den / g);
         let num = self
@@ -231,13 +250,20 @@ impl Mul for Rational {
         if self.is_overflow() || o.is_overflow() {
             return Rational::OVERFLOW;
         }
-        // Cross-reduce first so that the products stay small.
+        if self.den == 1 && o.den == 1 {
+            return self
+                .num
+                .checked_mul(o.num)
+                .map_or(Rational::OVERFLOW, |n| Rational::new(n, 1));
+        }
+        // Cross-reduce first so that the products stay small; the factors are then coprime,
+        // so the result is in lowest terms.
         let g1 = gcd(self.num, o.den).max(1);
         let g2 = gcd(o.num, self.den).max(1);
         let num = (self.num / g1).checked_mul(o.num / g2);
         let den = (self.den / g2).checked_mul(o.den / g1);
         match (num, den) {
-            (Some(n), Some(d)) => Rational::new(n, d),
+            (Some(num), Some(den)) if num != i128::MIN => Rational { num, den },
             _ => Rational::OVERFLOW,
         }
     }
@@ -296,7 +322,7 @@ impl AddAssign<&Rational> for Rational {
 
 #[cfg(test)]
 mod tests {
-    use super::Rational;
+    use super::{Rational, gcd};
 
     #[test]
     fn arithmetic_is_exact_and_reduced() {
@@ -330,5 +356,51 @@ mod tests {
         assert!(o.to_f64().is_nan());
         assert_eq!(Rational::from_decimal("1e300"), None);
         assert!(Rational::new(1, 3).pow(200).unwrap().is_overflow());
+    }
+
+    /// Euclid's algorithm, the reference for the binary one.
+    fn euclid(mut a: i128, mut b: i128) -> i128 {
+        (a, b) = (a.abs(), b.abs());
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    }
+
+    #[test]
+    fn binary_gcd_and_fast_paths_agree_with_reference_arithmetic() {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = |bits: u32| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> (64 - bits)) as i128 - (1i128 << (bits - 1))
+        };
+        for bits in [3, 8, 20, 40, 63] {
+            for _ in 0..2000 {
+                let (a, b) = (next(bits) * next(bits), next(bits));
+                assert_eq!(gcd(a, b), euclid(a, b), "gcd({a}, {b})");
+                let (p, q) = (Rational::new(a, 1), Rational::new(b, 1));
+                let (r, s) = (Rational::new(a, 7), Rational::new(b, 12));
+                for (u, v) in [(p, q), (p, s), (r, q), (r, s)] {
+                    let (un, ud, vn, vd) = (u.numer(), u.denom(), v.numer(), v.denom());
+                    let product = un.checked_mul(vn).zip(ud.checked_mul(vd));
+                    if let Some((n, d)) = product {
+                        assert_eq!(u * v, Rational::new(n, d), "{u} * {v}");
+                    }
+                    let sum = un
+                        .checked_mul(vd)
+                        .zip(vn.checked_mul(ud))
+                        .and_then(|(x, y)| x.checked_add(y))
+                        .zip(ud.checked_mul(vd));
+                    if let Some((n, d)) = sum {
+                        assert_eq!(u + v, Rational::new(n, d), "{u} + {v}");
+                    }
+                }
+            }
+        }
+        assert_eq!(gcd(0, 0), 0);
+        assert_eq!(gcd(0, -12), 12);
+        assert_eq!(gcd(i128::MAX, i128::MAX - 1), 1);
     }
 }

@@ -137,7 +137,7 @@ fn static_factor(eps: f64, beta: f64, kbar: f64, lambda: f64) -> f64 {
 
 #[test]
 fn stability_boundaries_in_eps_beta_lie_on_s_equal_zero() {
-    use bifurcation::{CurveContinuation, CurveKind, CurveOptions};
+    use bifurcation::{CurveContinuation, CurveEnd, CurveKind, CurveOptions};
     let model = find("slosh_vehicle").unwrap();
     let info = model.info();
     let field = ModelField::new(model);
@@ -185,7 +185,7 @@ fn stability_boundaries_in_eps_beta_lie_on_s_equal_zero() {
                 ..Default::default()
             };
             let c = curve.run(&bp.point.state, &options).unwrap();
-            assert!(c.failure.is_none(), "{:?}", c.failure);
+            assert_eq!(c.end, CurveEnd::Boundary, "{:?}", c.end);
             first_end.get_or_insert(c.points.last().unwrap().parameters);
             points.extend(c.points);
         }

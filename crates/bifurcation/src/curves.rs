@@ -1,34 +1,81 @@
-//! Two-parameter continuation of folds and branch points: stability boundaries.
+//! Two-parameter continuation of folds, branch points and Hopf points, with the codimension-two
+//! points on them.
 //!
-//! Both use the minimally augmented system (Govaerts; Kuznetsov §10.2): with A = f_x and the
-//! bordered matrix [A b; cᵀ 0], the scalar g defined by [A b; cᵀ 0] (v, g) = (0, 1) vanishes
-//! exactly where A is singular. The bordering vectors b, c are the left and right null vectors
-//! of A at the previous point, which keeps the bordered matrix well conditioned.
+//! Every curve uses a minimally augmented system (Govaerts; Kuznetsov §10.2): with A = f_x and
+//! bordering vectors b, c, the scalar g of [A − iωI b; cᴴ 0] (v, g) = (0, 1) vanishes exactly
+//! where A − iωI is singular. b and c are the left and right null vectors at the previous
+//! point, which keeps the bordered matrix well conditioned.
 //!
-//! - A fold curve solves f(x, μ₁, μ₂) = 0, g = 0 for (x, μ₁, μ₂).
+//! - A fold curve solves f(x, μ₁, μ₂) = 0, g = 0 (ω = 0) for (x, μ₁, μ₂).
+//! - A Hopf curve solves f = 0, Re g = Im g = 0 for (x, μ₁, μ₂, ω) (BifurcationKit's form).
 //! - A branch point of a branch that persists for all parameters (the symmetric branch of a
 //!   pitchfork, such as the trivial equilibrium of a Z₂-symmetric system) is a singular point of
 //!   {f = 0, g = 0}. It is regularized with an unfolding unknown a and a slice: f + a b = 0,
 //!   g = 0, ⟨c, x − x_prev⟩ = 0 for (x, μ₁, μ₂, a), whose Jacobian is regular there; its
 //!   solutions have a = 0, which every point reports.
 //!
-//! The derivative of g is −wᵀ(∂A/∂z)v with the null vectors v, w of the bordered system; the
-//! second derivatives in it are central differences of the exact Jacobian (two Jacobians for
-//! all state directions, two per parameter). The residual tolerance, not the Jacobian, sets
-//! the accuracy of the points.
+//! The derivative of g is −wᴴ(∂A/∂z)v with the null vectors v, w of the bordered system and its
+//! adjoint. Both (∂A/∂x)v and (∂A/∂μ)v are derivatives along v, of f_x and of f_μ: one central
+//! difference of the exact first derivatives at x ± hv gives them all (two more for the
+//! imaginary part of v on a Hopf curve). The residual tolerance, not this Jacobian, sets the
+//! accuracy of the points.
+//!
+//! Codimension-two points are zeros of test functions between consecutive points, located on
+//! the arclength like the special points of equilibria (MATCONT's test functions):
+//! - on a fold curve: cusp CP, ⟨w, B(v, v)⟩ = 0; Bogdanov–Takens BT, ⟨w, v⟩ = 0 (the zero
+//!   eigenvalue becomes double); zero-Hopf ZH, Π (λᵢ + λⱼ) = 0 over the other eigenvalues;
+//! - on a Hopf curve: BT, ω = 0 (where the curve ends: beyond it the equilibrium is a neutral
+//!   saddle); ZH, det A = 0; generalized Hopf GH, l₁ = 0; double Hopf HH, Π (λᵢ + λⱼ) = 0 over
+//!   the eigenvalues other than ±iω.
+//!
+//! A zero of a sum test where the summed pair is real is a neutral saddle, not a bifurcation,
+//! and is not reported.
 
+use crate::equilibria::SpecialKind;
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
-use nalgebra::{DMatrix, DVector};
+use crate::normal_forms;
+use crate::roots;
+use nalgebra::{Complex, ComplexField, DMatrix, DVector};
 use serde::Serialize;
+
+type C64 = Complex<f64>;
 
 /// Which singularity the curve follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum CurveKind {
-    /// Limit points (saddle-node bifurcations).
+    /// Limit points (saddle-node bifurcations), LP.
     Fold,
-    /// Branch points of a persistent (symmetric) branch.
+    /// Branch points of a persistent (symmetric) branch, BP.
     BranchPoint,
+    /// Hopf points, HB.
+    Hopf,
+}
+
+impl CurveKind {
+    /// The label of the curve's points, as AUTO-07p and MATCONT name them.
+    pub fn label(self) -> &'static str {
+        match self {
+            CurveKind::Fold => "LP",
+            CurveKind::BranchPoint => "BP",
+            CurveKind::Hopf => "HB",
+        }
+    }
+
+    /// The codimension-two points detected along curves of this kind, in the order of the
+    /// test functions.
+    fn detected(self) -> &'static [SpecialKind] {
+        match self {
+            CurveKind::Fold => &[SpecialKind::CP, SpecialKind::BT, SpecialKind::ZH],
+            CurveKind::Hopf => &[
+                SpecialKind::BT,
+                SpecialKind::ZH,
+                SpecialKind::GH,
+                SpecialKind::HH,
+            ],
+            CurveKind::BranchPoint => &[],
+        }
+    }
 }
 
 /// Options of a curve continuation.
@@ -42,6 +89,8 @@ pub struct CurveOptions {
     pub bounds: [(f64, f64); 2],
     pub max_points: usize,
     pub newton: NewtonOptions,
+    /// Detect and locate codimension-two points.
+    pub detect_special_points: bool,
 }
 
 impl Default for CurveOptions {
@@ -53,6 +102,7 @@ impl Default for CurveOptions {
             bounds: [(f64::NEG_INFINITY, f64::INFINITY); 2],
             max_points: 1000,
             newton: NewtonOptions::default(),
+            detect_special_points: true,
         }
     }
 }
@@ -63,8 +113,41 @@ pub struct CurvePoint {
     pub state: Vec<f64>,
     /// The two free parameters.
     pub parameters: [f64; 2],
-    /// The defining function g (zero to the tolerance) and, for branch points, the unfolding a.
+    /// The frequency ω of the critical pair ±iω on a Hopf curve.
+    pub frequency: Option<f64>,
+    /// Eigenvalues of ∂f/∂x as (re, im), sorted by decreasing real part.
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// Number of eigenvalues with positive real part (beyond rounding: the critical ones are
+    /// on the imaginary axis).
+    pub unstable: usize,
+    pub stable: bool,
+    /// The defining function |g| (zero to the tolerance) and, for branch points, |a|.
     pub residual: f64,
+    /// Arclength from the first point, in (x, μ₁, μ₂).
+    pub arclength: f64,
+}
+
+/// A codimension-two point located on a curve.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveSpecialPoint {
+    pub kind: SpecialKind,
+    pub point: CurvePoint,
+    /// Normal-form coefficients where they are computed: the cusp coefficient `c` at CP, the
+    /// Bogdanov–Takens `a` and `b` at BT (oriented so that a > 0; the sign of ab is the type).
+    pub coefficients: Vec<(String, f64)>,
+}
+
+/// How a curve ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum CurveEnd {
+    /// It reached the boundary of the parameter box.
+    Boundary,
+    /// `max_points` points were computed.
+    PointLimit,
+    /// A Hopf curve reached a Bogdanov–Takens point, where ω = 0 and the Hopf points end.
+    BogdanovTakens,
+    /// The continuation could not go on: where and why.
+    Failed(String),
 }
 
 /// A computed curve.
@@ -73,12 +156,22 @@ pub struct Curve {
     pub kind: CurveKind,
     pub indices: [usize; 2],
     pub points: Vec<CurvePoint>,
-    /// None when the curve reached the boundary or the point limit; the reason otherwise.
-    pub failure: Option<String>,
+    pub special_points: Vec<CurveSpecialPoint>,
+    pub end: CurveEnd,
 }
 
-/// The continuation problem of a fold or branch-point curve of `field` in the parameters
-/// `indices`, the others held at `parameters`.
+impl Curve {
+    /// The reason the curve stopped short, if it did.
+    pub fn failure(&self) -> Option<&str> {
+        match &self.end {
+            CurveEnd::Failed(reason) => Some(reason),
+            _ => None,
+        }
+    }
+}
+
+/// The continuation problem of a fold, branch-point or Hopf curve of `field` in the
+/// parameters `indices`, the others held at `parameters`.
 pub struct CurveContinuation<'a, F: VectorField + ?Sized> {
     pub field: &'a F,
     pub parameters: Vec<f64>,
@@ -86,13 +179,97 @@ pub struct CurveContinuation<'a, F: VectorField + ?Sized> {
     pub kind: CurveKind,
 }
 
-/// f, ∂f/∂x and ∂f/∂p at a point.
+/// f, f_x and the two columns of f_μ of the free parameters.
 type Derivatives = (DVector<f64>, DMatrix<f64>, DMatrix<f64>);
 
+/// The bordering vectors (real for folds and branch points) and the slice of branch points.
+#[derive(Clone)]
 struct Borders {
-    b: DVector<f64>,
-    c: DVector<f64>,
+    b: DVector<C64>,
+    c: DVector<C64>,
     x_prev: DVector<f64>,
+}
+
+/// The defining system at a point: residual, Jacobian (m × (m + 1)), f_x and the null vectors.
+#[derive(Clone)]
+struct Evaluated {
+    residual: DVector<f64>,
+    jacobian: DMatrix<f64>,
+    jx: DMatrix<f64>,
+    v: DVector<C64>,
+    w: DVector<C64>,
+}
+
+/// A converged point with its tangent and test functions.
+#[derive(Clone)]
+struct Solved {
+    z: DVector<f64>,
+    tangent: DVector<f64>,
+    eval: Evaluated,
+    eigenvalues: Vec<C64>,
+    tests: Vec<f64>,
+}
+
+/// The bordered system [A b; cᴴ 0](v, g) = (0, 1) and its adjoint [A b; cᴴ 0]ᴴ(w, h) = (0, 1):
+/// g, v and w.
+fn bordered<T: ComplexField<RealField = f64> + Copy>(
+    a: &DMatrix<T>,
+    b: &DVector<T>,
+    c: &DVector<T>,
+) -> Option<(T, DVector<T>, DVector<T>)> {
+    let n = a.nrows();
+    let mut m = DMatrix::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n)).copy_from(a);
+    m.view_mut((0, n), (n, 1)).copy_from(b);
+    m.view_mut((n, 0), (1, n)).copy_from(&c.adjoint());
+    let mut e = DVector::zeros(n + 1);
+    e[n] = T::one();
+    let right = m.clone().lu().solve(&e)?;
+    let left = m.adjoint().lu().solve(&e)?;
+    let finite = |v: &DVector<T>| v.iter().all(|z| z.is_finite());
+    (finite(&right) && finite(&left))
+        .then(|| (right[n], right.rows(0, n).into(), left.rows(0, n).into()))
+}
+
+fn real(v: &DVector<C64>) -> DVector<f64> {
+    v.map(|z| z.re)
+}
+
+fn complex(v: &DVector<f64>) -> DVector<C64> {
+    v.map(|x| C64::new(x, 0.0))
+}
+
+/// Π_{i<j} (λᵢ + λⱼ) over `eigenvalues`, the test function of a pair ±iω, and whether the
+/// pair nearest to summing to zero is complex (a Hopf pair rather than a neutral saddle).
+fn pair_sum_test(eigenvalues: &[C64]) -> (f64, bool) {
+    let mut product = C64::new(1.0, 0.0);
+    let mut nearest = (f64::INFINITY, false);
+    for i in 0..eigenvalues.len() {
+        for j in i + 1..eigenvalues.len() {
+            let sum = eigenvalues[i] + eigenvalues[j];
+            product *= sum;
+            if sum.norm() < nearest.0 {
+                let scale = 1.0 + eigenvalues[i].norm();
+                nearest = (sum.norm(), eigenvalues[i].im.abs() > 1e-8 * scale);
+            }
+        }
+    }
+    (product.re, nearest.1)
+}
+
+/// The eigenvalues without the `count` nearest to `target` (and, for a complex target, its
+/// conjugate).
+fn without_nearest(eigenvalues: &[C64], target: C64, count: usize) -> Vec<C64> {
+    let mut rest = eigenvalues.to_vec();
+    for k in 0..count {
+        let aim = if k % 2 == 0 { target } else { target.conj() };
+        if let Some(i) = (0..rest.len())
+            .min_by(|&i, &j| (rest[i] - aim).norm().total_cmp(&(rest[j] - aim).norm()))
+        {
+            rest.swap_remove(i);
+        }
+    }
+    rest
 }
 
 impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
@@ -100,9 +277,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         self.field.dim()
     }
 
-    /// Number of unknowns: x, the two parameters, and a for branch points.
+    /// Number of unknowns: x, the two parameters, and a (branch points) or ω (Hopf).
     fn unknowns(&self) -> usize {
-        self.n() + 2 + usize::from(self.kind == CurveKind::BranchPoint)
+        self.n() + 2 + usize::from(self.kind != CurveKind::Fold)
     }
 
     fn params(&self, z: &DVector<f64>) -> Vec<f64> {
@@ -113,113 +290,135 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         p
     }
 
-    fn linearize(&self, z: &DVector<f64>) -> Result<Derivatives, String> {
+    fn frequency(&self, z: &DVector<f64>) -> f64 {
+        if self.kind == CurveKind::Hopf {
+            z[self.n() + 2]
+        } else {
+            0.0
+        }
+    }
+
+    /// f, f_x and the two columns of f_μ at (x, p).
+    fn derivatives(
+        &self,
+        x: &[f64],
+        p: &[f64],
+    ) -> Result<Derivatives, String> {
         let n = self.n();
-        let p = self.params(z);
-        let x = &z.as_slice()[..n];
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
         let mut jp = DMatrix::zeros(n, p.len());
         self.field
-            .jacobians(x, &p, &mut f, &mut jx, &mut jp)
+            .jacobians(x, p, &mut f, &mut jx, &mut jp)
             .map_err(|e| e.0)?;
-        Ok((DVector::from_vec(f), jx, jp))
+        let jmu = DMatrix::from_columns(&[jp.column(self.indices[0]), jp.column(self.indices[1])]);
+        Ok((DVector::from_vec(f), jx, jmu))
     }
 
-    /// g(x, μ) of the bordered system, with its null vectors v (right) and w (left).
-    fn g(&self, jx: &DMatrix<f64>, borders: &Borders) -> Option<(f64, DVector<f64>, DVector<f64>)> {
-        let n = self.n();
-        let mut m = DMatrix::zeros(n + 1, n + 1);
-        m.view_mut((0, 0), (n, n)).copy_from(jx);
-        m.view_mut((0, n), (n, 1)).copy_from(&borders.b);
-        m.view_mut((n, 0), (1, n)).copy_from(&borders.c.transpose());
-        let mut e = DVector::zeros(n + 1);
-        e[n] = 1.0;
-        let lu = m.clone().lu();
-        let sol = lu.solve(&e)?;
-        let left = m.transpose().lu().solve(&e)?;
-        Some((sol[n], sol.rows(0, n).into(), left.rows(0, n).into()))
-    }
-
-    fn g_at(&self, z: &DVector<f64>, borders: &Borders) -> Result<f64, String> {
-        let n = self.n();
-        let mut f = vec![0.0; n];
-        let mut jx = DMatrix::zeros(n, n);
-        self.field
-            .jacobian(&z.as_slice()[..n], &self.params(z), &mut f, &mut jx)
-            .map_err(|e| e.0)?;
-        self.g(&jx, borders)
-            .map(|r| r.0)
-            .ok_or_else(|| "singular bordered matrix".into())
-    }
-
-    /// The defining equations G(z) and their Jacobian (m × (m + 1)).
-    fn system(
+    /// The derivatives of f_x and of the two columns of f_μ along the real direction `v`.
+    fn along(
         &self,
-        z: &DVector<f64>,
-        borders: &Borders,
-    ) -> Result<(DVector<f64>, DMatrix<f64>), String> {
+        x: &[f64],
+        p: &[f64],
+        v: &DVector<f64>,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+        let n = self.n();
+        let norm = v.norm();
+        if norm == 0.0 {
+            return Ok((DMatrix::zeros(n, n), DMatrix::zeros(n, 2)));
+        }
+        let h = 1e-6 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / norm;
+        let shifted = |sign: f64| -> Vec<f64> {
+            x.iter()
+                .zip(v.iter())
+                .map(|(a, b)| a + sign * h * b)
+                .collect()
+        };
+        let (_, jx_plus, jmu_plus) = self.derivatives(&shifted(1.0), p)?;
+        let (_, jx_minus, jmu_minus) = self.derivatives(&shifted(-1.0), p)?;
+        Ok((
+            (jx_plus - jx_minus) / (2.0 * h),
+            (jmu_plus - jmu_minus) / (2.0 * h),
+        ))
+    }
+
+    /// The defining equations and their Jacobian at z.
+    fn evaluate(&self, z: &DVector<f64>, borders: &Borders) -> Result<Evaluated, String> {
         let n = self.n();
         let m = self.unknowns() - 1;
-        let (f, jx, jp) = self.linearize(z)?;
-        let (g, _, _) = self.g(&jx, borders).ok_or("singular bordered matrix")?;
-        let mut res = DVector::zeros(m);
-        let mut jac = DMatrix::zeros(m, m + 1);
-        res.rows_mut(0, n).copy_from(&f);
-        jac.view_mut((0, 0), (n, n)).copy_from(&jx);
-        jac.view_mut((0, n), (n, 1))
-            .copy_from(&jp.column(self.indices[0]));
-        jac.view_mut((0, n + 1), (n, 1))
-            .copy_from(&jp.column(self.indices[1]));
-        if self.kind == CurveKind::BranchPoint {
-            let a = z[n + 2];
-            res.rows_mut(0, n).axpy(a, &borders.b, 1.0);
-            jac.view_mut((0, n + 2), (n, 1)).copy_from(&borders.b);
-            res[n + 1] = borders.c.dot(&(z.rows(0, n) - &borders.x_prev));
-            jac.view_mut((n + 1, 0), (1, n))
-                .copy_from(&borders.c.transpose());
-        }
-        res[n] = g;
-        // ∂g/∂z = −wᵀ (∂A/∂z) v. Along x, (∂A/∂x)·v is the directional derivative of the
-        // Jacobian along v (a central difference of two Jacobians gives all n components);
-        // along each parameter a central difference of the Jacobian in that parameter.
-        let (_, v, w) = self.g(&jx, borders).ok_or("singular bordered matrix")?;
-        let x = &z.as_slice()[..n];
         let p = self.params(z);
-        let jacobian_at = |x: &[f64], p: &[f64]| -> Result<DMatrix<f64>, String> {
-            let mut f = vec![0.0; n];
-            let mut j = DMatrix::zeros(n, n);
-            self.field.jacobian(x, p, &mut f, &mut j).map_err(|e| e.0)?;
-            Ok(j)
+        let x = &z.as_slice()[..n];
+        let (f, jx, jmu) = self.derivatives(x, &p)?;
+        let mut residual = DVector::zeros(m);
+        let mut jacobian = DMatrix::zeros(m, m + 1);
+        residual.rows_mut(0, n).copy_from(&f);
+        jacobian.view_mut((0, 0), (n, n)).copy_from(&jx);
+        jacobian.view_mut((0, n), (n, 2)).copy_from(&jmu);
+        let singular = || "singular bordered matrix".to_string();
+        let (v, w) = if self.kind == CurveKind::Hopf {
+            let omega = z[n + 2];
+            let a = jx.map(|x| C64::new(x, 0.0)) - DMatrix::identity(n, n) * C64::new(0.0, omega);
+            let (g, v, w) = bordered(&a, &borders.b, &borders.c).ok_or_else(singular)?;
+            residual[n] = g.re;
+            residual[n + 1] = g.im;
+            // ∂g/∂z = −wᴴ(∂A/∂z)v with (∂A/∂z)v the derivative along v = v_r + i v_i.
+            let (dar, dpr) = self.along(x, &p, &real(&v))?;
+            let (dai, dpi) = self.along(x, &p, &v.map(|z| z.im))?;
+            let wc = w.map(|z| z.conj());
+            let combine = |re: &DMatrix<f64>, im: &DMatrix<f64>| {
+                re.zip_map(im, C64::new).transpose() * &wc * C64::new(-1.0, 0.0)
+            };
+            let gx = combine(&dar, &dai);
+            let gmu = combine(&dpr, &dpi);
+            let gomega = C64::new(0.0, 1.0) * w.dotc(&v);
+            for k in 0..n {
+                jacobian[(n, k)] = gx[k].re;
+                jacobian[(n + 1, k)] = gx[k].im;
+            }
+            for j in 0..2 {
+                jacobian[(n, n + j)] = gmu[j].re;
+                jacobian[(n + 1, n + j)] = gmu[j].im;
+            }
+            jacobian[(n, n + 2)] = gomega.re;
+            jacobian[(n + 1, n + 2)] = gomega.im;
+            (v, w)
+        } else {
+            let (b, c) = (real(&borders.b), real(&borders.c));
+            let (g, v, w) = bordered(&jx, &b, &c).ok_or_else(singular)?;
+            residual[n] = g;
+            let (da, dp) = self.along(x, &p, &v)?;
+            let gx = -(da.tr_mul(&w));
+            jacobian.view_mut((n, 0), (1, n)).copy_from(&gx.transpose());
+            for j in 0..2 {
+                jacobian[(n, n + j)] = -w.dot(&dp.column(j));
+            }
+            if self.kind == CurveKind::BranchPoint {
+                let a = z[n + 2];
+                residual.rows_mut(0, n).axpy(a, &b, 1.0);
+                jacobian.view_mut((0, n + 2), (n, 1)).copy_from(&b);
+                residual[n + 1] = c.dot(&(z.rows(0, n) - &borders.x_prev));
+                jacobian
+                    .view_mut((n + 1, 0), (1, n))
+                    .copy_from(&c.transpose());
+            }
+            (complex(&v), complex(&w))
         };
-        let h = 1e-6 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / v.norm().max(1e-300);
-        let xp: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a + h * b).collect();
-        let xm: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a - h * b).collect();
-        let directional = (jacobian_at(&xp, &p)? - jacobian_at(&xm, &p)?) / (2.0 * h);
-        let gx = -(directional.transpose() * &w);
-        jac.view_mut((n, 0), (1, n)).copy_from(&gx.transpose());
-        for (j, &index) in self.indices.iter().enumerate() {
-            let hp = 1e-6 * (1.0 + p[index].abs());
-            let (mut pp, mut pm) = (p.clone(), p.clone());
-            pp[index] += hp;
-            pm[index] -= hp;
-            let d = (jacobian_at(x, &pp)? - jacobian_at(x, &pm)?) / (2.0 * hp);
-            jac[(n, n + j)] = -w.dot(&(d * &v));
-        }
-        Ok((res, jac))
+        Ok(Evaluated {
+            residual,
+            jacobian,
+            jx,
+            v,
+            w,
+        })
     }
 
-    fn refresh(&self, z: &DVector<f64>, borders: &mut Borders) {
-        let n = self.n();
-        if let Ok((_, jx, _)) = self.linearize(z)
-            && let Some((_, v, w)) = self.g(&jx, borders)
-            && v.norm() > 0.0
-            && w.norm() > 0.0
-        {
-            borders.c = v.normalize();
-            borders.b = w.normalize();
+    /// New borders from the null vectors at an accepted point.
+    fn refresh(&self, z: &DVector<f64>, eval: &Evaluated, borders: &mut Borders) {
+        if eval.v.norm() > 0.0 && eval.w.norm() > 0.0 {
+            borders.c = eval.v.normalize();
+            borders.b = eval.w.normalize();
         }
-        borders.x_prev = z.rows(0, n).into();
+        borders.x_prev = z.rows(0, self.n()).into();
     }
 
     fn tangent(jac: &DMatrix<f64>, previous: &DVector<f64>) -> Option<DVector<f64>> {
@@ -235,6 +434,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             .then(|| if t.dot(previous) < 0.0 { -t } else { t })
     }
 
+    /// Newton on the defining system with ⟨direction, z − from⟩ = s, from the predictor
+    /// from + s·direction; the solution with the system evaluated there.
     fn correct(
         &self,
         from: &DVector<f64>,
@@ -242,78 +443,163 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         s: f64,
         borders: &Borders,
         options: &NewtonOptions,
-    ) -> Result<DVector<f64>, NewtonFailure> {
+    ) -> Result<(DVector<f64>, Evaluated), NewtonFailure> {
         let m = self.unknowns() - 1;
+        let mut last: Option<Evaluated> = None;
         let result = newton::solve(
             |z| {
-                let (res, jac) = self.system(z, borders)?;
+                let eval = self.evaluate(z, borders)?;
                 let mut g = DVector::zeros(m + 1);
-                g.rows_mut(0, m).copy_from(&res);
+                g.rows_mut(0, m).copy_from(&eval.residual);
                 g[m] = direction.dot(&(z - from)) - s;
                 let mut j = DMatrix::zeros(m + 1, m + 1);
-                j.view_mut((0, 0), (m, m + 1)).copy_from(&jac);
+                j.view_mut((0, 0), (m, m + 1)).copy_from(&eval.jacobian);
                 j.set_row(m, &direction.transpose());
+                last = Some(eval);
                 Ok((g, j))
             },
             from + direction * s,
             options,
         )?;
-        Ok(result.solution)
+        // The last evaluation is at the solution.
+        let eval = last.expect("Newton evaluates the system");
+        Ok((result.solution, eval))
     }
 
-    fn point(&self, z: &DVector<f64>, borders: &Borders) -> CurvePoint {
+    /// The point at z with its tangent (oriented along `previous`), eigenvalues and tests.
+    fn solved(
+        &self,
+        z: DVector<f64>,
+        eval: Evaluated,
+        previous: &DVector<f64>,
+        detect: bool,
+    ) -> Result<Solved, String> {
+        let tangent = Self::tangent(&eval.jacobian, previous)
+            .ok_or("no tangent (singular Jacobian of the defining system)")?;
+        let eigenvalues: Vec<C64> = eval.jx.complex_eigenvalues().iter().copied().collect();
+        let tests = if detect {
+            self.tests(&z, &eval, &eigenvalues)
+        } else {
+            Vec::new()
+        };
+        Ok(Solved {
+            z,
+            tangent,
+            eval,
+            eigenvalues,
+            tests,
+        })
+    }
+
+    /// The test functions of the codimension-two points (see the module documentation).
+    fn tests(&self, z: &DVector<f64>, eval: &Evaluated, eigenvalues: &[C64]) -> Vec<f64> {
         let n = self.n();
+        let x = &z.as_slice()[..n];
+        let p = self.params(z);
+        match self.kind {
+            CurveKind::Fold => {
+                let (v, w) = (real(&eval.v), real(&eval.w));
+                let (nv, nw) = (v.norm(), w.norm());
+                let cusp = self
+                    .field
+                    .hessian_product(x, &p, v.as_slice(), v.as_slice())
+                    .map_or(f64::NAN, |b| w.dot(&b) / (nw * nv * nv));
+                let bt = w.dot(&v) / (nw * nv);
+                let zh = pair_sum_test(&without_nearest(eigenvalues, C64::new(0.0, 0.0), 1)).0;
+                vec![cusp, bt, zh]
+            }
+            CurveKind::Hopf => {
+                let omega = z[n + 2];
+                let det = eigenvalues.iter().fold(C64::new(1.0, 0.0), |d, l| d * l).re;
+                let l1 = normal_forms::hopf(self.field, x, &p, &eval.jx, omega).unwrap_or(f64::NAN);
+                let rest = without_nearest(eigenvalues, C64::new(0.0, omega), 2);
+                vec![omega, det, l1, pair_sum_test(&rest).0]
+            }
+            CurveKind::BranchPoint => Vec::new(),
+        }
+    }
+
+    fn point(&self, s: &Solved, arclength: f64) -> CurvePoint {
+        let n = self.n();
+        let mut eigenvalues: Vec<(f64, f64)> = s.eigenvalues.iter().map(|l| (l.re, l.im)).collect();
+        eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
+        let scale = 1.0
+            + eigenvalues
+                .iter()
+                .fold(0.0f64, |m, (re, im)| m.max(re.abs()).max(im.abs()));
+        let unstable = eigenvalues
+            .iter()
+            .filter(|(re, _)| *re > 1e-8 * scale)
+            .count();
+        let residual = match self.kind {
+            CurveKind::Fold => s.eval.residual[n].abs(),
+            CurveKind::Hopf => s.eval.residual[n].hypot(s.eval.residual[n + 1]),
+            CurveKind::BranchPoint => s.eval.residual[n].abs().max(s.z[n + 2].abs()),
+        };
         CurvePoint {
-            state: z.as_slice()[..n].to_vec(),
-            parameters: [z[n], z[n + 1]],
-            residual: self.g_at(z, borders).unwrap_or(f64::NAN).abs().max(
-                if self.kind == CurveKind::BranchPoint {
-                    z[n + 2].abs()
-                } else {
-                    0.0
-                },
-            ),
+            state: s.z.as_slice()[..n].to_vec(),
+            parameters: [s.z[n], s.z[n + 1]],
+            frequency: (self.kind == CurveKind::Hopf).then(|| s.z[n + 2]),
+            eigenvalues,
+            unstable,
+            stable: unstable == 0,
+            residual,
+            arclength,
         }
     }
 
     /// Traces the curve from a singular point: the state `x` at the current parameter values
     /// (typically a special point found by a one-parameter run).
     pub fn run(&self, x: &[f64], options: &CurveOptions) -> Result<Curve, NewtonFailure> {
+        self.run_with(x, options, &mut |_| {})
+    }
+
+    /// Like `run`; `observer` sees every point as it is computed.
+    pub fn run_with(
+        &self,
+        x: &[f64],
+        options: &CurveOptions,
+        observer: &mut dyn FnMut(&CurvePoint),
+    ) -> Result<Curve, NewtonFailure> {
         let n = self.n();
         let k = self.unknowns();
-        let mut z = DVector::zeros(k);
-        z.rows_mut(0, n).copy_from_slice(x);
-        z[n] = self.parameters[self.indices[0]];
-        z[n + 1] = self.parameters[self.indices[1]];
         let fail = |message: String| NewtonFailure::Evaluation {
             iteration: 0,
             message,
         };
-        // Initial borders: the null vectors of f_x at the start.
-        let (_, jx, _) = self.linearize(&z).map_err(fail)?;
-        let svd = jx.clone().svd(true, true);
-        let i = svd.singular_values.imin();
-        let mut borders = Borders {
-            b: svd.u.as_ref().expect("computed").column(i).into(),
-            c: svd.v_t.as_ref().expect("computed").row(i).transpose(),
-            x_prev: DVector::from_column_slice(x),
-        };
+        if x.len() != n || self.indices.iter().any(|&i| i >= self.parameters.len()) {
+            return Err(fail(format!(
+                "the start has {} states for a field of {n}, or a parameter index is out of range",
+                x.len()
+            )));
+        }
+        let mut z = DVector::zeros(k);
+        z.rows_mut(0, n).copy_from_slice(x);
+        z[n] = self.parameters[self.indices[0]];
+        z[n + 1] = self.parameters[self.indices[1]];
+        let mut borders = self.initial_borders(&mut z).map_err(fail)?;
         // Converge the start with the first parameter free (the second held).
-        let mut e1 = DVector::zeros(k);
-        e1[n + 1] = 1.0;
-        z = self.correct(&z, &e1, 0.0, &borders, &options.newton)?;
-        self.refresh(&z, &mut borders);
+        let mut e2 = DVector::zeros(k);
+        e2[n + 1] = 1.0;
+        let (z0, eval) = self.correct(&z, &e2, 0.0, &borders, &options.newton)?;
+        self.refresh(&z0, &eval, &mut borders);
         let mut direction = DVector::zeros(k);
         direction[n + 1] = options.initial_step.signum();
-        let (_, jac) = self.system(&z, &borders).map_err(fail)?;
-        let mut tangent = Self::tangent(&jac, &direction)
-            .ok_or_else(|| fail("no tangent at the start".into()))?;
+        let detect = options.detect_special_points && !self.kind.detected().is_empty();
+        let mut current = self
+            .solved(z0, eval, &direction, detect)
+            .map_err(|m| fail(format!("at the start: {m}")))?;
         let mut curve = Curve {
             kind: self.kind,
             indices: self.indices,
-            points: vec![self.point(&z, &borders)],
-            failure: None,
+            points: Vec::new(),
+            special_points: Vec::new(),
+            end: CurveEnd::PointLimit,
         };
+        let mut arclength = 0.0;
+        let first = self.point(&current, arclength);
+        observer(&first);
+        curve.points.push(first);
         let mut ds = options
             .initial_step
             .abs()
@@ -321,72 +607,233 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let inside = |z: &DVector<f64>| {
             (0..2).all(|j| z[n + j] >= options.bounds[j].0 && z[n + j] <= options.bounds[j].1)
         };
+        let at = |z: &DVector<f64>| format!("({}, {})", z[n], z[n + 1]);
         while curve.points.len() < options.max_points {
-            let next = self.correct(&z, &tangent, ds, &borders, &options.newton);
-            let next = match next {
-                Ok(next) if (&next - &z).norm() < 2.0 * ds + 1e-12 => next,
+            let step = self
+                .correct(&current.z, &current.tangent, ds, &borders, &options.newton)
+                .map_err(|e| e.to_string())
+                .and_then(|(z, eval)| self.solved(z, eval, &current.tangent, detect));
+            let next = match step {
+                Ok(next) if (&next.z - &current.z).norm() < 2.0 * ds + 1e-12 => next,
                 other => {
                     ds *= 0.5;
                     if ds < options.min_step {
-                        curve.failure = Some(format!(
-                            "the step fell below {:.1e} at ({}, {}): {}",
+                        let reason = other.err().unwrap_or("the corrector jumped away".into());
+                        curve.end = CurveEnd::Failed(format!(
+                            "the step fell below {:.1e} at {}: {reason}",
                             options.min_step,
-                            z[n],
-                            z[n + 1],
-                            other
-                                .err()
-                                .map_or("the corrector jumped away".to_string(), |e| e.to_string())
+                            at(&current.z)
                         ));
                         break;
                     }
                     continue;
                 }
             };
-            if !inside(&next) {
+            let next = if inside(&next.z) {
+                next
+            } else {
                 // End exactly on the boundary that was crossed.
-                for j in 0..2 {
-                    let (lo, hi) = options.bounds[j];
-                    let bound = if next[n + j] > hi {
-                        hi
-                    } else if next[n + j] < lo {
-                        lo
-                    } else {
-                        continue;
-                    };
-                    let mut e = DVector::zeros(k);
-                    e[n + j] = 1.0;
-                    if let Ok(end) =
-                        self.correct(&z, &e, bound - z[n + j], &borders, &options.newton)
-                        && inside(&end)
-                    {
-                        curve.points.push(self.point(&end, &borders));
-                        break;
-                    }
+                curve.end = CurveEnd::Boundary;
+                match self.end_on_boundary(&current, &next, &borders, options, detect) {
+                    Some(end) => end,
+                    None => break,
                 }
+            };
+            if detect && self.detect(&current, &next, &borders, &mut curve, arclength) {
+                // A Hopf curve ends at its Bogdanov–Takens point.
+                let bt = curve
+                    .special_points
+                    .last()
+                    .expect("just located")
+                    .point
+                    .clone();
+                observer(&bt);
+                curve.points.push(bt);
+                curve.end = CurveEnd::BogdanovTakens;
                 break;
             }
-            self.refresh(&next, &mut borders);
-            let Ok((_, jac)) = self.system(&next, &borders) else {
-                curve.failure = Some(format!(
-                    "cannot evaluate the curve at ({}, {})",
-                    next[n],
-                    next[n + 1]
-                ));
+            arclength += (next.z.rows(0, n + 2) - current.z.rows(0, n + 2)).norm();
+            let point = self.point(&next, arclength);
+            observer(&point);
+            curve.points.push(point);
+            if curve.end == CurveEnd::Boundary {
                 break;
-            };
-            let Some(t) = Self::tangent(&jac, &tangent) else {
-                curve.failure = Some(format!(
-                    "no tangent at ({}, {}): a codimension-two point?",
-                    next[n],
-                    next[n + 1]
-                ));
-                break;
-            };
-            curve.points.push(self.point(&next, &borders));
-            z = next;
-            tangent = t;
+            }
+            self.refresh(&next.z, &next.eval, &mut borders);
+            current = next;
             ds = (ds * 1.3).min(options.max_step);
         }
         Ok(curve)
+    }
+
+    /// Bordering vectors from the null vectors of A − iωI at the start; on a Hopf curve ω is
+    /// set to the eigenvalue pair nearest the imaginary axis.
+    fn initial_borders(&self, z: &mut DVector<f64>) -> Result<Borders, String> {
+        let n = self.n();
+        let p = self.params(z);
+        let (_, jx, _) = self.derivatives(&z.as_slice()[..n], &p)?;
+        let mut a = jx.map(|x| C64::new(x, 0.0));
+        if self.kind == CurveKind::Hopf {
+            let omega = jx
+                .complex_eigenvalues()
+                .iter()
+                .filter(|l| l.im > 0.0)
+                .min_by(|l, m| l.re.abs().total_cmp(&m.re.abs()))
+                .map(|l| l.im)
+                .ok_or("no complex eigenvalue pair at the start of a Hopf curve")?;
+            z[n + 2] = omega;
+            a -= DMatrix::identity(n, n) * C64::new(0.0, omega);
+        }
+        let svd = a.svd(true, true);
+        let i = svd.singular_values.imin();
+        let u = svd.u.ok_or("no SVD at the start")?;
+        let v_t = svd.v_t.ok_or("no SVD at the start")?;
+        Ok(Borders {
+            b: u.column(i).into(),
+            c: v_t.row(i).adjoint(),
+            x_prev: z.rows(0, n).into(),
+        })
+    }
+
+    /// The point where the curve leaves the box between `from` (inside) and `next` (outside).
+    fn end_on_boundary(
+        &self,
+        from: &Solved,
+        next: &Solved,
+        borders: &Borders,
+        options: &CurveOptions,
+        detect: bool,
+    ) -> Option<Solved> {
+        let n = self.n();
+        let k = self.unknowns();
+        for j in 0..2 {
+            let (lo, hi) = options.bounds[j];
+            let bound = if next.z[n + j] > hi {
+                hi
+            } else if next.z[n + j] < lo {
+                lo
+            } else {
+                continue;
+            };
+            let mut e = DVector::zeros(k);
+            e[n + j] = 1.0;
+            let Ok((z, eval)) =
+                self.correct(&from.z, &e, bound - from.z[n + j], borders, &options.newton)
+            else {
+                continue;
+            };
+            let inside =
+                (0..2).all(|i| z[n + i] >= options.bounds[i].0 && z[n + i] <= options.bounds[i].1);
+            if inside && let Ok(end) = self.solved(z, eval, &from.tangent, detect) {
+                return Some(end);
+            }
+        }
+        None
+    }
+
+    /// Locates the zeros of the test functions between `a` and `b` and records them; true
+    /// when one is the Bogdanov–Takens end of a Hopf curve (recorded last).
+    fn detect(
+        &self,
+        a: &Solved,
+        b: &Solved,
+        borders: &Borders,
+        curve: &mut Curve,
+        arclength: f64,
+    ) -> bool {
+        let n = self.n();
+        let mut found = Vec::new();
+        for (k, &kind) in self.kind.detected().iter().enumerate() {
+            let (ta, tb) = (a.tests[k], b.tests[k]);
+            let at_b = tb == 0.0 && ta != 0.0 && ta.is_finite();
+            if !(ta * tb < 0.0 || at_b) {
+                continue;
+            }
+            let Some(located) = (if at_b {
+                Some(b.clone())
+            } else {
+                self.locate(a, b, k, borders)
+            }) else {
+                continue;
+            };
+            let genuine = match (self.kind, kind) {
+                (CurveKind::Fold, SpecialKind::ZH) => {
+                    pair_sum_test(&without_nearest(
+                        &located.eigenvalues,
+                        C64::new(0.0, 0.0),
+                        1,
+                    ))
+                    .1
+                }
+                (CurveKind::Hopf, SpecialKind::HH) => {
+                    let omega = self.frequency(&located.z);
+                    pair_sum_test(&without_nearest(
+                        &located.eigenvalues,
+                        C64::new(0.0, omega),
+                        2,
+                    ))
+                    .1
+                }
+                _ => true,
+            };
+            if genuine {
+                found.push((kind, located));
+            }
+        }
+        // In the order of the curve, the Bogdanov–Takens end of a Hopf curve last of all.
+        found.sort_by(|(_, p), (_, q)| {
+            a.tangent
+                .dot(&(&p.z - &a.z))
+                .total_cmp(&a.tangent.dot(&(&q.z - &a.z)))
+        });
+        let ends_at_bt =
+            self.kind == CurveKind::Hopf && found.iter().any(|(k, _)| *k == SpecialKind::BT);
+        if ends_at_bt {
+            let bt = found
+                .iter()
+                .position(|(k, _)| *k == SpecialKind::BT)
+                .expect("present");
+            found.truncate(bt + 1);
+        }
+        for (kind, located) in found {
+            let coefficients = self.coefficients(kind, &located);
+            let s = arclength + (located.z.rows(0, n + 2) - a.z.rows(0, n + 2)).norm();
+            curve.special_points.push(CurveSpecialPoint {
+                kind,
+                point: self.point(&located, s),
+                coefficients,
+            });
+        }
+        ends_at_bt
+    }
+
+    fn coefficients(&self, kind: SpecialKind, s: &Solved) -> Vec<(String, f64)> {
+        let n = self.n();
+        let x = &s.z.as_slice()[..n];
+        let p = self.params(&s.z);
+        match kind {
+            SpecialKind::CP => normal_forms::pitchfork(self.field, x, &p, &s.eval.jx)
+                .ok()
+                .filter(|(_, kind)| kind.as_deref() != Some("transcritical"))
+                .map_or(Vec::new(), |(c, _)| vec![("c".into(), c)]),
+            SpecialKind::BT => normal_forms::bogdanov_takens(self.field, x, &p, &s.eval.jx)
+                .map_or(Vec::new(), |(a, b)| vec![("a".into(), a), ("b".into(), b)]),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The zero of test function `k` between `a` and `b`, located on the arclength from `a`.
+    fn locate(&self, a: &Solved, b: &Solved, k: usize, borders: &Borders) -> Option<Solved> {
+        let s_b = a.tangent.dot(&(&b.z - &a.z));
+        let tight = NewtonOptions {
+            tolerance: 1e-13,
+            max_iterations: 20,
+        };
+        let tolerance = 1e-13 * (1.0 + b.z.amax());
+        roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
+            let (z, eval) = self.correct(&a.z, &a.tangent, s, borders, &tight).ok()?;
+            let solved = self.solved(z, eval, &a.tangent, true).ok()?;
+            Some((solved.tests[k], solved))
+        })
     }
 }

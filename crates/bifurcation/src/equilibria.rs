@@ -10,6 +10,7 @@
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms;
+use crate::roots;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
@@ -72,6 +73,16 @@ pub enum SpecialKind {
     HB,
     /// End point of the run.
     EP,
+    /// Cusp: a fold whose quadratic coefficient vanishes (on a fold curve).
+    CP,
+    /// Bogdanov–Takens: a double zero eigenvalue (on fold and Hopf curves).
+    BT,
+    /// Zero-Hopf (fold-Hopf): a zero eigenvalue and a pair ±iω (on fold and Hopf curves).
+    ZH,
+    /// Generalized Hopf (Bautin): the first Lyapunov coefficient vanishes (on a Hopf curve).
+    GH,
+    /// Double Hopf: two pairs ±iω₁, ±iω₂ (on a Hopf curve).
+    HH,
 }
 
 impl fmt::Display for SpecialKind {
@@ -411,7 +422,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 };
                 if let Some(end) = self.end_at(&current, bound, options) {
                     if options.detect_special_points {
-                        self.detect(&current, &end, &mut branch, arclength, options);
+                        self.detect(&current, &end, &mut branch, arclength);
                     }
                     arclength += (&end.u - &current.u).norm();
                     let p = self.point(&end, arclength);
@@ -429,7 +440,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 break;
             }
             if options.detect_special_points {
-                self.detect(&current, &next, &mut branch, arclength, options);
+                self.detect(&current, &next, &mut branch, arclength);
             }
             arclength += (&next.u - &current.u).norm();
             let p = self.point(&next, arclength);
@@ -537,14 +548,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
     }
 
     /// Finds sign changes of the test functions between two consecutive points and locates them.
-    fn detect(
-        &self,
-        a: &Solved,
-        b: &Solved,
-        branch: &mut Branch,
-        arclength: f64,
-        options: &ContinuationOptions,
-    ) {
+    fn detect(&self, a: &Solved, b: &Solved, branch: &mut Branch, arclength: f64) {
         for (k, kind) in [SpecialKind::LP, SpecialKind::BP, SpecialKind::HB]
             .into_iter()
             .enumerate()
@@ -560,7 +564,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             let located = if at_b {
                 Some(b.clone())
             } else {
-                self.locate(a, b, k, options)
+                self.locate(a, b, k)
             };
             let Some(located) = located else {
                 continue;
@@ -573,7 +577,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 SpecialKind::LP => (
                     normal_forms::fold(
                         self.field,
-                        &point,
+                        &point.state,
                         &self.params_at(point.parameter),
                         &located.jx,
                     )
@@ -582,21 +586,23 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 ),
                 SpecialKind::BP => match normal_forms::pitchfork(
                     self.field,
-                    &point,
+                    &point.state,
                     &self.params_at(point.parameter),
-                    self.index,
                     &located.jx,
                 ) {
                     Ok((c, crit)) => (Some(c), crit),
                     Err(_) => (None, None),
                 },
-                SpecialKind::HB => match normal_forms::hopf(
-                    self.field,
-                    &point,
-                    &self.params_at(point.parameter),
-                    &located.jx,
-                ) {
-                    Ok(l1) => (
+                SpecialKind::HB => match hopf_frequency(&located.eigenvalues).map(|omega| {
+                    normal_forms::hopf(
+                        self.field,
+                        &point.state,
+                        &self.params_at(point.parameter),
+                        &located.jx,
+                        omega,
+                    )
+                }) {
+                    Some(Ok(l1)) => (
                         Some(l1),
                         Some(
                             if l1 < 0.0 {
@@ -607,9 +613,9 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                             .to_string(),
                         ),
                     ),
-                    Err(_) => (None, None),
+                    _ => (None, None),
                 },
-                SpecialKind::EP => (None, None),
+                _ => (None, None),
             };
             branch.special_points.push(SpecialPoint {
                 kind,
@@ -621,57 +627,29 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         }
     }
 
-    /// The zero of test function `k` between `a` and `b`, by the Illinois variant of regula
-    /// falsi on the arclength from `a` (superlinear, and the bracket always shrinks).
-    fn locate(
-        &self,
-        a: &Solved,
-        b: &Solved,
-        k: usize,
-        options: &ContinuationOptions,
-    ) -> Option<Solved> {
+    /// The zero of test function `k` between `a` and `b`, located on the arclength from `a`.
+    fn locate(&self, a: &Solved, b: &Solved, k: usize) -> Option<Solved> {
         let s_b = a.tangent.dot(&(&b.u - &a.u));
-        let (mut lo, mut hi) = ((0.0, a.tests[k]), (s_b, b.tests[k]));
-        let mut best = b.clone();
-        let mut side = 0i8;
         let tight = NewtonOptions {
             tolerance: 1e-14,
             max_iterations: 20,
         };
-        for _ in 0..60 {
-            let s = (lo.0 * hi.1 - hi.0 * lo.1) / (hi.1 - lo.1);
-            let s = if s.is_finite() && s > lo.0.min(hi.0) && s < lo.0.max(hi.0) {
-                s
-            } else {
-                0.5 * (lo.0 + hi.0)
-            };
+        let tolerance = 1e-14 * (1.0 + b.u.amax());
+        roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
             let (u, hu) = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
             let solved = self.solved(u, &a.tangent, Some(hu)).ok()?;
-            let value = solved.tests[k];
-            best = solved;
-            if value == 0.0 {
-                break;
-            }
-            if value * lo.1 < 0.0 {
-                hi = (s, value);
-                if side == -1 {
-                    lo.1 *= 0.5;
-                }
-                side = -1;
-            } else {
-                lo = (s, value);
-                if side == 1 {
-                    hi.1 *= 0.5;
-                }
-                side = 1;
-            }
-            if (hi.0 - lo.0).abs() <= 1e-14 * (1.0 + best.u.amax()) {
-                break;
-            }
-        }
-        let _ = options;
-        Some(best)
+            Some((solved.tests[k], solved))
+        })
     }
+}
+
+/// The frequency ω > 0 of the pair nearest the imaginary axis.
+fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
+    eigenvalues
+        .iter()
+        .filter(|l| l.im > 0.0)
+        .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
+        .map(|l| l.im)
 }
 
 /// Whether the eigenvalues contain a purely imaginary pair ±iω, ω > 0 (to rounding).

@@ -11,8 +11,11 @@ pub mod equilibria;
 pub mod field;
 pub mod newton;
 pub mod normal_forms;
+mod roots;
 
-pub use curves::{Curve, CurveContinuation, CurveKind, CurveOptions, CurvePoint};
+pub use curves::{
+    Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,
+};
 pub use equilibria::{
     Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
     StartError, Termination,

@@ -7,9 +7,11 @@
 //!   ⟨p, h₂⟩ = 0; c < 0 is supercritical (the new branches exist where the old one is unstable);
 //! - Hopf: the first Lyapunov coefficient
 //!   l₁ = (1/2ω) Re[⟨p, C(q,q,q̄)⟩ − 2⟨p, B(q, A⁻¹B(q,q̄))⟩ + ⟨p, B(q̄, (2iω − A)⁻¹B(q,q))⟩]
-//!   with A q = iωq, Aᵀp = −iωp, ⟨p, q⟩ = p̄ᵀq = 1; l₁ < 0 is supercritical.
+//!   with A q = iωq, Aᵀp = −iωp, ⟨p, q⟩ = p̄ᵀq = 1; l₁ < 0 is supercritical;
+//! - Bogdanov–Takens (§8.4): with A q₀ = 0, A q₁ = q₀, Aᵀp₁ = 0, Aᵀp₀ = p₁,
+//!   ⟨p₀, q₀⟩ = ⟨p₁, q₁⟩ = 1, ⟨p₀, q₁⟩ = ⟨p₁, q₀⟩ = 0, the normal form ẇ₀ = w₁,
+//!   ẇ₁ = β₁ + β₂w₀ + a w₀² + b w₀w₁ has a = ½⟨p₁, B(q₀, q₀)⟩, b = ⟨p₀, B(q₀, q₀)⟩ + ⟨p₁, B(q₀, q₁)⟩.
 
-use crate::equilibria::Point;
 use crate::field::{FieldError, VectorField};
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -40,12 +42,12 @@ fn null_vectors(a: &DMatrix<f64>) -> Result<(DVector<f64>, DVector<f64>), FieldE
 /// The fold coefficient a = ½⟨p, B(q, q)⟩.
 pub fn fold<F: VectorField + ?Sized>(
     field: &F,
-    point: &Point,
+    x: &[f64],
     p: &[f64],
     jx: &DMatrix<f64>,
 ) -> Result<f64, FieldError> {
     let (q, pl) = null_vectors(jx)?;
-    let b = field.hessian_product(&point.state, p, q.as_slice(), q.as_slice())?;
+    let b = field.hessian_product(x, p, q.as_slice(), q.as_slice())?;
     Ok(0.5 * pl.dot(&b))
 }
 
@@ -53,14 +55,12 @@ pub fn fold<F: VectorField + ?Sized>(
 /// "subcritical" — or the quadratic coefficient and "transcritical" when ⟨p, B(q, q)⟩ ≠ 0.
 pub fn pitchfork<F: VectorField + ?Sized>(
     field: &F,
-    point: &Point,
+    x: &[f64],
     p: &[f64],
-    _index: usize,
     jx: &DMatrix<f64>,
 ) -> Result<(f64, Option<String>), FieldError> {
     let n = jx.nrows();
     let (q, pl) = null_vectors(jx)?;
-    let x = &point.state;
     let bqq = field.hessian_product(x, p, q.as_slice(), q.as_slice())?;
     let quadratic = pl.dot(&bqq);
     let scale = 1.0 + bqq.amax();
@@ -135,21 +135,18 @@ fn c_complex<F: VectorField + ?Sized>(
     Ok(out)
 }
 
-/// The first Lyapunov coefficient l₁ at a Hopf point.
+/// The first Lyapunov coefficient l₁ at a Hopf point with eigenvalues ±iω.
 pub fn hopf<F: VectorField + ?Sized>(
     field: &F,
-    point: &Point,
+    x: &[f64],
     p: &[f64],
     jx: &DMatrix<f64>,
+    omega: f64,
 ) -> Result<f64, FieldError> {
     let n = jx.nrows();
-    let omega = point
-        .eigenvalues
-        .iter()
-        .filter(|(_, im)| *im > 0.0)
-        .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
-        .map(|(_, im)| *im)
-        .ok_or(error("no complex pair at the Hopf point"))?;
+    if omega.is_nan() || omega <= 0.0 {
+        return Err(error("the Hopf frequency must be positive"));
+    }
     let a: DMatrix<C64> = jx.map(|v| C64::new(v, 0.0));
     let iw = C64::new(0.0, omega);
     let shifted = &a - DMatrix::<C64>::identity(n, n) * iw;
@@ -166,7 +163,6 @@ pub fn hopf<F: VectorField + ?Sized>(
         return Err(error("the Hopf eigenvalue is not simple"));
     }
     pl /= pq.conj();
-    let x = &point.state;
     let qb = q.map(|z| z.conj());
     let bqqb = b_complex(field, x, p, &q, &qb)?;
     let bqq = b_complex(field, x, p, &q, &q)?;
@@ -184,4 +180,55 @@ pub fn hopf<F: VectorField + ?Sized>(
     let total = pl.dotc(&c) - pl.dotc(&b_complex(field, x, p, &q, &s1)?) * 2.0
         + pl.dotc(&b_complex(field, x, p, &qb, &s2)?);
     Ok(total.re / (2.0 * omega))
+}
+
+/// The Bogdanov–Takens coefficients (a, b), oriented so that a ≥ 0 (q₀ → −q₀ changes the sign
+/// of both; the sign of ab is the invariant that sets the type of the point).
+pub fn bogdanov_takens<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    jx: &DMatrix<f64>,
+) -> Result<(f64, f64), FieldError> {
+    let n = jx.nrows();
+    let svd = jx.clone().svd(true, true);
+    let (u, v_t) = (
+        svd.u.ok_or(error("no SVD"))?,
+        svd.v_t.ok_or(error("no SVD"))?,
+    );
+    let k = svd.singular_values.imin();
+    let q0: DVector<f64> = v_t.row(k).transpose();
+    let p1: DVector<f64> = u.column(k).into();
+    // Generalized eigenvectors by bordered solves: A q₁ = q₀ with ⟨q₀, q₁⟩ = 0, and
+    // Aᵀp₀ = p₁ with ⟨p₁, p₀⟩ = 0 (solvable because ⟨p₁, q₀⟩ = 0 at the point).
+    let solve =
+        |a: &DMatrix<f64>, border: &DVector<f64>, row: &DVector<f64>, rhs: &DVector<f64>| {
+            let mut m = DMatrix::zeros(n + 1, n + 1);
+            m.view_mut((0, 0), (n, n)).copy_from(a);
+            m.view_mut((0, n), (n, 1)).copy_from(border);
+            m.view_mut((n, 0), (1, n)).copy_from(&row.transpose());
+            let mut r = DVector::zeros(n + 1);
+            r.rows_mut(0, n).copy_from(rhs);
+            m.lu()
+                .solve(&r)
+                .map(|s| DVector::from(s.rows(0, n)))
+                .ok_or(error(
+                    "the zero eigenvalue is not double (singular bordered system)",
+                ))
+        };
+    let q1 = solve(jx, &p1, &q0, &q0)?;
+    let p0 = solve(&jx.transpose(), &q0, &p1, &p1)?;
+    let scale = p1.dot(&q1);
+    if scale.abs() < 1e-12 {
+        return Err(error(
+            "the Jordan chain of the double zero eigenvalue is degenerate",
+        ));
+    }
+    let (p1, p0) = (p1 / scale, p0 / scale);
+    let p0 = &p0 - &p1 * p0.dot(&q1);
+    let b00 = field.hessian_product(x, p, q0.as_slice(), q0.as_slice())?;
+    let b01 = field.hessian_product(x, p, q0.as_slice(), q1.as_slice())?;
+    let a = 0.5 * p1.dot(&b00);
+    let b = p0.dot(&b00) + p1.dot(&b01);
+    Ok(if a < 0.0 { (-a, -b) } else { (a, b) })
 }

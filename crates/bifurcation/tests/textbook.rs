@@ -10,7 +10,7 @@
 mod systems;
 
 use bifurcation::{
-    Branch, ContinuationOptions, CurveContinuation, CurveKind, CurveOptions,
+    Branch, ContinuationOptions, CurveContinuation, CurveEnd, CurveKind, CurveOptions,
     EquilibriumContinuation, FieldError, SpecialKind, SpecialPoint, StartError, Termination,
     VectorField,
 };
@@ -595,27 +595,34 @@ fn cusp_fold_curve() {
         .fold(f64::INFINITY, f64::min);
     let last = curve.points.last().unwrap();
     eprintln!(
-        "cusp fold curve: {} points, failure {:?}, worst |4b2^3 - 27b1^2|/scale {worst_curve:.3e}, \
+        "cusp fold curve: {} points, end {:?}, worst |4b2^3 - 27b1^2|/scale {worst_curve:.3e}, \
          worst |beta - (-2x^3, 3x^2)| {worst_parametrization:.3e}, nearest to the cusp {nearest:.3e}, \
          last point {:?}",
         curve.points.len(),
-        curve.failure,
+        curve.end,
         last.parameters
     );
     assert_eq!(curve.kind, CurveKind::Fold);
-    // The curve gets close to the cusp: (β₁, β₂) = (−2x³, 3x²) with a step of at most 0.05.
     assert!(nearest <= 1e-2, "nearest {nearest}");
     // In (x, β₁, β₂) the fold curve is smooth through the cusp and the defining system is
-    // regular there, so without codimension-two detection the continuation passes through it
-    // onto the other half (x > 0, β₁ < 0) and ends on the boundary β₂ = 3.5 — or, if it ever
-    // stops, the stop is reported.
-    match &curve.failure {
-        None => {
-            assert!(last.state[0] > 0.0 && last.parameters[0] < 0.0, "{last:?}");
-            assert!((last.parameters[1] - 3.5).abs() <= 1e-10, "{last:?}");
-        }
-        Some(reason) => assert!(!reason.is_empty()),
-    }
+    // regular there: the continuation passes through it onto the other half (x > 0, β₁ < 0),
+    // reports the cusp, and ends on the boundary β₂ = 3.5.
+    assert_eq!(curve.end, CurveEnd::Boundary);
+    assert!(last.state[0] > 0.0 && last.parameters[0] < 0.0, "{last:?}");
+    assert!((last.parameters[1] - 3.5).abs() <= 1e-10, "{last:?}");
+    let kinds: Vec<SpecialKind> = curve.special_points.iter().map(|s| s.kind).collect();
+    assert_eq!(kinds, [SpecialKind::CP], "{:?}", curve.special_points);
+    let cp = &curve.special_points[0];
+    let [b1, b2] = cp.point.parameters;
+    eprintln!(
+        "cusp point: beta = ({b1:.3e}, {b2:.3e}), x = {:.3e}, coefficients {:?}",
+        cp.point.state[0], cp.coefficients
+    );
+    assert!(b1.abs() <= 1e-10 && b2.abs() <= 1e-8, "{cp:?}");
+    assert!(cp.point.state[0].abs() <= 1e-8, "{cp:?}");
+    // The cusp coefficient c = ⅙⟨p, C(q, q, q)⟩ = −1.
+    let c = cp.coefficients.iter().find(|(n, _)| n == "c").expect("c").1;
+    assert!((c + 1.0).abs() <= 1e-8, "c = {c}");
 }
 
 // ---------------------------------------------------------------------------------------------

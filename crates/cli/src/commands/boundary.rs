@@ -3,8 +3,8 @@
 use crate::Failure;
 use crate::output::{self, Format};
 use bifurcation::{
-    ContinuationOptions, CurveContinuation, CurveKind, CurveOptions, CurvePoint,
-    EquilibriumContinuation, SpecialKind,
+    ContinuationOptions, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint,
+    CurveSpecialPoint, EquilibriumContinuation, SpecialKind,
 };
 use serde_json::{Map, Value, json};
 use slosh_model::{ModelField, ModelInfo};
@@ -27,6 +27,10 @@ pub struct Args {
     /// must then be finite).
     #[arg(long, value_name = "NAME=LO:HI")]
     range: Vec<String>,
+    /// Which special point of the sweep in P1 the boundary starts from: `lp` (fold), `bp`
+    /// (branch point) or `hb` (Hopf); default: the first one found.
+    #[arg(long, value_enum)]
+    kind: Option<StartKind>,
     /// Largest arclength step along the boundary (default: 1/100 of the box diagonal).
     #[arg(long)]
     max_step: Option<f64>,
@@ -38,11 +42,30 @@ pub struct Args {
     out: Option<std::path::PathBuf>,
 }
 
-/// One traced boundary: its family value, kind and points.
+/// The special point a boundary starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum StartKind {
+    Lp,
+    Bp,
+    Hb,
+}
+
+impl StartKind {
+    fn special(self) -> SpecialKind {
+        match self {
+            StartKind::Lp => SpecialKind::LP,
+            StartKind::Bp => SpecialKind::BP,
+            StartKind::Hb => SpecialKind::HB,
+        }
+    }
+}
+
+/// One traced boundary: its family value, kind, points and codimension-two points.
 struct Traced {
     family: Option<(String, f64)>,
     kind: CurveKind,
     points: Vec<CurvePoint>,
+    special_points: Vec<CurveSpecialPoint>,
 }
 
 fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
@@ -188,20 +211,26 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             },
         )
         .map_err(|e| Failure::runtime(format!("cannot start{label}: {e}")))?;
-        let Some(special) = branch
-            .special_points
-            .iter()
-            .find(|s| matches!(s.kind, SpecialKind::BP | SpecialKind::LP))
-        else {
+        let wanted = |kind: SpecialKind| match args.kind {
+            Some(k) => k.special() == kind,
+            None => matches!(kind, SpecialKind::LP | SpecialKind::BP | SpecialKind::HB),
+        };
+        let Some(special) = branch.special_points.iter().find(|s| wanted(s.kind)) else {
+            let what = match args.kind {
+                Some(StartKind::Lp) => "fold",
+                Some(StartKind::Bp) => "branch point",
+                Some(StartKind::Hb) => "Hopf point",
+                None => "fold, branch point or Hopf point",
+            };
             return Err(Failure::runtime(format!(
-                "no fold or branch point{label} for {first} in [{}, {}] at {second}={}: no static stability boundary crosses there",
+                "no {what}{label} for {first} in [{}, {}] at {second}={}: no stability boundary crosses there",
                 bounds[0].0, bounds[0].1, p[indices[1]]
             )));
         };
-        let kind = if special.kind == SpecialKind::BP {
-            CurveKind::BranchPoint
-        } else {
-            CurveKind::Fold
+        let kind = match special.kind {
+            SpecialKind::BP => CurveKind::BranchPoint,
+            SpecialKind::HB => CurveKind::Hopf,
+            _ => CurveKind::Fold,
         };
         p[indices[0]] = special.point.parameter;
         let curve = CurveContinuation {
@@ -211,6 +240,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             kind,
         };
         let mut halves = Vec::new();
+        let mut special_points = Vec::new();
         for direction in [-1.0, 1.0] {
             let options = CurveOptions {
                 initial_step: direction * max_step * 0.2,
@@ -221,11 +251,12 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             let c = curve
                 .run(&special.point.state, &options)
                 .map_err(|e| Failure::runtime(format!("cannot trace the boundary{label}: {e}")))?;
-            if let Some(reason) = c.failure {
+            if let CurveEnd::Failed(reason) = &c.end {
                 return Err(Failure::runtime(format!(
                     "the boundary{label} could not be traced to the edge of the box: {reason}"
                 )));
             }
+            special_points.extend(c.special_points);
             halves.push(c.points);
         }
         let mut points: Vec<CurvePoint> = halves[0].iter().rev().cloned().collect();
@@ -234,6 +265,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             family: family.map(|(n, v, _)| (n, v)),
             kind,
             points,
+            special_points,
         });
     }
     let text = render(info, &base, indices, &traced, args.format);
@@ -258,45 +290,84 @@ fn render(
         info.parameters[indices[0]].name,
         info.parameters[indices[1]].name,
     ];
+    let family_text = |t: &Traced| {
+        t.family
+            .as_ref()
+            .map_or(String::new(), |(n, v)| format!("{n}={v}"))
+    };
     match format {
         Format::Json => {
+            let point_json = |t: &Traced, pt: &CurvePoint| {
+                let mut params: Map<String, Value> = info
+                    .parameters
+                    .iter()
+                    .zip(base)
+                    .map(|(pi, v)| (pi.name.to_string(), json!(v)))
+                    .collect();
+                if let Some((n, v)) = &t.family {
+                    params.insert(n.clone(), json!(v));
+                }
+                params.insert(names[0].into(), json!(pt.parameters[0]));
+                params.insert(names[1].into(), json!(pt.parameters[1]));
+                let state: Map<String, Value> = info
+                    .state_names
+                    .iter()
+                    .zip(&pt.state)
+                    .map(|(n, v)| (n.to_string(), json!(v)))
+                    .collect();
+                let eigenvalues: Vec<Value> = pt
+                    .eigenvalues
+                    .iter()
+                    .map(|(re, im)| json!([re, im]))
+                    .collect();
+                let mut value = json!({
+                    "params": params,
+                    "state": state,
+                    "stable": pt.stable,
+                    "unstable": pt.unstable,
+                    "eigenvalues": eigenvalues,
+                });
+                if let Some(omega) = pt.frequency {
+                    value["frequency"] = json!(omega);
+                }
+                value
+            };
             let curves: Vec<Value> = traced
                 .iter()
                 .map(|t| {
-                    let points: Vec<Value> = t
-                        .points
-                        .iter()
-                        .map(|pt| {
-                            let mut params: Map<String, Value> = info
-                                .parameters
-                                .iter()
-                                .zip(base)
-                                .map(|(pi, v)| (pi.name.to_string(), json!(v)))
-                                .collect();
-                            if let Some((n, v)) = &t.family {
-                                params.insert(n.clone(), json!(v));
-                            }
-                            params.insert(names[0].into(), json!(pt.parameters[0]));
-                            params.insert(names[1].into(), json!(pt.parameters[1]));
-                            let state: Map<String, Value> = info
-                                .state_names
-                                .iter()
-                                .zip(&pt.state)
-                                .map(|(n, v)| (n.to_string(), json!(v)))
-                                .collect();
-                            json!({ "params": params, "state": state })
-                        })
-                        .collect();
+                    let points: Vec<Value> = t.points.iter().map(|pt| point_json(t, pt)).collect();
                     json!({
                         "family": t.family.as_ref().map(|(n, v)| json!({ n.clone(): v })),
-                        "kind": if t.kind == CurveKind::BranchPoint { "BP" } else { "LP" },
+                        "kind": t.kind.label(),
                         "points": points,
                     })
                 })
                 .collect();
-            output::json(
-                &json!({ "model": info.name, "vary": names, "curves": curves, "special_points": [] }),
-            )
+            let special_points: Vec<Value> = traced
+                .iter()
+                .flat_map(|t| {
+                    t.special_points.iter().map(move |s| {
+                        let mut value = point_json(t, &s.point);
+                        value["kind"] = json!(s.kind.to_string());
+                        value["curve"] = json!(t.kind.label());
+                        value["family"] =
+                            json!(t.family.as_ref().map(|(n, v)| json!({ n.clone(): v })));
+                        let coefficients: Map<String, Value> = s
+                            .coefficients
+                            .iter()
+                            .map(|(n, v)| (n.clone(), json!(v)))
+                            .collect();
+                        value["coefficients"] = Value::Object(coefficients);
+                        value
+                    })
+                })
+                .collect();
+            output::json(&json!({
+                "model": info.name,
+                "vary": names,
+                "curves": curves,
+                "special_points": special_points,
+            }))
         }
         Format::Csv | Format::Table => {
             let mut rows = vec![vec![
@@ -304,23 +375,41 @@ fn render(
                 "kind".into(),
                 names[0].into(),
                 names[1].into(),
+                "stable".into(),
+                "note".into(),
             ]];
             for t in traced {
-                for pt in &t.points {
-                    rows.push(vec![
-                        t.family
-                            .as_ref()
-                            .map_or(String::new(), |(n, v)| format!("{n}={v}")),
-                        if t.kind == CurveKind::BranchPoint {
-                            "BP"
-                        } else {
-                            "LP"
-                        }
-                        .into(),
+                let mut entries: Vec<Vec<String>> = Vec::new();
+                let mut add = |pt: &CurvePoint, kind: String, note: String| {
+                    entries.push(vec![
+                        family_text(t),
+                        kind,
                         output::number(pt.parameters[0]),
                         output::number(pt.parameters[1]),
+                        if pt.stable { "yes" } else { "no" }.into(),
+                        note,
                     ]);
+                };
+                for pt in &t.points {
+                    let note = pt
+                        .frequency
+                        .map_or(String::new(), |w| format!("omega={}", output::number(w)));
+                    add(pt, t.kind.label().into(), note);
                 }
+                for s in &t.special_points {
+                    let note = s
+                        .coefficients
+                        .iter()
+                        .map(|(n, v)| format!("{n}={}", output::number(*v)))
+                        .collect::<Vec<_>>()
+                        .join(" ");
+                    add(&s.point, s.kind.to_string(), note);
+                }
+                // Points in the order of the curve; a special point after the point before it.
+                let mut ranked: Vec<(f64, Vec<String>)> =
+                    curve_order(t).into_iter().zip(entries).collect();
+                ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+                rows.extend(ranked.into_iter().map(|(_, row)| row));
             }
             if format == Format::Csv {
                 output::csv(&rows)
@@ -329,4 +418,26 @@ fn render(
             }
         }
     }
+}
+
+/// A rank along the curve for each point and then each special point of `t`: special points
+/// go right after the nearest point.
+fn curve_order(t: &Traced) -> Vec<f64> {
+    let mut ranks: Vec<f64> = (0..t.points.len()).map(|i| i as f64).collect();
+    for s in &t.special_points {
+        let distance = |p: &CurvePoint| {
+            p.state
+                .iter()
+                .zip(&s.point.state)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                + (p.parameters[0] - s.point.parameters[0]).powi(2)
+                + (p.parameters[1] - s.point.parameters[1]).powi(2)
+        };
+        let nearest = (0..t.points.len())
+            .min_by(|&i, &j| distance(&t.points[i]).total_cmp(&distance(&t.points[j])))
+            .unwrap_or(0);
+        ranks.push(nearest as f64 + 0.5);
+    }
+    ranks
 }

@@ -299,11 +299,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     }
 
     /// f, f_x and the two columns of f_μ at (x, p).
-    fn derivatives(
-        &self,
-        x: &[f64],
-        p: &[f64],
-    ) -> Result<Derivatives, String> {
+    fn derivatives(&self, x: &[f64], p: &[f64]) -> Result<Derivatives, String> {
         let n = self.n();
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
@@ -756,6 +752,12 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             }) else {
                 continue;
             };
+            // A sign change through a pole (l₁ at a zero-Hopf point, where A is singular) is
+            // not a zero: the located value must be small.
+            let small = located.tests[k].abs() <= 1e-3 * ta.abs().max(tb.abs());
+            if !at_b && !small {
+                continue;
+            }
             let genuine = match (self.kind, kind) {
                 (CurveKind::Fold, SpecialKind::ZH) => {
                     pair_sum_test(&without_nearest(

@@ -6,7 +6,10 @@ mod systems;
 
 use bifurcation::{FieldError, VectorField};
 use nalgebra::{Complex, DMatrix, DVector};
-use systems::{BogdanovTakens, Brusselator, Cusp, Fold, HopfNormalForm, Lorenz, Pitchfork};
+use systems::{
+    Bautin, BogdanovTakens, Brusselator, Cusp, DoubleHopf, Fold, HopfNormalForm, Lorenz, Pitchfork,
+    ZeroHopf,
+};
 
 type C64 = Complex<f64>;
 
@@ -46,6 +49,9 @@ fn catalogue() -> Vec<(&'static str, Box<dyn VectorField>)> {
         ("bt-minus", Box::new(BogdanovTakens::new(-1.0))),
         ("bt-plus", Box::new(BogdanovTakens::new(1.0))),
         ("cusp", Box::new(Cusp::new())),
+        ("zero-hopf", Box::new(ZeroHopf)),
+        ("bautin", Box::new(Bautin)),
+        ("double-hopf", Box::new(DoubleHopf)),
     ]
 }
 
@@ -425,18 +431,30 @@ fn exact_second_and_third_derivatives_match_defaults() {
                 &format!("{name}: B sym"),
             );
             let c = sys.third_derivative(&x, &p, &u, &v, &w).unwrap();
+            // The defaults' steps are exact for cubic fields; the quintic Bautin form has a
+            // truncation error of a few 1e-6 there, so it is also checked against a fine
+            // central difference of its exact B.
+            let default_tolerance = if name == "bautin" { 2e-5 } else { 1e-6 };
             assert_close_vec(
                 &c,
                 &fd3.third_derivative(&x, &p, &u, &v, &w).unwrap(),
-                1e-6,
+                default_tolerance,
                 &format!("{name}: C"),
             );
             assert_close_vec(
                 &c,
                 &fd2.third_derivative(&x, &p, &u, &v, &w).unwrap(),
-                1e-6,
+                default_tolerance,
                 &format!("{name}: C (FD²)"),
             );
+            let h = 1e-5;
+            let shifted = |sign: f64| -> Vec<f64> {
+                x.iter().zip(&u).map(|(a, b)| a + sign * h * b).collect()
+            };
+            let fine = (sys.hessian_product(&shifted(1.0), &p, &v, &w).unwrap()
+                - sys.hessian_product(&shifted(-1.0), &p, &v, &w).unwrap())
+                / (2.0 * h);
+            assert_close_vec(&c, &fine, 1e-8, &format!("{name}: C (fine)"));
             assert_close_vec(
                 &c,
                 &sys.third_derivative(&x, &p, &w, &u, &v).unwrap(),

@@ -971,3 +971,349 @@ impl VectorField for Cusp {
         Ok(DVector::from_element(1, -6.0 * u[0] * v[0] * w[0]))
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// 8. Zero-Hopf
+// ---------------------------------------------------------------------------------------------
+
+/// Zero-Hopf (fold-Hopf) unfolding (after Kuznetsov §8.5), states `[x, y1, y2]`, parameters
+/// `[beta1, beta2]`:
+///
+/// ẋ = β₁ + x² + (y₁² + y₂²),  ẏ₁ = (β₂ + x) y₁ − y₂,  ẏ₂ = y₁ + (β₂ + x) y₂.
+///
+/// Known answers:
+/// * equilibria (x, 0, 0) with x = ±√(−β₁); Jacobian there diag(2x) ⊕ [[β₂+x, −1], [1, β₂+x]],
+///   eigenvalues 2x and β₂ + x ± i;
+/// * **fold curve β₁ = 0** (x = 0), eigenvalues 0 and β₂ ± i;
+/// * **Hopf curve β₁ = −β₂²** at x = −β₂, eigenvalues ±i (ω = 1) and 2x = −2β₂;
+/// * **zero-Hopf point at (β₁, β₂) = (0, 0)**, eigenvalues 0, ±i; it lies on both curves;
+/// * B(u,v) = (2u₁v₁ + 2(u₂v₂ + u₃v₃), u₁v₂ + u₂v₁, u₁v₃ + u₃v₁), C = 0.
+pub struct ZeroHopf;
+
+impl VectorField for ZeroHopf {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y1", "y2"])
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        names(&["beta1", "beta2"])
+    }
+    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        check(x, p, 3, 2)?;
+        check_vec(out, 3, "out")?;
+        let (u, y1, y2) = (x[0], x[1], x[2]);
+        out[0] = p[0] + u * u + y1 * y1 + y2 * y2;
+        out[1] = (p[1] + u) * y1 - y2;
+        out[2] = y1 + (p[1] + u) * y2;
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.eval(x, p, out)?;
+        let (u, y1, y2) = (x[0], x[1], x[2]);
+        reset(jx, 3, 3);
+        jx[(0, 0)] = 2.0 * u;
+        jx[(0, 1)] = 2.0 * y1;
+        jx[(0, 2)] = 2.0 * y2;
+        jx[(1, 0)] = y1;
+        jx[(1, 1)] = p[1] + u;
+        jx[(1, 2)] = -1.0;
+        jx[(2, 0)] = y2;
+        jx[(2, 1)] = 1.0;
+        jx[(2, 2)] = p[1] + u;
+        Ok(())
+    }
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        check(x, p, 3, 2)?;
+        reset(jp, 3, 2);
+        jp[(0, 0)] = 1.0;
+        jp[(1, 1)] = x[1];
+        jp[(2, 1)] = x[2];
+        Ok(())
+    }
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 3, 2)?;
+        check_vec(u, 3, "u")?;
+        check_vec(v, 3, "v")?;
+        Ok(DVector::from_column_slice(&[
+            2.0 * u[0] * v[0] + 2.0 * (u[1] * v[1] + u[2] * v[2]),
+            u[0] * v[1] + u[1] * v[0],
+            u[0] * v[2] + u[2] * v[0],
+        ]))
+    }
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 3, 2)?;
+        check_vec(u, 3, "u")?;
+        check_vec(v, 3, "v")?;
+        check_vec(w, 3, "w")?;
+        Ok(DVector::zeros(3))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Bautin (generalized Hopf)
+// ---------------------------------------------------------------------------------------------
+
+/// Bautin normal form (Kuznetsov §8.3) in Cartesian coordinates, states `[x, y]`, parameters
+/// `[beta1, beta2]`: with r² = x² + y² and the rotation R(x, y) = (−y, x),
+///
+/// ẋ = (β₁ + β₂r² − r⁴) x − y,  ẏ = x + (β₁ + β₂r² − r⁴) y,
+///
+/// i.e. ż = (β₁ + i) z + β₂ z|z|² − z|z|⁴.
+///
+/// Known answers:
+/// * the origin is an equilibrium for all parameters, eigenvalues β₁ ± i;
+/// * **Hopf curve β₁ = 0** (any β₂), ω = 1;
+/// * **l₁ = 2β₂** (Kuznetsov, ⟨q,q⟩ = 1: twice Re c₁/ω, as for [`HopfNormalForm`]), so the
+///   **generalized Hopf point is (β₁, β₂) = (0, 0)**; supercritical for β₂ < 0;
+/// * with φ₃(x) = r²x and φ₅(x) = r⁴x, f = β₁x + Rx + β₂φ₃ − φ₅ and
+///   D²φ₃[u,v] = 2((u·v)x + (x·u)v + (x·v)u), D³φ₃[u,v,w] = 2((u·v)w + (u·w)v + (v·w)u),
+///   D²φ₅[u,v] = 8(x·u)(x·v)x + 4r²((u·v)x + (x·u)v + (x·v)u),
+///   D³φ₅[u,v,w] = 8((u·w)(x·v)x + (x·u)(v·w)x + (x·u)(x·v)w + (x·w)((u·v)x + (x·u)v + (x·v)u))
+///   + 4r²((u·v)w + (u·w)v + (v·w)u).
+pub struct Bautin;
+
+impl Bautin {
+    fn vector(parts: &[(f64, &[f64])]) -> DVector<f64> {
+        let mut out = DVector::zeros(2);
+        for (c, v) in parts {
+            out[0] += c * v[0];
+            out[1] += c * v[1];
+        }
+        out
+    }
+}
+
+impl VectorField for Bautin {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y"])
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        names(&["beta1", "beta2"])
+    }
+    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        check(x, p, 2, 2)?;
+        check_vec(out, 2, "out")?;
+        let r2 = dot(x, x);
+        let g = p[0] + p[1] * r2 - r2 * r2;
+        out[0] = g * x[0] - x[1];
+        out[1] = x[0] + g * x[1];
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.eval(x, p, out)?;
+        let r2 = dot(x, x);
+        let g = p[0] + p[1] * r2 - r2 * r2;
+        // ∂g/∂xⱼ = 2(β₂ − 2r²)xⱼ.
+        let dg = 2.0 * (p[1] - 2.0 * r2);
+        reset(jx, 2, 2);
+        jx[(0, 0)] = g + dg * x[0] * x[0];
+        jx[(0, 1)] = -1.0 + dg * x[0] * x[1];
+        jx[(1, 0)] = 1.0 + dg * x[1] * x[0];
+        jx[(1, 1)] = g + dg * x[1] * x[1];
+        Ok(())
+    }
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        check(x, p, 2, 2)?;
+        reset(jp, 2, 2);
+        let r2 = dot(x, x);
+        for i in 0..2 {
+            jp[(i, 0)] = x[i];
+            jp[(i, 1)] = r2 * x[i];
+        }
+        Ok(())
+    }
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 2, 2)?;
+        check_vec(u, 2, "u")?;
+        check_vec(v, 2, "v")?;
+        let (r2, uv, xu, xv) = (dot(x, x), dot(u, v), dot(x, u), dot(x, v));
+        let d2phi3 = Self::vector(&[(2.0 * uv, x), (2.0 * xu, v), (2.0 * xv, u)]);
+        let d2phi5 = Self::vector(&[
+            (8.0 * xu * xv + 4.0 * r2 * uv, x),
+            (4.0 * r2 * xu, v),
+            (4.0 * r2 * xv, u),
+        ]);
+        Ok(d2phi3 * p[1] - d2phi5)
+    }
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 2, 2)?;
+        check_vec(u, 2, "u")?;
+        check_vec(v, 2, "v")?;
+        check_vec(w, 2, "w")?;
+        let r2 = dot(x, x);
+        let (uv, uw, vw) = (dot(u, v), dot(u, w), dot(v, w));
+        let (xu, xv, xw) = (dot(x, u), dot(x, v), dot(x, w));
+        let d3phi3 = Self::vector(&[(2.0 * uv, w), (2.0 * uw, v), (2.0 * vw, u)]);
+        let d3phi5 = Self::vector(&[
+            (8.0 * (uw * xv + xu * vw + xw * uv), x),
+            (8.0 * xu * xv + 4.0 * r2 * uv, w),
+            (8.0 * xw * xu + 4.0 * r2 * uw, v),
+            (8.0 * xw * xv + 4.0 * r2 * vw, u),
+        ]);
+        Ok(d3phi3 * p[1] - d3phi5)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. Double Hopf
+// ---------------------------------------------------------------------------------------------
+
+/// Two uncoupled Hopf normal forms, states `[x1, y1, x2, y2]`, parameters `[mu1, mu2]`:
+/// żₖ = (μₖ + iωₖ) zₖ − |zₖ|² zₖ with ω₁ = 1, ω₂ = √2.
+///
+/// Known answers: the origin is an equilibrium with eigenvalues μ₁ ± i, μ₂ ± i√2; **Hopf
+/// curves μ₁ = 0 (ω = 1) and μ₂ = 0 (ω = √2)**, both supercritical (l₁ = −2/ωₖ), crossing at
+/// the **double Hopf point (0, 0)**; no fold, zero-Hopf or generalized Hopf point.
+/// Per block, with φ₃ = r²z: B = −D²φ₃, C = −D³φ₃ (see [`Bautin`]).
+pub struct DoubleHopf;
+
+impl DoubleHopf {
+    pub const OMEGA: [f64; 2] = [1.0, std::f64::consts::SQRT_2];
+}
+
+impl VectorField for DoubleHopf {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        names(&["mu1", "mu2"])
+    }
+    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        check(x, p, 4, 2)?;
+        check_vec(out, 4, "out")?;
+        for k in 0..2 {
+            let (a, b) = (x[2 * k], x[2 * k + 1]);
+            let g = p[k] - (a * a + b * b);
+            out[2 * k] = g * a - Self::OMEGA[k] * b;
+            out[2 * k + 1] = Self::OMEGA[k] * a + g * b;
+        }
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.eval(x, p, out)?;
+        reset(jx, 4, 4);
+        for k in 0..2 {
+            let (i, j) = (2 * k, 2 * k + 1);
+            let (a, b) = (x[i], x[j]);
+            let g = p[k] - (a * a + b * b);
+            jx[(i, i)] = g - 2.0 * a * a;
+            jx[(i, j)] = -2.0 * a * b - Self::OMEGA[k];
+            jx[(j, i)] = Self::OMEGA[k] - 2.0 * a * b;
+            jx[(j, j)] = g - 2.0 * b * b;
+        }
+        Ok(())
+    }
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        check(x, p, 4, 2)?;
+        reset(jp, 4, 2);
+        for k in 0..2 {
+            jp[(2 * k, k)] = x[2 * k];
+            jp[(2 * k + 1, k)] = x[2 * k + 1];
+        }
+        Ok(())
+    }
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 4, 2)?;
+        check_vec(u, 4, "u")?;
+        check_vec(v, 4, "v")?;
+        let mut out = DVector::zeros(4);
+        for k in 0..2 {
+            let r = 2 * k..2 * k + 2;
+            let (x, u, v) = (&x[r.clone()], &u[r.clone()], &v[r]);
+            let b = Bautin::vector(&[(dot(u, v), x), (dot(x, u), v), (dot(x, v), u)]) * -2.0;
+            out.rows_mut(2 * k, 2).copy_from(&b);
+        }
+        Ok(out)
+    }
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        check(x, p, 4, 2)?;
+        check_vec(u, 4, "u")?;
+        check_vec(v, 4, "v")?;
+        check_vec(w, 4, "w")?;
+        let mut out = DVector::zeros(4);
+        for k in 0..2 {
+            let r = 2 * k..2 * k + 2;
+            let (u, v, w) = (&u[r.clone()], &v[r.clone()], &w[r]);
+            let c = Bautin::vector(&[(dot(u, v), w), (dot(u, w), v), (dot(v, w), u)]) * -2.0;
+            out.rows_mut(2 * k, 2).copy_from(&c);
+        }
+        Ok(out)
+    }
+}

@@ -15,8 +15,8 @@
 //!   solutions have a = 0, which every point reports.
 //!
 //! The derivative of g is −wᴴ(∂A/∂z)v with the null vectors v, w of the bordered system and its
-//! adjoint. Both (∂A/∂x)v and (∂A/∂μ)v are derivatives along v, of f_x and of f_μ: one central
-//! difference of the exact first derivatives at x ± hv gives them all (two more for the
+//! adjoint. Both (∂A/∂x)v and (∂A/∂μ)v are derivatives along v, of f_x and of f_μ: one forward
+//! difference of the exact first derivatives, at x + hv, gives them all (one more for the
 //! imaginary part of v on a Hopf curve). The residual tolerance, not this Jacobian, sets the
 //! accuracy of the points.
 //!
@@ -224,8 +224,18 @@ fn bordered<T: ComplexField<RealField = f64> + Copy>(
     m.view_mut((n, 0), (1, n)).copy_from(&c.adjoint());
     let mut e = DVector::zeros(n + 1);
     e[n] = T::one();
-    let right = m.clone().lu().solve(&e)?;
-    let left = m.adjoint().lu().solve(&e)?;
+    // One factorization for both: P M = L U, so M v = e is L U v = P e, and Mᴴ w = e is
+    // Uᴴ Lᴴ (P w) = e.
+    let (permutation, l, u) = m.lu().unpack();
+    let mut right = e.clone();
+    permutation.permute_rows(&mut right);
+    l.solve_lower_triangular_with_diag_mut(&mut right, T::one());
+    let mut left = e;
+    if !u.solve_upper_triangular_mut(&mut right) || !u.ad_solve_upper_triangular_mut(&mut left) {
+        return None;
+    }
+    l.ad_solve_lower_triangular_mut(&mut left);
+    permutation.inv_permute_rows(&mut left);
     let finite = |v: &DVector<T>| v.iter().all(|z| z.is_finite());
     (finite(&right) && finite(&left))
         .then(|| (right[n], right.rows(0, n).into(), left.rows(0, n).into()))
@@ -311,31 +321,25 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         Ok((DVector::from_vec(f), jx, jmu))
     }
 
-    /// The derivatives of f_x and of the two columns of f_μ along the real direction `v`.
+    /// The derivatives of f_x and of the two columns of f_μ along the real direction `v`, by a
+    /// forward difference from their values `jx`, `jmu` at x: accurate to ~1e-8, which is all
+    /// the corrector's Jacobian needs.
     fn along(
         &self,
         x: &[f64],
         p: &[f64],
         v: &DVector<f64>,
+        (jx, jmu): (&DMatrix<f64>, &DMatrix<f64>),
     ) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
         let n = self.n();
         let norm = v.norm();
         if norm == 0.0 {
             return Ok((DMatrix::zeros(n, n), DMatrix::zeros(n, 2)));
         }
-        let h = 1e-6 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / norm;
-        let shifted = |sign: f64| -> Vec<f64> {
-            x.iter()
-                .zip(v.iter())
-                .map(|(a, b)| a + sign * h * b)
-                .collect()
-        };
-        let (_, jx_plus, jmu_plus) = self.derivatives(&shifted(1.0), p)?;
-        let (_, jx_minus, jmu_minus) = self.derivatives(&shifted(-1.0), p)?;
-        Ok((
-            (jx_plus - jx_minus) / (2.0 * h),
-            (jmu_plus - jmu_minus) / (2.0 * h),
-        ))
+        let h = 1e-8 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / norm;
+        let shifted: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a + h * b).collect();
+        let (_, jx_plus, jmu_plus) = self.derivatives(&shifted, p)?;
+        Ok(((jx_plus - jx) / h, (jmu_plus - jmu) / h))
     }
 
     /// The defining equations and their Jacobian at z.
@@ -358,8 +362,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             residual[n] = g.re;
             residual[n + 1] = g.im;
             // ∂g/∂z = −wᴴ(∂A/∂z)v with (∂A/∂z)v the derivative along v = v_r + i v_i.
-            let (dar, dpr) = self.along(x, &p, &real(&v))?;
-            let (dai, dpi) = self.along(x, &p, &v.map(|z| z.im))?;
+            let (dar, dpr) = self.along(x, &p, &real(&v), (&jx, &jmu))?;
+            let (dai, dpi) = self.along(x, &p, &v.map(|z| z.im), (&jx, &jmu))?;
             let wc = w.map(|z| z.conj());
             let combine = |re: &DMatrix<f64>, im: &DMatrix<f64>| {
                 re.zip_map(im, C64::new).transpose() * &wc * C64::new(-1.0, 0.0)
@@ -382,7 +386,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             let (b, c) = (real(&borders.b), real(&borders.c));
             let (g, v, w) = bordered(&jx, &b, &c).ok_or_else(singular)?;
             residual[n] = g;
-            let (da, dp) = self.along(x, &p, &v)?;
+            let (da, dp) = self.along(x, &p, &v, (&jx, &jmu))?;
             let gx = -(da.tr_mul(&w));
             jacobian.view_mut((n, 0), (1, n)).copy_from(&gx.transpose());
             for j in 0..2 {

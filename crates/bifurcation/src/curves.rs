@@ -321,25 +321,36 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         Ok((DVector::from_vec(f), jx, jmu))
     }
 
-    /// The derivatives of f_x and of the two columns of f_μ along the real direction `v`, by a
-    /// forward difference from their values `jx`, `jmu` at x: accurate to ~1e-8, which is all
-    /// the corrector's Jacobian needs.
-    fn along(
+    /// The row vectors wᵀ(∂f_x/∂v) and wᵀ(∂f_μ/∂v) (derivatives along the real direction v,
+    /// contracted with w), by a forward difference from the values `jx`, `jmu` at x: accurate to
+    /// ~1e-8, which is all the corrector's Jacobian needs.
+    fn along<T: ComplexField<RealField = f64> + Copy>(
         &self,
         x: &[f64],
         p: &[f64],
         v: &DVector<f64>,
+        w: &DVector<T>,
         (jx, jmu): (&DMatrix<f64>, &DMatrix<f64>),
-    ) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+    ) -> Result<(DVector<T>, DVector<T>), String> {
         let n = self.n();
         let norm = v.norm();
         if norm == 0.0 {
-            return Ok((DMatrix::zeros(n, n), DMatrix::zeros(n, 2)));
+            return Ok((DVector::zeros(n), DVector::zeros(2)));
         }
         let h = 1e-8 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / norm;
         let shifted: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a + h * b).collect();
         let (_, jx_plus, jmu_plus) = self.derivatives(&shifted, p)?;
-        Ok(((jx_plus - jx) / h, (jmu_plus - jmu) / h))
+        // Σᵢ wᵢ (M⁺ − M)ᵢₖ / h for each column k.
+        let contract = |plus: &DMatrix<f64>, base: &DMatrix<f64>| {
+            DVector::from_fn(plus.ncols(), |k, _| {
+                let mut sum = T::zero();
+                for i in 0..n {
+                    sum += w[i].scale((plus[(i, k)] - base[(i, k)]) / h);
+                }
+                sum
+            })
+        };
+        Ok((contract(&jx_plus, jx), contract(&jmu_plus, jmu)))
     }
 
     /// The defining equations and their Jacobian at z.
@@ -362,14 +373,12 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             residual[n] = g.re;
             residual[n + 1] = g.im;
             // ∂g/∂z = −wᴴ(∂A/∂z)v with (∂A/∂z)v the derivative along v = v_r + i v_i.
-            let (dar, dpr) = self.along(x, &p, &real(&v), (&jx, &jmu))?;
-            let (dai, dpi) = self.along(x, &p, &v.map(|z| z.im), (&jx, &jmu))?;
             let wc = w.map(|z| z.conj());
-            let combine = |re: &DMatrix<f64>, im: &DMatrix<f64>| {
-                re.zip_map(im, C64::new).transpose() * &wc * C64::new(-1.0, 0.0)
-            };
-            let gx = combine(&dar, &dai);
-            let gmu = combine(&dpr, &dpi);
+            let (gx_re, gmu_re) = self.along(x, &p, &real(&v), &wc, (&jx, &jmu))?;
+            let (gx_im, gmu_im) = self.along(x, &p, &v.map(|z| z.im), &wc, (&jx, &jmu))?;
+            let i = C64::new(0.0, 1.0);
+            let gx = -(gx_re + gx_im * i);
+            let gmu = -(gmu_re + gmu_im * i);
             let gomega = C64::new(0.0, 1.0) * w.dotc(&v);
             for k in 0..n {
                 jacobian[(n, k)] = gx[k].re;
@@ -386,11 +395,12 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             let (b, c) = (real(&borders.b), real(&borders.c));
             let (g, v, w) = bordered(&jx, &b, &c).ok_or_else(singular)?;
             residual[n] = g;
-            let (da, dp) = self.along(x, &p, &v, (&jx, &jmu))?;
-            let gx = -(da.tr_mul(&w));
-            jacobian.view_mut((n, 0), (1, n)).copy_from(&gx.transpose());
+            let (gx, gmu) = self.along(x, &p, &v, &w, (&jx, &jmu))?;
+            for k in 0..n {
+                jacobian[(n, k)] = -gx[k];
+            }
             for j in 0..2 {
-                jacobian[(n, n + j)] = -w.dot(&dp.column(j));
+                jacobian[(n, n + j)] = -gmu[j];
             }
             if self.kind == CurveKind::BranchPoint {
                 let a = z[n + 2];

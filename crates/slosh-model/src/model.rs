@@ -342,6 +342,19 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         Ok(j)
     }
 
+    /// `ModelInfo::state_layout` as an array (no allocation on the Jacobian's path).
+    fn layout(&self) -> [(Option<usize>, usize); NQ] {
+        let mut layout = [(None, 0); NQ];
+        let mut next = 0;
+        for (slot, c) in layout.iter_mut().zip(self.info.coordinates) {
+            let position = (!c.ignorable).then_some(next);
+            next += usize::from(!c.ignorable);
+            *slot = (position, next);
+            next += 1;
+        }
+        layout
+    }
+
     /// Splits a state into positions and velocities (ignorable positions are zero).
     fn split(&self, y: &[f64]) -> ([f64; NQ], [f64; NQ]) {
         let mut q = [0.0; NQ];
@@ -506,7 +519,7 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
         p: &[f64],
         f: &mut [f64],
         jy: &mut DMatrix<f64>,
-        mut jp: Option<&mut DMatrix<f64>>,
+        jp: Option<&mut DMatrix<f64>>,
     ) -> Result<(), EvalError> {
         self.check_state(y)?;
         let ny = y.len();
@@ -520,26 +533,29 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
         }
         let (q, v) = self.split(y);
         let j = self.jacobians_fixed(&q, &v, self.parameters(p)?, jp.is_some())?;
+        // Column-major storage written directly: this copy is a third of the call otherwise.
+        let jy = jy.as_mut_slice();
         jy.fill(0.0);
-        if let Some(jp) = jp.as_deref_mut() {
-            jp.fill(0.0);
-        }
-        let layout = self.info.state_layout();
+        let layout = self.layout();
         for (i, &(position, velocity)) in layout.iter().enumerate() {
             if let Some(pos) = position {
                 f[pos] = v[i];
-                jy[(pos, velocity)] = 1.0;
+                jy[velocity * ny + pos] = 1.0;
             }
             f[velocity] = j.accelerations[i];
             for (k, &(pk, vk)) in layout.iter().enumerate() {
                 if let Some(pk) = pk {
-                    jy[(velocity, pk)] = j.d_q[i][k];
+                    jy[pk * ny + velocity] = j.d_q[i][k];
                 }
-                jy[(velocity, vk)] = j.d_v[i][k];
+                jy[vk * ny + velocity] = j.d_v[i][k];
             }
-            if let (Some(jp), Some(d_p)) = (jp.as_deref_mut(), &j.d_p) {
-                for col in 0..NP {
-                    jp[(velocity, col)] = d_p[i][col];
+        }
+        if let (Some(jp), Some(d_p)) = (jp, &j.d_p) {
+            let jp = jp.as_mut_slice();
+            jp.fill(0.0);
+            for (i, &(_, velocity)) in layout.iter().enumerate() {
+                for (col, value) in d_p[i].iter().enumerate() {
+                    jp[col * ny + velocity] = *value;
                 }
             }
         }

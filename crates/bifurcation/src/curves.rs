@@ -190,7 +190,8 @@ struct Borders {
     x_prev: DVector<f64>,
 }
 
-/// The defining system at a point: residual, Jacobian (m × (m + 1)), f_x and the null vectors.
+/// The defining system at a point: its m residuals and Jacobian rows (with one more, free row
+/// for the caller's arclength condition), f_x and the null vectors.
 #[derive(Clone)]
 struct Evaluated {
     residual: DVector<f64>,
@@ -360,8 +361,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let p = self.params(z);
         let x = &z.as_slice()[..n];
         let (f, jx, jmu) = self.derivatives(x, &p)?;
-        let mut residual = DVector::zeros(m);
-        let mut jacobian = DMatrix::zeros(m, m + 1);
+        let mut residual = DVector::zeros(m + 1);
+        let mut jacobian = DMatrix::zeros(m + 1, m + 1);
         residual.rows_mut(0, n).copy_from(&f);
         jacobian.view_mut((0, 0), (n, n)).copy_from(&jx);
         jacobian.view_mut((0, n), (n, 2)).copy_from(&jmu);
@@ -431,10 +432,11 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         borders.x_prev = z.rows(0, self.n()).into();
     }
 
+    /// The unit tangent: the null vector of the Jacobian of the defining system (the first
+    /// m rows of `jac`, whose last row is free), oriented along `previous`.
     fn tangent(jac: &DMatrix<f64>, previous: &DVector<f64>) -> Option<DVector<f64>> {
-        let m = jac.nrows();
-        let mut a = DMatrix::zeros(m + 1, m + 1);
-        a.view_mut((0, 0), (m, m + 1)).copy_from(jac);
+        let m = jac.nrows() - 1;
+        let mut a = jac.clone();
         a.set_row(m, &previous.transpose());
         let mut e = DVector::zeros(m + 1);
         e[m] = 1.0;
@@ -459,11 +461,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let result = newton::solve(
             |z| {
                 let eval = self.evaluate(z, borders)?;
-                let mut g = DVector::zeros(m + 1);
-                g.rows_mut(0, m).copy_from(&eval.residual);
+                let mut g = eval.residual.clone();
                 g[m] = direction.dot(&(z - from)) - s;
-                let mut j = DMatrix::zeros(m + 1, m + 1);
-                j.view_mut((0, 0), (m, m + 1)).copy_from(&eval.jacobian);
+                let mut j = eval.jacobian.clone();
                 j.set_row(m, &direction.transpose());
                 last = Some(eval);
                 Ok((g, j))

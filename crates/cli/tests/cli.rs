@@ -304,11 +304,21 @@ fn boundary_traces_the_papers_stability_boundaries_on_s_equal_zero() {
     ]));
     let curves = v["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 4);
+    assert_eq!(v["special_points"].as_array().unwrap().len(), 0);
     for c in curves {
         assert_eq!(c["kind"], "BP");
         let points = c["points"].as_array().unwrap();
         assert!(points.len() > 20);
         for pt in points {
+            // On the boundary one eigenvalue is zero and the others are stable.
+            let eigenvalues = pt["eigenvalues"].as_array().unwrap();
+            assert_eq!(eigenvalues.len(), 6);
+            let nearest = eigenvalues
+                .iter()
+                .map(|e| e[0].as_f64().unwrap().hypot(e[1].as_f64().unwrap()))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-8, "no zero eigenvalue: {pt}");
+            assert_eq!(pt["stable"], true, "{pt}");
             let q = &pt["params"];
             let (eps, beta, kbar, lambda) = (
                 q["eps"].as_f64().unwrap(),
@@ -353,6 +363,24 @@ fn boundary_traces_the_papers_stability_boundaries_on_s_equal_zero() {
             );
         }
     }
+}
+
+#[test]
+fn boundary_says_when_the_sweep_finds_no_point_of_the_kind_asked_for() {
+    fails_with(
+        &[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0.05:4",
+            "--kind",
+            "hb",
+        ],
+        1,
+        "no Hopf point for eps in [0, 0.999998] at beta=1.5",
+    );
 }
 
 #[test]

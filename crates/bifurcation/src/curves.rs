@@ -36,7 +36,7 @@ use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms;
 use crate::roots;
-use nalgebra::{Complex, ComplexField, DMatrix, DVector};
+use nalgebra::{Complex, ComplexField, DMatrix, DVector, Dyn, LU};
 use serde::Serialize;
 
 type C64 = Complex<f64>;
@@ -178,6 +178,10 @@ pub struct CurveContinuation<'a, F: VectorField + ?Sized> {
     pub indices: [usize; 2],
     pub kind: CurveKind,
 }
+
+/// A corrected point, the system evaluated there, and the factorization of the corrector's
+/// last step (of the system bordered by the direction of the arclength condition).
+type Corrected = (DVector<f64>, Evaluated, Option<LU<f64, Dyn, Dyn>>);
 
 /// f, f_x and the two columns of f_μ of the free parameters.
 type Derivatives = (DVector<f64>, DMatrix<f64>, DMatrix<f64>);
@@ -433,14 +437,23 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     }
 
     /// The unit tangent: the null vector of the Jacobian of the defining system (the first
-    /// m rows of `jac`, whose last row is free), oriented along `previous`.
-    fn tangent(jac: &DMatrix<f64>, previous: &DVector<f64>) -> Option<DVector<f64>> {
+    /// m rows of `jac`, whose last row is free), oriented along `previous`. `factored`, the
+    /// corrector's last factorization with `previous` as its last row, gives it at the iterate
+    /// before the solution without another factorization (a predictor needs no more).
+    fn tangent(
+        jac: &DMatrix<f64>,
+        previous: &DVector<f64>,
+        factored: Option<LU<f64, Dyn, Dyn>>,
+    ) -> Option<DVector<f64>> {
         let m = jac.nrows() - 1;
-        let mut a = jac.clone();
-        a.set_row(m, &previous.transpose());
         let mut e = DVector::zeros(m + 1);
         e[m] = 1.0;
-        let t = a.lu().solve(&e)?.normalize();
+        let lu = factored.unwrap_or_else(|| {
+            let mut a = jac.clone();
+            a.set_row(m, &previous.transpose());
+            a.lu()
+        });
+        let t = lu.solve(&e)?.normalize();
         t.iter()
             .all(|x| x.is_finite())
             .then(|| if t.dot(previous) < 0.0 { -t } else { t })
@@ -455,7 +468,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         s: f64,
         borders: &Borders,
         options: &NewtonOptions,
-    ) -> Result<(DVector<f64>, Evaluated), NewtonFailure> {
+    ) -> Result<Corrected, NewtonFailure> {
         let m = self.unknowns() - 1;
         let mut last: Option<Evaluated> = None;
         let result = newton::solve(
@@ -473,18 +486,17 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         )?;
         // The last evaluation is at the solution.
         let eval = last.expect("Newton evaluates the system");
-        Ok((result.solution, eval))
+        Ok((result.solution, eval, result.factorization))
     }
 
     /// The point at z with its tangent (oriented along `previous`), eigenvalues and tests.
     fn solved(
         &self,
-        z: DVector<f64>,
-        eval: Evaluated,
+        (z, eval, factored): Corrected,
         previous: &DVector<f64>,
         detect: bool,
     ) -> Result<Solved, String> {
-        let tangent = Self::tangent(&eval.jacobian, previous)
+        let tangent = Self::tangent(&eval.jacobian, previous, factored)
             .ok_or("no tangent (singular Jacobian of the defining system)")?;
         let eigenvalues: Vec<C64> = eval.jx.complex_eigenvalues().iter().copied().collect();
         let tests = if detect {
@@ -591,13 +603,13 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         // Converge the start with the first parameter free (the second held).
         let mut e2 = DVector::zeros(k);
         e2[n + 1] = 1.0;
-        let (z0, eval) = self.correct(&z, &e2, 0.0, &borders, &options.newton)?;
+        let (z0, eval, _) = self.correct(&z, &e2, 0.0, &borders, &options.newton)?;
         self.refresh(&z0, &eval, &mut borders);
         let mut direction = DVector::zeros(k);
         direction[n + 1] = options.initial_step.signum();
         let detect = options.detect_special_points && !self.kind.detected().is_empty();
         let mut current = self
-            .solved(z0, eval, &direction, detect)
+            .solved((z0, eval, None), &direction, detect)
             .map_err(|m| fail(format!("at the start: {m}")))?;
         let mut curve = Curve {
             kind: self.kind,
@@ -622,7 +634,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             let step = self
                 .correct(&current.z, &current.tangent, ds, &borders, &options.newton)
                 .map_err(|e| e.to_string())
-                .and_then(|(z, eval)| self.solved(z, eval, &current.tangent, detect));
+                .and_then(|corrected| self.solved(corrected, &current.tangent, detect));
             let next = match step {
                 Ok(next) if (&next.z - &current.z).norm() < 2.0 * ds + 1e-12 => next,
                 other => {
@@ -727,14 +739,15 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             };
             let mut e = DVector::zeros(k);
             e[n + j] = 1.0;
-            let Ok((z, eval)) =
+            let Ok((z, eval, _)) =
                 self.correct(&from.z, &e, bound - from.z[n + j], borders, &options.newton)
             else {
                 continue;
             };
             let inside =
                 (0..2).all(|i| z[n + i] >= options.bounds[i].0 && z[n + i] <= options.bounds[i].1);
-            if inside && let Ok(end) = self.solved(z, eval, &from.tangent, detect) {
+            // The corrector's factorization has the boundary's direction, not the tangent.
+            if inside && let Ok(end) = self.solved((z, eval, None), &from.tangent, detect) {
                 return Some(end);
             }
         }
@@ -847,8 +860,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         };
         let tolerance = 1e-13 * (1.0 + b.z.amax());
         roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
-            let (z, eval) = self.correct(&a.z, &a.tangent, s, borders, &tight).ok()?;
-            let solved = self.solved(z, eval, &a.tangent, true).ok()?;
+            let corrected = self.correct(&a.z, &a.tangent, s, borders, &tight).ok()?;
+            let solved = self.solved(corrected, &a.tangent, true).ok()?;
             Some((solved.tests[k], solved))
         })
     }

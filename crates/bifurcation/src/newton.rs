@@ -1,6 +1,6 @@
 //! Newton's method with damping, and the reasons it can fail.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, LU};
 use serde::Serialize;
 use std::fmt;
 
@@ -64,6 +64,9 @@ pub struct NewtonResult {
     pub residual: f64,
     /// The Jacobian at the solution (already evaluated by the last iteration).
     pub jacobian: DMatrix<f64>,
+    /// The factorization of the last Jacobian used for a step (at the iterate before the
+    /// solution); None when the start already solved the system.
+    pub factorization: Option<LU<f64, Dyn, Dyn>>,
 }
 
 /// Solves G(u) = 0 from `u0`, where `system(u)` returns G(u) and its Jacobian. A step that
@@ -80,6 +83,7 @@ where
     let evaluation = |iteration, message| NewtonFailure::Evaluation { iteration, message };
     let (mut g, mut jac) = system(&u).map_err(|m| evaluation(0, m))?;
     let mut residual = g.norm();
+    let mut factorization = None;
     for iteration in 1..=options.max_iterations {
         if !residual.is_finite() {
             return Err(evaluation(iteration, "the residual is not finite".into()));
@@ -91,14 +95,11 @@ where
                 iterations: iteration - 1,
                 residual,
                 jacobian: jac,
+                factorization,
             });
         }
-        let Some(step) = jac
-            .clone()
-            .lu()
-            .solve(&g)
-            .filter(|s| s.iter().all(|x| x.is_finite()))
-        else {
+        let lu = jac.clone().lu();
+        let Some(step) = lu.solve(&g).filter(|s| s.iter().all(|x| x.is_finite())) else {
             // A singular Jacobian at a point that already solves the system to the tolerance
             // (as at a branch point, up to rounding) is a solution.
             if residual <= options.tolerance * (1.0 + u.amax()) {
@@ -107,10 +108,12 @@ where
                     iterations: iteration - 1,
                     residual,
                     jacobian: jac,
+                    factorization,
                 });
             }
             return Err(NewtonFailure::SingularJacobian { iteration });
         };
+        factorization = Some(lu);
         let mut lambda = 1.0;
         let mut trial = &u - &step;
         let mut evaluated = system(&trial);
@@ -141,6 +144,7 @@ where
                 iterations: iteration,
                 residual,
                 jacobian: jac,
+                factorization,
             });
         }
     }

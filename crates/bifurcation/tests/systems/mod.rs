@@ -1251,13 +1251,13 @@ impl VectorField for DoubleHopf {
     ) -> Result<(), FieldError> {
         self.eval(x, p, out)?;
         reset(jx, 4, 4);
-        for k in 0..2 {
+        for (k, (mu, omega)) in p.iter().zip(Self::OMEGA).enumerate() {
             let (i, j) = (2 * k, 2 * k + 1);
             let (a, b) = (x[i], x[j]);
-            let g = p[k] - (a * a + b * b);
+            let g = mu - (a * a + b * b);
             jx[(i, i)] = g - 2.0 * a * a;
-            jx[(i, j)] = -2.0 * a * b - Self::OMEGA[k];
-            jx[(j, i)] = Self::OMEGA[k] - 2.0 * a * b;
+            jx[(i, j)] = -2.0 * a * b - omega;
+            jx[(j, i)] = omega - 2.0 * a * b;
             jx[(j, j)] = g - 2.0 * b * b;
         }
         Ok(())

@@ -357,6 +357,12 @@ fn render(
                             .iter()
                             .map(|(n, v)| (n.clone(), json!(v)))
                             .collect();
+                        // The single normal-form coefficient where there is one (as `continue`
+                        // reports it), and all of them by name.
+                        value["coefficient"] = match s.coefficients.as_slice() {
+                            [(_, c)] => json!(c),
+                            _ => Value::Null,
+                        };
                         value["coefficients"] = Value::Object(coefficients);
                         value
                     })

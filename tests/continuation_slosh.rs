@@ -3,6 +3,7 @@
 
 use bifurcation::{ContinuationOptions, EquilibriumContinuation, SpecialKind};
 use slosh_model::{ModelField, find};
+use slosh_suite::nontrivial_theta;
 
 #[test]
 fn trivial_branch_loses_stability_at_the_critical_slosh_mass_fraction() {
@@ -57,19 +58,6 @@ fn trivial_branch_loses_stability_at_the_critical_slosh_mass_fraction() {
             point.parameter, point.eigenvalues
         );
     }
-}
-
-/// The root of sin θ/θ = k̄(1 − ε)/(ελβ) in (0, π), by bisection: the non-trivial equilibrium
-/// with φ = −θ past the pitchfork.
-fn nontrivial_theta(eps: f64, kbar: f64, lambda: f64, beta: f64) -> f64 {
-    let target = kbar * (1.0 - eps) / (eps * lambda * beta);
-    let g = |t: f64| t.sin() / t - target;
-    let (mut lo, mut hi) = (1e-9, std::f64::consts::PI);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 { lo = mid } else { hi = mid }
-    }
-    0.5 * (lo + hi)
 }
 
 #[test]

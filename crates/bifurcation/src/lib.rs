@@ -11,7 +11,7 @@ pub mod equilibria;
 pub mod field;
 pub mod newton;
 pub mod normal_forms;
-mod roots;
+pub mod roots;
 
 pub use curves::{
     Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,

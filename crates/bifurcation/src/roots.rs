@@ -5,7 +5,7 @@
 /// (superlinear, and the bracket always shrinks). `evaluate(s)` returns the function's value
 /// and the point it was computed at; the last point computed is returned, None if an
 /// evaluation fails.
-pub(crate) fn illinois<T>(
+pub fn illinois<T>(
     mut lo: (f64, f64),
     mut hi: (f64, f64),
     tolerance: f64,

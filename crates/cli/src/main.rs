@@ -38,6 +38,11 @@ enum Command {
         after_help = "Example:\n  slosh boundary slosh_vehicle --vary eps,beta --range beta=0.05:4 --family kbar=5,10,15,20\n  slosh boundary slosh_vehicle --vary kbar,lambda --range kbar=0:40 --range lambda=1:40 --family eps=0.1,0.2,0.3,0.4"
     )]
     Boundary(commands::boundary::Args),
+    /// Simulate a time response from an initial state (adaptive, high order, with events).
+    #[command(
+        after_help = "Example:\n  slosh simulate slosh_vehicle --set eps=0.3 --init theta=1e-3 --t-end 100 --every 0.1\n  slosh simulate slosh_vehicle --set eps=0.3 --init theta=1e-3 --t-end 100 --stop-when theta=0.5 --format csv"
+    )]
+    Simulate(commands::simulate::Args),
 }
 
 /// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
@@ -76,6 +81,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => commands::eval::run(&args),
         Command::Continue(args) => commands::continuation::run(&args),
         Command::Boundary(args) => commands::boundary::run(&args),
+        Command::Simulate(args) => commands::simulate::run(&args),
     };
     match result {
         Ok(text) => {

@@ -78,3 +78,16 @@ pub fn json(value: &serde_json::Value) -> String {
     s.push('\n');
     s
 }
+
+/// The text for standard output, or written to `out` (then nothing is printed).
+pub fn deliver(text: String, out: Option<&std::path::Path>) -> Result<String, crate::Failure> {
+    match out {
+        Some(path) => {
+            std::fs::write(path, &text).map_err(|e| {
+                crate::Failure::input(format!("cannot write {}: {e}", path.display()))
+            })?;
+            Ok(String::new())
+        }
+        None => Ok(text),
+    }
+}

@@ -422,3 +422,86 @@ fn boundary_rejects_bad_input() {
         "not a number",
     );
 }
+
+#[test]
+fn simulate_reproduces_figure_5_and_stops_at_a_bound() {
+    // ε = 0.3: from θ₀ = 1e-3 the vehicle tumbles to the non-trivial equilibrium.
+    let v = json(&slosh(&[
+        "simulate",
+        "slosh_vehicle",
+        "--set",
+        "eps=0.3",
+        "--init",
+        "theta=1e-3",
+        "--t-end",
+        "1000",
+        "--every",
+        "250",
+        "--format",
+        "json",
+    ]));
+    let times: Vec<f64> = v["times"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(times, [0.0, 250.0, 500.0, 750.0, 1000.0]);
+    let names: Vec<&str> = v["state_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    let theta = names.iter().position(|s| *s == "theta").unwrap();
+    let last = v["states"].as_array().unwrap().last().unwrap().clone();
+    let theta_end = last[theta].as_f64().unwrap();
+    assert!(
+        (theta_end.abs() - 1.1501700950).abs() < 1e-8,
+        "theta(1000) = {theta_end}"
+    );
+    assert!(v["stopped"].is_null());
+    // The same run stopped where |θ| reaches 0.5.
+    let text = stdout(&slosh(&[
+        "simulate",
+        "slosh_vehicle",
+        "--set",
+        "eps=0.3",
+        "--init",
+        "theta=1e-3",
+        "--t-end",
+        "100",
+        "--stop-when",
+        "theta=0.5",
+        "--format",
+        "csv",
+    ]));
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((last[1 + theta].abs() - 0.5).abs() < 1e-9, "{last:?}");
+}
+
+#[test]
+fn simulate_rejects_bad_input() {
+    fails_with(
+        &["simulate", "slosh_vehicle", "--init", "thta=1"],
+        2,
+        "did you mean `theta`",
+    );
+    fails_with(
+        &["simulate", "slosh_vehicle", "--t-end=0"],
+        2,
+        "end time must be positive",
+    );
+    fails_with(&["simulate", "slosh_vehicle", "--set", "eps=1.5"], 2, "eps");
+    fails_with(
+        &["simulate", "slosh_vehicle", "--every=-0.1"],
+        2,
+        "output spacing must be positive",
+    );
+}

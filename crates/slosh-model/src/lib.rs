@@ -9,12 +9,16 @@ pub mod error;
 pub mod field;
 pub mod lu;
 pub mod model;
+pub mod simulate;
 
 pub use error::{EvalError, ParameterError};
 pub use field::ModelField;
 pub use model::{
     CoordinateInfo, DerivedInfo, Energies, FixedJacobians, GeneratedModel, Model, ModelInfo,
     ParameterInfo,
+};
+pub use simulate::{
+    Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };
 
 /// The generated models and their registry.

@@ -265,6 +265,10 @@ impl<const NQ: usize, const NP: usize, const ND: usize> GeneratedModel<NQ, NP, N
         if (self.factor_mass)(&m, &mut lu, &mut inv) {
             return Ok(Factors::Structured { lu, inv });
         }
+        // A NaN or infinite state or parameter makes M non-finite: say so, not "singular".
+        if m.iter().flatten().any(|x| !x.is_finite()) {
+            return Err(EvalError::NonFinite);
+        }
         Lu::new(m)
             .map(Factors::Pivoted)
             .ok_or(EvalError::SingularMass)

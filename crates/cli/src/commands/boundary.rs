@@ -269,14 +269,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         });
     }
     let text = render(info, &base, indices, &traced, args.format);
-    match &args.out {
-        Some(path) => {
-            std::fs::write(path, &text)
-                .map_err(|e| Failure::input(format!("cannot write {}: {e}", path.display())))?;
-            Ok(String::new())
-        }
-        None => Ok(text),
-    }
+    output::deliver(text, args.out.as_deref())
 }
 
 fn render(

@@ -126,14 +126,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         }
     }
     let text = render(info, &p, index, &branches, args.format);
-    let text = match &args.out {
-        Some(path) => {
-            std::fs::write(path, &text)
-                .map_err(|e| Failure::input(format!("cannot write {}: {e}", path.display())))?;
-            String::new()
-        }
-        None => text,
-    };
+    let text = output::deliver(text, args.out.as_deref())?;
     // A run that could not go on is an error, even though its points are shown.
     for (k, b) in branches.iter().enumerate() {
         if let Termination::Failed {

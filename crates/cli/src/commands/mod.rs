@@ -5,6 +5,7 @@ pub mod continuation;
 pub mod eval;
 pub mod model;
 pub mod models;
+pub mod simulate;
 
 use crate::Failure;
 use slosh_model::Model;

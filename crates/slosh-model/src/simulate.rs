@@ -1,0 +1,449 @@
+//! Time responses of any generated model.
+//!
+//! The first-order system ẏ = f(y, p) is integrated by Verner's 9(8) method with its
+//! ninth-order interpolant, from the `differential-equations` crate (adaptive steps, dense
+//! output, event location by Brent's method); `docs/simulation.md` says why this solver and not
+//! the crate's DOP853, whose dense output is wrong. Outputs come at the solver's steps, at a
+//! fixed spacing, or at requested times; a run can stop when a state reaches a bound in
+//! absolute value; a state or derivative that stops being finite is an error that says when.
+
+use crate::model::Model;
+use bifurcation::roots;
+use differential_equations::prelude::*;
+use std::cell::RefCell;
+use std::fmt;
+
+/// Where the outputs of a simulation are.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Output {
+    /// At every accepted step of the solver.
+    Steps,
+    /// Every `dt` from the start to the end (both included).
+    Every(f64),
+    /// At these times, within [0, t_end], increasing.
+    Times(Vec<f64>),
+}
+
+/// Options of a simulation from t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    pub t_end: f64,
+    pub output: Output,
+    /// Relative and absolute error tolerances per step.
+    pub rtol: f64,
+    pub atol: f64,
+    /// Stop when |yᵢ| reaches the bound, for these (state index, bound) pairs.
+    pub stop_when: Vec<(usize, f64)>,
+    /// The solver gives up after this many steps.
+    pub max_steps: usize,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> SimulationOptions {
+        SimulationOptions {
+            t_end: 10.0,
+            output: Output::Steps,
+            rtol: 1e-9,
+            atol: 1e-12,
+            stop_when: Vec::new(),
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+/// How a simulation ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimulationEnd {
+    /// It reached t_end.
+    Finished,
+    /// State `state` reached `bound` in absolute value at `time` (the last output).
+    Stopped { state: usize, bound: f64, time: f64 },
+}
+
+/// A computed time response.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    pub times: Vec<f64>,
+    /// The states at `times`, in the model's state order.
+    pub states: Vec<Vec<f64>>,
+    pub end: SimulationEnd,
+    /// Accepted and rejected steps, and evaluations of f.
+    pub steps: usize,
+    pub rejected: usize,
+    pub evaluations: usize,
+}
+
+/// Why a simulation could not be done.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimulationError {
+    /// Bad options or a state of the wrong length: what and why.
+    Invalid(String),
+    /// The equations stopped being finite (or the mass matrix became singular) at `time`.
+    NonFinite {
+        time: f64,
+        state: Vec<f64>,
+        message: String,
+    },
+    /// The solver gave up (step size too small, step limit) at `time`.
+    Solver { time: f64, message: String },
+}
+
+impl fmt::Display for SimulationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimulationError::Invalid(m) => f.write_str(m),
+            SimulationError::NonFinite {
+                time,
+                state,
+                message,
+            } => write!(f, "at t = {time}: {message} (state {state:?})"),
+            SimulationError::Solver { time, message } => {
+                write!(f, "the integration stopped at t = {time}: {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SimulationError {}
+
+/// A state the solver works on: a fixed-size array for the common sizes (no allocation in
+/// the stages: the 100 s run of the paper's model takes 1.6 ms so, 2.1 ms with a Vec), a Vec
+/// otherwise.
+trait StateVector: differential_equations::traits::State<f64> + Clone {
+    fn from_slice(y: &[f64]) -> Self;
+    fn values(&self) -> &[f64];
+    fn values_mut(&mut self) -> &mut [f64];
+}
+
+impl<const N: usize> StateVector for [f64; N] {
+    fn from_slice(y: &[f64]) -> Self {
+        y.try_into().expect("the state has the model's size")
+    }
+    fn values(&self) -> &[f64] {
+        self
+    }
+    fn values_mut(&mut self) -> &mut [f64] {
+        self
+    }
+}
+
+impl StateVector for Vec<f64> {
+    fn from_slice(y: &[f64]) -> Self {
+        y.to_vec()
+    }
+    fn values(&self) -> &[f64] {
+        self
+    }
+    fn values_mut(&mut self) -> &mut [f64] {
+        self
+    }
+}
+
+/// The right-hand side for the solver, remembering the first evaluation that failed (the
+/// solver's interface has no error path).
+struct Rhs<'a> {
+    model: &'a dyn Model,
+    parameters: &'a [f64],
+    failure: RefCell<Option<(f64, Vec<f64>, String)>>,
+}
+
+impl<Y: StateVector> ODE<f64, Y> for Rhs<'_> {
+    fn diff(&self, t: f64, y: &Y, dydt: &mut Y) {
+        if let Err(e) = self
+            .model
+            .rhs(y.values(), self.parameters, dydt.values_mut())
+        {
+            dydt.values_mut().fill(f64::NAN);
+            let mut failure = self.failure.borrow_mut();
+            if failure.is_none() {
+                *failure = Some((t, y.values().to_vec(), e.to_string()));
+            }
+        }
+    }
+}
+
+/// Records the outputs and stops at the first bound reached. The crate's own event solout
+/// ends its root search early (|g| ≈ 5e-4 left at a located event here), so the event is
+/// located by Illinois regula falsi on the step's interpolant, to rounding in t.
+struct Recorder<'a> {
+    output: &'a Output,
+    t_end: f64,
+    bounds: &'a [(usize, f64)],
+    /// The next output: its index k (t = k·dt) or its position in the list of times.
+    next: usize,
+    /// Where the run stopped at a bound (read after the solver has consumed the recorder).
+    stop: &'a RefCell<Option<SimulationEnd>>,
+}
+
+impl Recorder<'_> {
+    /// min over the bounds of bound − |yᵢ|, which falls through zero at the first bound reached.
+    fn margin(&self, y: &[f64]) -> f64 {
+        self.bounds
+            .iter()
+            .map(|&(i, bound)| bound - y[i].abs())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The output times in (from, to], and t = 0 when `from` is the start.
+    fn outputs_until<Y: StateVector>(
+        &mut self,
+        from: f64,
+        to: f64,
+        solution: &mut Solution<f64, Y>,
+        y: &mut dyn FnMut(f64) -> Y,
+    ) {
+        match self.output {
+            Output::Steps => {
+                if from == 0.0 && solution.t.is_empty() {
+                    solution.push(0.0, y(0.0));
+                }
+                solution.push(to, y(to));
+            }
+            Output::Every(dt) => loop {
+                // k·dt, and t_end itself for the last output.
+                let t = (self.next as f64 * dt).min(self.t_end);
+                let last = self.t_end - t <= 1e-12 * dt;
+                let t = if last { self.t_end } else { t };
+                if t > to || (self.next > 0 && solution.t.last() == Some(&t)) {
+                    break;
+                }
+                solution.push(t, y(t));
+                self.next += 1;
+                if last {
+                    break;
+                }
+            },
+            Output::Times(times) => {
+                while let Some(&t) = times.get(self.next) {
+                    if t > to {
+                        break;
+                    }
+                    solution.push(t, y(t));
+                    self.next += 1;
+                }
+            }
+        }
+    }
+}
+
+impl<Y: StateVector> Solout<f64, Y> for Recorder<'_> {
+    fn solout<I>(
+        &mut self,
+        t_curr: f64,
+        t_prev: f64,
+        y_curr: &Y,
+        y_prev: &Y,
+        interpolator: &mut I,
+        solution: &mut Solution<f64, Y>,
+    ) -> ControlFlag<f64, Y>
+    where
+        I: Interpolation<f64, Y> + ?Sized,
+    {
+        let (g_prev, g_curr) = (self.margin(y_prev.values()), self.margin(y_curr.values()));
+        let event = (g_prev > 0.0 && g_curr <= 0.0).then(|| {
+            let tolerance = 4.0 * f64::EPSILON * t_curr.abs().max(1.0);
+            roots::illinois((t_prev, g_prev), (t_curr, g_curr), tolerance, |t| {
+                let y = interpolator.interpolate(t).ok()?;
+                Some((self.margin(y.values()), (t, y)))
+            })
+            .unwrap_or((t_curr, y_curr.clone()))
+        });
+        let until = event.as_ref().map_or(t_curr, |(t, _)| *t);
+        let mut at = |t: f64| {
+            if t == t_curr {
+                y_curr.clone()
+            } else if t == t_prev {
+                y_prev.clone()
+            } else {
+                interpolator
+                    .interpolate(t)
+                    .unwrap_or_else(|_| Y::from_slice(&vec![f64::NAN; y_curr.values().len()]))
+            }
+        };
+        self.outputs_until(t_prev, until, solution, &mut at);
+        match event {
+            Some((time, y)) => {
+                if solution.t.last() != Some(&time) {
+                    solution.push(time, y.clone());
+                }
+                let (state, bound) = self
+                    .bounds
+                    .iter()
+                    .copied()
+                    .min_by(|a, b| {
+                        let y = y.values();
+                        (a.1 - y[a.0].abs()).total_cmp(&(b.1 - y[b.0].abs()))
+                    })
+                    .expect("an event needs a bound");
+                *self.stop.borrow_mut() = Some(SimulationEnd::Stopped { state, bound, time });
+                ControlFlag::Terminate
+            }
+            None => ControlFlag::Continue,
+        }
+    }
+}
+
+fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), SimulationError> {
+    let invalid = |m: String| Err(SimulationError::Invalid(m));
+    if !(options.t_end.is_finite() && options.t_end > 0.0) {
+        return invalid(format!(
+            "the end time must be positive and finite, not {}",
+            options.t_end
+        ));
+    }
+    for (name, value) in [("rtol", options.rtol), ("atol", options.atol)] {
+        if !(value.is_finite() && value > 0.0) {
+            return invalid(format!("{name} must be positive and finite, not {value}"));
+        }
+    }
+    match &options.output {
+        Output::Every(dt) if !(dt.is_finite() && *dt > 0.0) => {
+            return invalid(format!("the output spacing must be positive, not {dt}"));
+        }
+        Output::Times(times) => {
+            if let Some(t) = times
+                .iter()
+                .find(|t| !(t.is_finite() && **t >= 0.0 && **t <= options.t_end))
+            {
+                return invalid(format!("output time {t} is outside [0, {}]", options.t_end));
+            }
+            if times.windows(2).any(|w| w[1] <= w[0]) {
+                return invalid("the output times must increase".into());
+            }
+        }
+        _ => {}
+    }
+    for &(i, bound) in &options.stop_when {
+        if i >= ny {
+            return invalid(format!("state index {i} out of range (the model has {ny})"));
+        }
+        if !(bound.is_finite() && bound > 0.0) {
+            return invalid(format!("a stopping bound must be positive, not {bound}"));
+        }
+    }
+    Ok(())
+}
+
+/// Simulates `model` at `parameters` from the state `y0` at t = 0.
+pub fn simulate(
+    model: &dyn Model,
+    parameters: &[f64],
+    y0: &[f64],
+    options: &SimulationOptions,
+) -> Result<Trajectory, SimulationError> {
+    let ny = model.info().ny();
+    if y0.len() != ny {
+        return Err(SimulationError::Invalid(format!(
+            "the initial state has {} entries, the model {ny}",
+            y0.len()
+        )));
+    }
+    check_options(options, ny)?;
+    let rhs = Rhs {
+        model,
+        parameters,
+        failure: RefCell::new(None),
+    };
+    // The start itself must be a valid point.
+    let mut f0 = vec![0.0; ny];
+    model
+        .rhs(y0, parameters, &mut f0)
+        .map_err(|e| SimulationError::NonFinite {
+            time: 0.0,
+            state: y0.to_vec(),
+            message: e.to_string(),
+        })?;
+    // Fixed-size states for the usual sizes; the solver is compiled once per size listed.
+    macro_rules! integrate_with {
+        ($($n:literal)*) => {
+            match ny {
+                $($n => integrate::<[f64; $n]>(&rhs, y0, options),)*
+                _ => integrate::<Vec<f64>>(&rhs, y0, options),
+            }
+        };
+    }
+    integrate_with!(2 4 6 8 10 12)
+}
+
+fn integrate<Y: StateVector>(
+    rhs: &Rhs,
+    y0: &[f64],
+    options: &SimulationOptions,
+) -> Result<Trajectory, SimulationError> {
+    let stop = RefCell::new(None);
+    let recorder = Recorder {
+        output: &options.output,
+        t_end: options.t_end,
+        bounds: &options.stop_when,
+        next: 0,
+        stop: &stop,
+    };
+    let method = ExplicitRungeKutta::rkv988e()
+        .rtol(options.rtol)
+        .atol(options.atol)
+        .max_steps(options.max_steps);
+    let result = IVP::ode(rhs, 0.0, options.t_end, Y::from_slice(y0))
+        .solout(recorder)
+        .method(method)
+        .solve();
+    let failure = rhs.failure.borrow().clone();
+    let solution = match result {
+        Ok(solution) => solution,
+        Err(e) => {
+            return Err(match failure {
+                Some((time, state, message)) => SimulationError::NonFinite {
+                    time,
+                    state,
+                    message,
+                },
+                None => {
+                    let (time, message) = solver_failure(&e);
+                    SimulationError::Solver { time, message }
+                }
+            });
+        }
+    };
+    let states: Vec<Vec<f64>> = solution.y.iter().map(|y| y.values().to_vec()).collect();
+    if let Some((t, y)) = solution
+        .t
+        .iter()
+        .zip(&states)
+        .find(|(_, y)| y.iter().any(|v| !v.is_finite()))
+    {
+        let message = failure.map_or("the state is not finite".to_string(), |f| f.2);
+        return Err(SimulationError::NonFinite {
+            time: *t,
+            state: y.clone(),
+            message,
+        });
+    }
+    let end = stop.into_inner().unwrap_or(SimulationEnd::Finished);
+    Ok(Trajectory {
+        times: solution.t,
+        states,
+        end,
+        steps: solution.steps.accepted,
+        rejected: solution.steps.rejected,
+        evaluations: solution.evals.function,
+    })
+}
+
+/// When and why the solver gave up.
+fn solver_failure<Y: StateVector>(
+    e: &differential_equations::error::Error<f64, Y>,
+) -> (f64, String) {
+    use differential_equations::error::Error;
+    match e {
+        Error::MaxSteps { t, .. } => (
+            *t,
+            "the step limit was reached (raise it, or loosen the tolerances)".into(),
+        ),
+        Error::StepSize { t, .. } => (
+            *t,
+            "the step size became too small (a singularity, or a very stiff response)".into(),
+        ),
+        Error::Stiffness { t, .. } => (*t, "the problem became stiff".into()),
+        Error::BadInput { msg } => (0.0, msg.clone()),
+        other => (f64::NAN, format!("{other:?}")),
+    }
+}

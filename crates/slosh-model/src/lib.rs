@@ -7,12 +7,14 @@
 
 pub mod error;
 pub mod field;
+pub mod linear;
 pub mod lu;
 pub mod model;
 pub mod simulate;
 
 pub use error::{EvalError, ParameterError};
 pub use field::ModelField;
+pub use linear::{StateSpace, TransferFunction, linearize};
 pub use model::{
     CoordinateInfo, DerivedInfo, Energies, FixedJacobians, GeneratedModel, Model, ModelInfo,
     ParameterInfo,

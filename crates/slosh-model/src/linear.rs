@@ -1,0 +1,167 @@
+//! Linearization of any generated model at an equilibrium, and its transfer functions.
+//!
+//! The state-space model δẏ = A δy + B δp comes from the exact Jacobians: A = ∂f/∂y and
+//! B = ∂f/∂p, so every parameter (a force, a moment, a damping) can be an input. States that
+//! are exactly decoupled from all others (such as the axial velocity at the paper's trim, eq.
+//! 23) can be dropped, as the paper does to get its reduced-order model. For a single input
+//! pᵢ and output yⱼ the transfer function is G(s) = cᵀ(sI − A)⁻¹b = N(s)/D(s) with
+//! D(s) = det(sI − A), monic, and N from D and the Markov parameters cᵀA^{k}b.
+
+use crate::EvalError;
+use crate::model::Model;
+use nalgebra::{Complex, DMatrix};
+
+/// δẏ = A δy + B δp at a point, over a subset of the model's states.
+#[derive(Debug, Clone)]
+pub struct StateSpace {
+    /// ∂f/∂y over `states` (rows and columns).
+    pub a: DMatrix<f64>,
+    /// ∂f/∂p over `states` (rows), every parameter a column.
+    pub b: DMatrix<f64>,
+    /// The model's state index of each row.
+    pub states: Vec<usize>,
+}
+
+/// A rational function N(s)/D(s); coefficients from the highest power down.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferFunction {
+    pub numerator: Vec<f64>,
+    pub denominator: Vec<f64>,
+}
+
+/// The linearization of `model` at the state `y` (an equilibrium, for a meaningful model).
+pub fn linearize(
+    model: &dyn Model,
+    parameters: &[f64],
+    y: &[f64],
+) -> Result<StateSpace, EvalError> {
+    let ny = model.info().ny();
+    let mut f = vec![0.0; ny];
+    let mut a = DMatrix::zeros(ny, ny);
+    let mut b = DMatrix::zeros(ny, parameters.len());
+    model.jacobians(y, parameters, &mut f, &mut a, Some(&mut b))?;
+    Ok(StateSpace {
+        a,
+        b,
+        states: (0..ny).collect(),
+    })
+}
+
+impl StateSpace {
+    /// Without the states that are exactly decoupled: no other state enters their equation
+    /// and they enter no other equation.
+    pub fn reduced(&self) -> StateSpace {
+        let n = self.a.nrows();
+        let keep: Vec<usize> = (0..n)
+            .filter(|&i| (0..n).any(|j| j != i && (self.a[(i, j)] != 0.0 || self.a[(j, i)] != 0.0)))
+            .collect();
+        StateSpace {
+            a: self.a.select_rows(&keep).select_columns(&keep),
+            b: self.b.select_rows(&keep),
+            states: keep.iter().map(|&k| self.states[k]).collect(),
+        }
+    }
+
+    /// The row of the model's state `state`, if it is kept.
+    pub fn row(&self, state: usize) -> Option<usize> {
+        self.states.iter().position(|&s| s == state)
+    }
+
+    /// The eigenvalues of A: the poles of every transfer function before cancellations.
+    pub fn poles(&self) -> Vec<Complex<f64>> {
+        self.a.complex_eigenvalues().iter().copied().collect()
+    }
+
+    /// G(s) = δy_output(s)/δp_input(s) for the parameter `input` and the model state `output`
+    /// (which must be kept); D monic of degree n, N of degree < n.
+    pub fn transfer_function(&self, input: usize, output: usize) -> Option<TransferFunction> {
+        let row = self.row(output)?;
+        let n = self.a.nrows();
+        let denominator = characteristic_polynomial(&self.a);
+        // The Markov parameters m_j = cᵀA^{j−1}b give N exactly where it is structurally
+        // zero (the relative degree): N(s) = Σ_k (Σ_{i<k} a_i m_{k−i}) s^{n−k}.
+        let mut markov = Vec::with_capacity(n);
+        let mut v = self.b.column(input).clone_owned();
+        for _ in 0..n {
+            markov.push(v[row]);
+            v = &self.a * v;
+        }
+        let numerator: Vec<f64> = (1..=n)
+            .map(|k| (0..k).map(|i| denominator[i] * markov[k - 1 - i]).sum())
+            .collect();
+        Some(TransferFunction {
+            numerator: trim_leading(numerator),
+            denominator,
+        })
+    }
+}
+
+/// det(sI − A), from the highest power down (leading 1): the product of (s − λᵢ) over the
+/// eigenvalues, in complex arithmetic (the imaginary parts cancel between conjugates).
+/// The Faddeev–LeVerrier recursion lost up to 1e-9 of the coefficients here.
+pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Vec<f64> {
+    let eigenvalues: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    let mut coefficients = vec![Complex::new(1.0, 0.0)];
+    for lambda in eigenvalues {
+        let mut next = coefficients.clone();
+        next.push(Complex::new(0.0, 0.0));
+        for (k, c) in coefficients.iter().enumerate() {
+            next[k + 1] -= c * lambda;
+        }
+        coefficients = next;
+    }
+    coefficients.iter().map(|c| c.re).collect()
+}
+
+fn trim_leading(mut p: Vec<f64>) -> Vec<f64> {
+    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    while p.len() > 1 && p[0].abs() <= 1e-13 * scale {
+        p.remove(0);
+    }
+    p
+}
+
+impl TransferFunction {
+    /// Both polynomials multiplied by `factor` (the paper writes D with leading coefficient ρ²).
+    pub fn scaled(&self, factor: f64) -> TransferFunction {
+        TransferFunction {
+            numerator: self.numerator.iter().map(|c| c * factor).collect(),
+            denominator: self.denominator.iter().map(|c| c * factor).collect(),
+        }
+    }
+
+    /// G(s) at a complex s.
+    pub fn evaluate(&self, s: Complex<f64>) -> Complex<f64> {
+        polynomial_value(&self.numerator, s) / polynomial_value(&self.denominator, s)
+    }
+
+    pub fn poles(&self) -> Vec<Complex<f64>> {
+        roots(&self.denominator)
+    }
+
+    pub fn zeros(&self) -> Vec<Complex<f64>> {
+        roots(&self.numerator)
+    }
+}
+
+/// p(s) by Horner's rule, coefficients from the highest power down.
+pub fn polynomial_value(p: &[f64], s: Complex<f64>) -> Complex<f64> {
+    p.iter().fold(Complex::new(0.0, 0.0), |acc, &c| acc * s + c)
+}
+
+/// The roots of a polynomial (highest power first), as the eigenvalues of its companion matrix.
+pub fn roots(p: &[f64]) -> Vec<Complex<f64>> {
+    let p = trim_leading(p.to_vec());
+    let n = p.len() - 1;
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut companion = DMatrix::zeros(n, n);
+    for j in 0..n {
+        companion[(0, j)] = -p[j + 1] / p[0];
+    }
+    for i in 1..n {
+        companion[(i, i - 1)] = 1.0;
+    }
+    companion.complex_eigenvalues().iter().copied().collect()
+}

@@ -11,6 +11,7 @@ pub mod linear;
 pub mod lu;
 pub mod model;
 pub mod simulate;
+pub mod trim;
 
 pub use error::{EvalError, ParameterError};
 pub use field::ModelField;
@@ -22,6 +23,7 @@ pub use model::{
 pub use simulate::{
     Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };
+pub use trim::{Trim, TrimError, static_stiffness, trim};
 
 /// The generated models and their registry.
 #[allow(

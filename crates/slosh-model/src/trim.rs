@@ -1,0 +1,128 @@
+//! Steady states (trim) of any generated model, and their static stability.
+//!
+//! A steady state in the sense of eq. (18) of the paper has zero accelerations and zero
+//! velocities of the non-ignorable coordinates, while the velocities of ignorable coordinates
+//! (the vehicle's translation) are constants: exactly a zero of the first-order system
+//! f(y, p) = 0. It is found by Newton's method on the full nonlinear equations with their exact
+//! Jacobian, for the inputs (forces, moments) set as parameters.
+
+use crate::EvalError;
+use crate::model::Model;
+use bifurcation::{NewtonFailure, NewtonOptions, newton};
+use nalgebra::{DMatrix, DVector};
+use std::fmt;
+
+/// A steady state and its linearized static stiffness.
+#[derive(Debug, Clone)]
+pub struct Trim {
+    pub state: Vec<f64>,
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// K = −∂R/∂q over the non-ignorable coordinates (rows and columns), R = F − M q̈ the
+    /// residual of the generated equations (with their row scales).
+    pub stiffness: DMatrix<f64>,
+    /// The model's coordinate index of each row and column of `stiffness`.
+    pub coordinates: Vec<usize>,
+    /// det K: it changes sign where a static (divergent) instability appears.
+    pub stiffness_determinant: f64,
+}
+
+/// Why no steady state was found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrimError {
+    /// The guess has the wrong length.
+    Invalid(String),
+    /// Newton's method failed from the guess.
+    NoConvergence(NewtonFailure),
+    Evaluation(EvalError),
+}
+
+impl fmt::Display for TrimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrimError::Invalid(m) => f.write_str(m),
+            TrimError::NoConvergence(e) => write!(
+                f,
+                "no steady state near the guess: {e} (try another --guess, or smaller inputs)"
+            ),
+            TrimError::Evaluation(e) => write!(f, "at the steady state: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for TrimError {}
+
+/// The steady state of `model` at `parameters` nearest `guess` (Newton from it).
+pub fn trim(model: &dyn Model, parameters: &[f64], guess: &[f64]) -> Result<Trim, TrimError> {
+    let ny = model.info().ny();
+    if guess.len() != ny {
+        return Err(TrimError::Invalid(format!(
+            "the guess has {} entries, the model {ny} states",
+            guess.len()
+        )));
+    }
+    let options = NewtonOptions {
+        tolerance: 1e-13,
+        max_iterations: 50,
+    };
+    let result = newton::solve(
+        |y| {
+            let mut f = vec![0.0; ny];
+            let mut jy = DMatrix::zeros(ny, ny);
+            model
+                .jacobians(y.as_slice(), parameters, &mut f, &mut jy, None)
+                .map_err(|e| e.to_string())?;
+            Ok((DVector::from_vec(f), jy))
+        },
+        DVector::from_column_slice(guess),
+        &options,
+    )
+    .map_err(TrimError::NoConvergence)?;
+    let state = result.solution.as_slice().to_vec();
+    let (stiffness, coordinates) =
+        static_stiffness(model, parameters, &state).map_err(TrimError::Evaluation)?;
+    Ok(Trim {
+        stiffness_determinant: stiffness.determinant(),
+        state,
+        iterations: result.iterations,
+        stiffness,
+        coordinates,
+    })
+}
+
+/// K = −∂R/∂q at the state y over the non-ignorable coordinates, from the first-order
+/// Jacobian: ∂q̈/∂q = M⁻¹ ∂R/∂q, so ∂R/∂q = M ∂q̈/∂q.
+pub fn static_stiffness(
+    model: &dyn Model,
+    parameters: &[f64],
+    y: &[f64],
+) -> Result<(DMatrix<f64>, Vec<usize>), EvalError> {
+    let info = model.info();
+    let ny = info.ny();
+    let nq = info.coordinates.len();
+    let mut f = vec![0.0; ny];
+    let mut jy = DMatrix::zeros(ny, ny);
+    model.jacobians(y, parameters, &mut f, &mut jy, None)?;
+    let layout = info.state_layout();
+    let mut q = vec![0.0; nq];
+    let mut v = vec![0.0; nq];
+    for (i, &(position, velocity)) in layout.iter().enumerate() {
+        if let Some(k) = position {
+            q[i] = y[k];
+        }
+        v[i] = y[velocity];
+    }
+    let (mass, _) = model.mass_forcing(&q, &v, parameters)?;
+    // ∂q̈/∂q over all coordinates (zero columns for the ignorable ones).
+    let mut dq = DMatrix::zeros(nq, nq);
+    for (i, &(_, velocity)) in layout.iter().enumerate() {
+        for (k, &(position, _)) in layout.iter().enumerate() {
+            if let Some(position) = position {
+                dq[(i, k)] = jy[(velocity, position)];
+            }
+        }
+    }
+    let k_full = -(mass * dq);
+    let kept: Vec<usize> = (0..nq).filter(|&i| layout[i].0.is_some()).collect();
+    Ok((k_full.select_rows(&kept).select_columns(&kept), kept))
+}

@@ -320,3 +320,41 @@ fn the_poles_are_the_eigenvalues_and_one_crosses_the_origin_at_the_critical_frac
         assert!(nearest < 1e-6, "{poles:?}");
     }
 }
+
+/// Figs. 6 and 7: the root loci of G_θ as ε or β goes from 0 to twice its baseline value. One
+/// real pole crosses into the right half-plane at the origin, where S = 0.
+#[test]
+fn root_loci_of_figures_6_and_7_cross_at_s_equal_zero() {
+    let model = find("slosh_vehicle").unwrap();
+    let info = model.info();
+    let p = info.defaults();
+    let io = (parameter(model, "Mbar"), info.state_index("theta").unwrap());
+    let (kbar, lambda, eps0, beta0) = (10.0, 19.6, 0.3, 1.5);
+    for (name, top, critical) in [
+        ("eps", 2.0 * eps0, kbar / (kbar + lambda * beta0)),
+        ("beta", 2.0 * beta0, kbar * (1.0 - eps0) / (eps0 * lambda)),
+    ] {
+        let values: Vec<f64> = (0..=60).map(|k| top * k as f64 / 60.0).collect();
+        let locus =
+            slosh_model::root_locus(model, &p, parameter(model, name), &values, io, &[0.0; 6])
+                .unwrap();
+        assert_eq!(locus.poles.len(), values.len());
+        assert!(locus.poles.iter().all(|poles| poles.len() == 5));
+        assert!(locus.zeros.iter().all(|zeros| zeros.len() == 3));
+        assert_eq!(locus.crossings.len(), 1, "{:?}", locus.crossings);
+        let (value, pole) = locus.crossings[0];
+        eprintln!(
+            "{name}: crossing at {value} (S = 0 at {critical}, error {:.2e}), pole {pole}",
+            (value - critical).abs()
+        );
+        assert!(
+            (value - critical).abs() < 1e-10 * critical,
+            "{value} vs {critical}"
+        );
+        assert!(pole.norm() < 1e-8, "{pole}");
+        // The slosh pair is complex all along.
+        for poles in &locus.poles {
+            assert!(poles.iter().filter(|z| z.im.abs() > 1e-9).count() >= 2);
+        }
+    }
+}

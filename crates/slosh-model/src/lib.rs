@@ -15,7 +15,7 @@ pub mod trim;
 
 pub use error::{EvalError, ParameterError};
 pub use field::ModelField;
-pub use linear::{StateSpace, TransferFunction, linearize};
+pub use linear::{RootLocus, StateSpace, TransferFunction, linearize, root_locus};
 pub use model::{
     CoordinateInfo, DerivedInfo, Energies, FixedJacobians, GeneratedModel, Model, ModelInfo,
     ParameterInfo,

@@ -165,3 +165,83 @@ pub fn roots(p: &[f64]) -> Vec<Complex<f64>> {
     }
     companion.complex_eigenvalues().iter().copied().collect()
 }
+
+/// Poles and zeros of one transfer function as one parameter varies (Figs. 6–7 of the paper).
+#[derive(Debug, Clone)]
+pub struct RootLocus {
+    pub values: Vec<f64>,
+    /// The poles (roots of D) and zeros (roots of N) at each value.
+    pub poles: Vec<Vec<Complex<f64>>>,
+    pub zeros: Vec<Vec<Complex<f64>>>,
+    /// Where a pole crosses the imaginary axis: the parameter value (located to rounding) and
+    /// the pole there (s = 0 for a static instability, ±iω for a dynamic one).
+    pub crossings: Vec<(f64, Complex<f64>)>,
+}
+
+/// The root locus of G = δy_output/δp_input of the reduced model linearized at the steady
+/// state, as `parameter` takes `values` (increasing). The steady state is followed from
+/// `guess` by Newton's method at each value.
+pub fn root_locus(
+    model: &dyn Model,
+    parameters: &[f64],
+    parameter: usize,
+    values: &[f64],
+    (input, output): (usize, usize),
+    guess: &[f64],
+) -> Result<RootLocus, crate::TrimError> {
+    let mut p = parameters.to_vec();
+    let mut y = guess.to_vec();
+    let mut locus = RootLocus {
+        values: values.to_vec(),
+        poles: Vec::new(),
+        zeros: Vec::new(),
+        crossings: Vec::new(),
+    };
+    // The transfer function and the largest real part of its poles at one value.
+    let mut at =
+        |value: f64, y: &mut Vec<f64>| -> Result<(TransferFunction, f64), crate::TrimError> {
+            p[parameter] = value;
+            let steady = crate::trim(model, &p, y)?;
+            *y = steady.state;
+            let g = linearize(model, &p, y)
+                .map_err(crate::TrimError::Evaluation)?
+                .reduced()
+                .transfer_function(input, output)
+                .ok_or_else(|| {
+                    crate::TrimError::Invalid("the output state is decoupled from the rest".into())
+                })?;
+            let largest = g
+                .poles()
+                .iter()
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            Ok((g, largest))
+        };
+    let mut previous: Option<(f64, f64, Vec<f64>)> = None;
+    for &value in values {
+        let (g, largest) = at(value, &mut y)?;
+        if let Some((v0, r0, y0)) = &previous
+            && (*r0 < 0.0) != (largest < 0.0)
+        {
+            let mut y_root = y0.clone();
+            let tolerance = 4.0 * f64::EPSILON * value.abs().max(1.0);
+            let crossing =
+                bifurcation::roots::illinois((*v0, *r0), (value, largest), tolerance, |v| {
+                    let (g, largest) = at(v, &mut y_root).ok()?;
+                    let pole = g
+                        .poles()
+                        .into_iter()
+                        .max_by(|a, b| a.re.total_cmp(&b.re))
+                        .unwrap_or_default();
+                    Some((largest, (v, pole)))
+                });
+            if let Some(c) = crossing {
+                locus.crossings.push(c);
+            }
+        }
+        locus.poles.push(g.poles());
+        locus.zeros.push(g.zeros());
+        previous = Some((value, largest, y.clone()));
+    }
+    Ok(locus)
+}

@@ -43,6 +43,23 @@ enum Command {
         after_help = "Example:\n  slosh simulate slosh_vehicle --set eps=0.3 --init theta=1e-3 --t-end 100 --every 0.1\n  slosh simulate slosh_vehicle --set eps=0.3 --init theta=1e-3 --t-end 100 --stop-when theta=0.5 --format csv"
     )]
     Simulate(commands::simulate::Args),
+    /// Find a steady state by Newton on the full equations, with its static stiffness.
+    #[command(after_help = "Example:\n  slosh trim slosh_vehicle --set eps=0.1,Mbar=0.5")]
+    Trim(commands::linear::TrimArgs),
+    /// The state-space model (A, B) at a steady state.
+    #[command(after_help = "Example:\n  slosh linearize slosh_vehicle --inputs Fz,Mbar")]
+    Linearize(commands::linear::LinearizeArgs),
+    /// A transfer function of the linearized model: coefficients, poles and zeros.
+    #[command(
+        after_help = "Example:\n  slosh tf slosh_vehicle --input Mbar --output theta --leading 1.21   (D with leading coefficient rho^2, as the paper)"
+    )]
+    Tf(commands::linear::TfArgs),
+    /// Poles and zeros of a transfer function as one parameter varies, with the crossings of
+    /// the imaginary axis.
+    #[command(
+        after_help = "Example:\n  slosh rootlocus slosh_vehicle --vary eps --from 0 --to 0.6 --input Mbar --output theta"
+    )]
+    Rootlocus(commands::linear::RootLocusArgs),
 }
 
 /// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
@@ -82,6 +99,10 @@ fn main() -> ExitCode {
         Command::Continue(args) => commands::continuation::run(&args),
         Command::Boundary(args) => commands::boundary::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Trim(args) => commands::linear::run_trim(&args),
+        Command::Linearize(args) => commands::linear::run_linearize(&args),
+        Command::Tf(args) => commands::linear::run_tf(&args),
+        Command::Rootlocus(args) => commands::linear::run_rootlocus(&args),
     };
     match result {
         Ok(text) => {

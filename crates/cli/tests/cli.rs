@@ -505,3 +505,92 @@ fn simulate_rejects_bad_input() {
         "output spacing must be positive",
     );
 }
+
+#[test]
+fn trim_tf_and_rootlocus_report_the_paper_s_linear_model() {
+    // Trim with a moment: θ* ≈ M/S for a small one, φ* = −θ*.
+    let v = json(&slosh(&[
+        "trim",
+        "slosh_vehicle",
+        "--set",
+        "eps=0.1,Mbar=1e-6",
+        "--format",
+        "json",
+    ]));
+    let s = v["derived"]["S"].as_f64().unwrap();
+    let theta = v["state"]["theta"].as_f64().unwrap();
+    assert!(
+        ((theta - 1e-6 / s) / theta).abs() < 1e-6,
+        "{theta} vs M/S = {}",
+        1e-6 / s
+    );
+    assert!((v["state"]["phi"].as_f64().unwrap() + theta).abs() < 1e-15);
+    // G_θ at the baseline: N_θ = s³ + (c_z + c_φ/(1−ε))s² + (λ/(1−ε) + c_z c_φ)s + λc_z (28).
+    let v = json(&slosh(&[
+        "tf",
+        "slosh_vehicle",
+        "--input",
+        "Mbar",
+        "--output",
+        "theta",
+        "--leading",
+        "1.21",
+        "--format",
+        "json",
+    ]));
+    let numerator: Vec<f64> = v["numerator"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_f64().unwrap())
+        .collect();
+    let expected = [1.0, 0.1 + 0.1 / 0.7, 19.6 / 0.7 + 0.01, 19.6 * 0.1];
+    for (a, b) in numerator.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-10 * b, "{numerator:?}");
+    }
+    assert_eq!(v["denominator"][0].as_f64().unwrap(), 1.21);
+    assert_eq!(v["poles"].as_array().unwrap().len(), 5);
+    // Fig. 6: the pole at the origin at ε* = k̄/(k̄ + λβ).
+    let v = json(&slosh(&[
+        "rootlocus",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0",
+        "--to",
+        "0.6",
+        "--format",
+        "json",
+    ]));
+    let crossings = v["crossings"].as_array().unwrap();
+    assert_eq!(crossings.len(), 1);
+    let eps = crossings[0]["eps"].as_f64().unwrap();
+    assert!((eps - 10.0 / (10.0 + 19.6 * 1.5)).abs() < 1e-10, "{eps}");
+    fails_with(
+        &[
+            "tf",
+            "slosh_vehicle",
+            "--input",
+            "Mbar",
+            "--output",
+            "thetta",
+        ],
+        2,
+        "did you mean `theta`",
+    );
+    fails_with(
+        &[
+            "rootlocus",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0",
+            "--to",
+            "1.5",
+        ],
+        2,
+        "must lie in [0, 1)",
+    );
+}

@@ -3,6 +3,7 @@
 pub mod boundary;
 pub mod continuation;
 pub mod eval;
+pub mod linear;
 pub mod model;
 pub mod models;
 pub mod simulate;

@@ -1,0 +1,351 @@
+//! `slosh trim`, `slosh linearize`, `slosh tf` and `slosh rootlocus`: steady states and the
+//! linear models around them.
+
+use crate::Failure;
+use crate::output::{self, Format};
+use nalgebra::Complex;
+use serde_json::{Value, json};
+use slosh_model::{Model, Trim, linearize, root_locus, trim};
+
+/// The options every command here shares: the model, its parameters, the steady-state guess.
+#[derive(clap::Args)]
+pub struct Point {
+    /// Model name (see `slosh models`).
+    name: String,
+    /// Parameter values `name=value,...` (unlisted ones take their defaults).
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    set: Vec<String>,
+    /// Initial guess of the steady state `name=value,...` (unlisted states are 0).
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    guess: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    format: Format,
+    /// Write the output to this file instead of the terminal.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct TrimArgs {
+    #[command(flatten)]
+    point: Point,
+}
+
+#[derive(clap::Args)]
+pub struct LinearizeArgs {
+    #[command(flatten)]
+    point: Point,
+    /// Keep the states that are exactly decoupled from the others (by default they are
+    /// dropped, as the paper drops the axial dynamics, eq. 23).
+    #[arg(long)]
+    full: bool,
+    /// Input parameters, the columns of B (default: all).
+    #[arg(long, value_delimiter = ',')]
+    inputs: Vec<String>,
+}
+
+#[derive(clap::Args)]
+pub struct TfArgs {
+    #[command(flatten)]
+    point: Point,
+    /// The input parameter (a force or moment such as `Mbar`).
+    #[arg(long)]
+    input: String,
+    /// The output state (such as `theta`).
+    #[arg(long)]
+    output: String,
+    /// Scale numerator and denominator so that D has this leading coefficient (the paper
+    /// writes D with ρ²; default: monic).
+    #[arg(long, default_value_t = 1.0)]
+    leading: f64,
+}
+
+#[derive(clap::Args)]
+pub struct RootLocusArgs {
+    #[command(flatten)]
+    point: Point,
+    /// The parameter that varies.
+    #[arg(long)]
+    vary: String,
+    #[arg(long)]
+    from: f64,
+    #[arg(long)]
+    to: f64,
+    /// Number of values from --from to --to.
+    #[arg(long, default_value_t = 61)]
+    points: usize,
+    /// The input parameter of the transfer function.
+    #[arg(long, default_value = "Mbar")]
+    input: String,
+    /// The output state of the transfer function.
+    #[arg(long, default_value = "theta")]
+    output: String,
+}
+
+struct Setup {
+    model: &'static dyn Model,
+    parameters: Vec<f64>,
+    trim: Trim,
+}
+
+fn setup(point: &Point) -> Result<Setup, Failure> {
+    let model = super::find_model(&point.name)?;
+    let info = model.info();
+    let parameters = super::parameters(model, &point.set)?;
+    let mut guess = vec![0.0; info.ny()];
+    for (name, value) in
+        crate::assignments::parse("--guess", &point.guess).map_err(Failure::input)?
+    {
+        guess[info.state_index(&name).map_err(Failure::input)?] = value;
+    }
+    let trim = trim(model, &parameters, &guess).map_err(Failure::runtime)?;
+    Ok(Setup {
+        model,
+        parameters,
+        trim,
+    })
+}
+
+fn complex_json(z: &[Complex<f64>]) -> Vec<Value> {
+    z.iter().map(|z| json!([z.re, z.im])).collect()
+}
+
+fn complex_text(z: &Complex<f64>) -> String {
+    if z.im == 0.0 {
+        output::number(z.re)
+    } else {
+        format!(
+            "{}{}{}i",
+            output::number(z.re),
+            if z.im < 0.0 { "-" } else { "+" },
+            output::number(z.im.abs())
+        )
+    }
+}
+
+fn rows_text(rows: Vec<Vec<String>>, format: Format) -> String {
+    if format == Format::Csv {
+        output::csv(&rows)
+    } else {
+        output::table(&rows)
+    }
+}
+
+pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
+    let s = setup(&args.point)?;
+    let info = s.model.info();
+    let derived = s
+        .model
+        .derived_parameters(&s.parameters)
+        .map_err(Failure::runtime)?;
+    let text = match args.point.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "state": info.state_names.iter().zip(&s.trim.state).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+            "derived": info.derived.iter().zip(&derived).map(|(d, v)| (d.name.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+            "stiffness_coordinates": s.trim.coordinates.iter().map(|&i| info.coordinates[i].name).collect::<Vec<_>>(),
+            "stiffness": s.trim.stiffness.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "stiffness_determinant": s.trim.stiffness_determinant,
+        })),
+        format => {
+            let mut rows = vec![vec!["quantity".to_string(), "value".into()]];
+            for (n, v) in info.state_names.iter().zip(&s.trim.state) {
+                rows.push(vec![n.to_string(), output::number(*v)]);
+            }
+            for (d, v) in info.derived.iter().zip(&derived) {
+                rows.push(vec![format!("{} (derived)", d.name), output::number(*v)]);
+            }
+            rows.push(vec![
+                "det K (static stiffness)".into(),
+                output::number(s.trim.stiffness_determinant),
+            ]);
+            rows_text(rows, format)
+        }
+    };
+    output::deliver(text, args.point.out.as_deref())
+}
+
+pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
+    let s = setup(&args.point)?;
+    let info = s.model.info();
+    let full = linearize(s.model, &s.parameters, &s.trim.state).map_err(Failure::runtime)?;
+    let ss = if args.full { full } else { full.reduced() };
+    let inputs: Vec<usize> = if args.inputs.is_empty() {
+        (0..info.parameters.len()).collect()
+    } else {
+        args.inputs
+            .iter()
+            .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
+            .collect::<Result<_, _>>()?
+    };
+    let states: Vec<&str> = ss.states.iter().map(|&i| info.state_names[i]).collect();
+    let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
+    let text = match args.point.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "steady_state": s.trim.state,
+            "states": states,
+            "inputs": input_names,
+            "A": ss.a.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "B": (0..ss.b.nrows()).map(|i| inputs.iter().map(|&j| ss.b[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        })),
+        format => {
+            let mut rows = vec![
+                std::iter::once("d/dt".to_string())
+                    .chain(states.iter().map(|s| s.to_string()))
+                    .chain(input_names.iter().map(|s| format!("B:{s}")))
+                    .collect::<Vec<_>>(),
+            ];
+            for (i, name) in states.iter().enumerate() {
+                rows.push(
+                    std::iter::once(name.to_string())
+                        .chain((0..states.len()).map(|j| output::number(ss.a[(i, j)])))
+                        .chain(inputs.iter().map(|&j| output::number(ss.b[(i, j)])))
+                        .collect(),
+                );
+            }
+            rows_text(rows, format)
+        }
+    };
+    output::deliver(text, args.point.out.as_deref())
+}
+
+pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
+    if !(args.leading.is_finite() && args.leading != 0.0) {
+        return Err(Failure::input(format!(
+            "--leading {}: give a finite, non-zero coefficient",
+            args.leading
+        )));
+    }
+    let s = setup(&args.point)?;
+    let info = s.model.info();
+    let input = info.parameter_index(&args.input).map_err(Failure::input)?;
+    let output_state = info.state_index(&args.output).map_err(Failure::input)?;
+    let ss = linearize(s.model, &s.parameters, &s.trim.state)
+        .map_err(Failure::runtime)?
+        .reduced();
+    let g = ss
+        .transfer_function(input, output_state)
+        .ok_or_else(|| {
+            Failure::runtime(format!(
+                "`{}` is decoupled from the rest of the linearized model",
+                args.output
+            ))
+        })?
+        .scaled(args.leading);
+    let (poles, zeros) = (g.poles(), g.zeros());
+    let text = match args.point.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "input": args.input,
+            "output": args.output,
+            "numerator": g.numerator,
+            "denominator": g.denominator,
+            "poles": complex_json(&poles),
+            "zeros": complex_json(&zeros),
+        })),
+        format => {
+            let degree = g.denominator.len() - 1;
+            let mut rows = vec![vec![
+                "power".to_string(),
+                "numerator".into(),
+                "denominator".into(),
+            ]];
+            for k in 0..=degree {
+                let power = degree - k;
+                let n = g.numerator.len();
+                let num = (power < n).then(|| output::number(g.numerator[n - 1 - power]));
+                rows.push(vec![
+                    format!("s^{power}"),
+                    num.unwrap_or_default(),
+                    output::number(g.denominator[k]),
+                ]);
+            }
+            let mut text = rows_text(rows, format);
+            if format == Format::Table {
+                let list =
+                    |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(", ");
+                text.push_str(&format!(
+                    "poles: {}\nzeros: {}\n",
+                    list(&poles),
+                    list(&zeros)
+                ));
+            }
+            text
+        }
+    };
+    output::deliver(text, args.point.out.as_deref())
+}
+
+pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
+    let model = super::find_model(&args.point.name)?;
+    let info = model.info();
+    let parameters = super::parameters(model, &args.point.set)?;
+    let index = info.parameter_index(&args.vary).map_err(Failure::input)?;
+    for (what, value) in [("--from", args.from), ("--to", args.to)] {
+        if !info.parameters[index].allows(value) {
+            return Err(Failure::input(format!(
+                "{what} {value}: parameter `{}` must lie in {}",
+                args.vary,
+                info.parameters[index].range()
+            )));
+        }
+    }
+    if args.points < 2 || args.from >= args.to {
+        return Err(Failure::input("give --from < --to and at least 2 --points"));
+    }
+    let input = info.parameter_index(&args.input).map_err(Failure::input)?;
+    let output_state = info.state_index(&args.output).map_err(Failure::input)?;
+    let mut guess = vec![0.0; info.ny()];
+    for (name, value) in
+        crate::assignments::parse("--guess", &args.point.guess).map_err(Failure::input)?
+    {
+        guess[info.state_index(&name).map_err(Failure::input)?] = value;
+    }
+    let values: Vec<f64> = (0..args.points)
+        .map(|k| args.from + (args.to - args.from) * k as f64 / (args.points - 1) as f64)
+        .collect();
+    let locus = root_locus(
+        model,
+        &parameters,
+        index,
+        &values,
+        (input, output_state),
+        &guess,
+    )
+    .map_err(Failure::runtime)?;
+    let text = match args.point.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "vary": args.vary,
+            "input": args.input,
+            "output": args.output,
+            "values": locus.values,
+            "poles": locus.poles.iter().map(|p| complex_json(p)).collect::<Vec<_>>(),
+            "zeros": locus.zeros.iter().map(|z| complex_json(z)).collect::<Vec<_>>(),
+            "crossings": locus.crossings.iter().map(|(v, z)| json!({ args.vary.clone(): v, "pole": [z.re, z.im] })).collect::<Vec<_>>(),
+        })),
+        format => {
+            let mut rows = vec![vec![args.vary.clone(), "poles".into(), "zeros".into()]];
+            for ((v, poles), zeros) in locus.values.iter().zip(&locus.poles).zip(&locus.zeros) {
+                let list =
+                    |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(" ");
+                rows.push(vec![output::number(*v), list(poles), list(zeros)]);
+            }
+            let mut text = rows_text(rows, format);
+            if format == Format::Table {
+                for (v, z) in &locus.crossings {
+                    text.push_str(&format!(
+                        "a pole crosses the imaginary axis at {}={} (s = {})\n",
+                        args.vary,
+                        output::number(*v),
+                        complex_text(z)
+                    ));
+                }
+            }
+            text
+        }
+    };
+    output::deliver(text, args.point.out.as_deref())
+}

@@ -125,3 +125,49 @@ fn a_large_moment_gives_a_nonlinear_trim_that_solves_the_full_equations() {
     assert!((state(model, &t.state, "phi") + theta).abs() < 1e-12);
     assert!(trim(model, &p, &[0.0; 5]).is_err());
 }
+
+/// The state-space A and B at a non-trivial trim against central differences of the full
+/// nonlinear right-hand side.
+#[test]
+fn the_linearization_matches_finite_differences_of_the_nonlinear_model() {
+    let model = model();
+    let mut p = model.info().defaults();
+    set(model, &mut p, "eps", 0.15);
+    set(model, &mut p, "Mbar", 1.0);
+    set(model, &mut p, "Fz", 0.3);
+    let t = trim(model, &p, &[0.0; 6]).unwrap();
+    let ss = slosh_model::linearize(model, &p, &t.state).unwrap();
+    let f = |y: &[f64], p: &[f64]| {
+        let mut out = [0.0; 6];
+        model.rhs(y, p, &mut out).unwrap();
+        out
+    };
+    let mut worst = 0.0f64;
+    for j in 0..6 {
+        let h = 1e-6;
+        let (mut yp, mut ym) = (t.state.clone(), t.state.clone());
+        yp[j] += h;
+        ym[j] -= h;
+        let (fp, fm) = (f(&yp, &p), f(&ym, &p));
+        for i in 0..6 {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            let e = (ss.a[(i, j)] - fd).abs() / (1.0 + fd.abs());
+            worst = worst.max(e);
+            assert!(e < 1e-7, "A[{i}][{j}] = {} vs {fd}", ss.a[(i, j)]);
+        }
+    }
+    for j in 0..p.len() {
+        let h = 1e-6 * (1.0 + p[j].abs());
+        let (mut pp, mut pm) = (p.clone(), p.clone());
+        pp[j] += h;
+        pm[j] -= h;
+        let (fp, fm) = (f(&t.state, &pp), f(&t.state, &pm));
+        for i in 0..6 {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            let e = (ss.b[(i, j)] - fd).abs() / (1.0 + fd.abs());
+            worst = worst.max(e);
+            assert!(e < 1e-7, "B[{i}][{j}] = {} vs {fd}", ss.b[(i, j)]);
+        }
+    }
+    eprintln!("linearization at a non-trivial trim vs central differences: worst {worst:.2e}");
+}

@@ -513,9 +513,9 @@ fn parameter_layout_matches_the_paper() {
     // Baseline values of Section 3.1.
     let baseline = [0.3, 1.1, 1.5, 10.0, 19.6, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0];
     assert_eq!(nd.defaults(), baseline);
-    // The derived trim force (21).
-    assert_eq!(nd.derived.len(), 1);
-    assert_eq!(nd.derived[0].name, "Fx");
+    // The derived trim force (21) and the static stability factor S (20).
+    let names: Vec<&str> = nd.derived.iter().map(|d| d.name).collect();
+    assert_eq!(names, ["Fx", "S"]);
     let mut rng = Rng::new(0x5EED_0001);
     for _ in 0..POINTS {
         let n = Nd::random(&mut rng);

@@ -594,3 +594,46 @@ fn trim_tf_and_rootlocus_report_the_paper_s_linear_model() {
         "must lie in [0, 1)",
     );
 }
+
+#[test]
+fn dimensional_input_is_converted_and_checked() {
+    // m = m0 = 500 kg: ε = 0.5, k̄ = 1750/(500·0.5²) = 14, S = 14 − 0.5·19.6·1.5/0.5 = −15.4.
+    let v = json(&slosh(&[
+        "eval",
+        "slosh_vehicle",
+        "--dimensional",
+        "m=500,m0=500",
+        "--format",
+        "json",
+    ]));
+    assert!((v["params"]["eps"].as_f64().unwrap() - 0.5).abs() < 1e-15);
+    assert!((v["params"]["kbar"].as_f64().unwrap() - 14.0).abs() < 1e-12);
+    assert!((v["derived"]["S"].as_f64().unwrap() + 15.4).abs() < 1e-12);
+    // --set applies after the conversion.
+    let v = json(&slosh(&[
+        "eval",
+        "slosh_vehicle",
+        "--dimensional",
+        "m=500,m0=500",
+        "--set",
+        "kbar=20",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(v["params"]["kbar"].as_f64().unwrap(), 20.0);
+    fails_with(
+        &["eval", "slosh_vehicle", "--dimensional", "m0=0"],
+        2,
+        "parameter `m0` = 0 is outside its allowed range (0, inf)",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--dimensional", "mass=3"],
+        2,
+        "did you mean `m`",
+    );
+    fails_with(
+        &["eval", "slosh_vehicle", "--dimensional", "F_x=100"],
+        2,
+        "does not depend on `F_x`",
+    );
+}

@@ -682,6 +682,25 @@ pub fn functions_source(eq: &Equations) -> String {
         derived_roots.len(),
     );
 
+    let base_inputs: Vec<Input> = eq
+        .base_symbols
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| Input {
+            symbol: s,
+            array: "_b",
+            index: i,
+        })
+        .collect();
+    let from_base_body = BlockWriter::block(
+        g,
+        &base_inputs,
+        &eq.from_base,
+        |k| element("_out", &[k]),
+        eq.from_base.len(),
+    );
+    let has_from_base = !eq.from_base.is_empty();
+
     let (factor, structure) = factor_body(eq);
     let solve_vector = solve_body(&structure, false);
     let solve_columns = solve_body(&structure, true);
@@ -788,6 +807,13 @@ pub fn functions_source(eq: &Equations) -> String {
             generalized_forces_body!();
         }
 
+        /// This parameter set from the model's own parameters `_b` (in the order of the base
+        /// variant), written to `_out`; false when the spec gives no such conversion.
+        pub fn from_base(_b: &[f64], _out: &mut [f64]) -> bool {
+            from_base_body!();
+            #has_from_base
+        }
+
         /// Derived parameters of this parameter set, from the parameters.
         pub fn derived_parameters(_p: &[f64; #np_lit]) -> [f64; #nd_lit] {
             let mut _out = [0.0; #nd_lit];
@@ -803,6 +829,7 @@ pub fn functions_source(eq: &Equations) -> String {
     bodies.insert("energies_body".into(), energy_body.required);
     bodies.insert("generalized_forces_body".into(), q_body.required);
     bodies.insert("derived_parameters_body".into(), d_body.required);
+    bodies.insert("from_base_body".into(), from_base_body.required);
     for item in &mut file.items {
         if let syn::Item::Fn(f) = item {
             splice(&mut f.block.stmts, &mut bodies);
@@ -908,6 +935,8 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
         let spec_ident = format_ident!("{}", spec_name);
         let mut inner = Vec::new();
         let (mut first, mut rest) = (Vec::new(), Vec::new());
+        // The base variant (the spec's own parameters) is derived first.
+        let base_model = variants[0].equations.model_name.clone();
         for e in variants {
             let eq = e.equations;
             let variant_ident = format_ident!("{}", eq.variant);
@@ -952,6 +981,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                             spec: #spec_name,
                             spec_file: #spec_file,
                             variant: #variant,
+                            base: #base_model,
                             doc: #model_doc,
                             coordinates: &[#(#coordinates),*],
                             parameters: &[#(#parameters),*],
@@ -970,6 +1000,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                         energies,
                         generalized_forces,
                         derived_parameters,
+                        from_base,
                     };
                 }
             });

@@ -45,6 +45,9 @@ pub struct Equations {
     pub residual_p: Vec<ExprId>,
     /// Row scale factors, if the parameterization scales equations.
     pub row_scale: Vec<Option<String>>,
+    /// The variant's parameters from the model's own (`base_symbols`), when the spec says how.
+    pub from_base: Vec<ExprId>,
+    pub base_symbols: Vec<SymbolId>,
 }
 
 /// The symbols that belong to one coordinate.
@@ -154,6 +157,7 @@ struct VariantPlan<'a> {
     /// Expression of each model parameter in terms of the variant's (None: the parameter itself).
     map: Option<&'a [(crate::spec::Name, Source)]>,
     scale: &'a [(crate::spec::Name, Source)],
+    from_base: &'a [(crate::spec::Name, Source)],
 }
 
 /// Derives the equations of every variant of a spec: its own parameter set and each
@@ -176,6 +180,7 @@ pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
         derived: &[],
         map: None,
         scale: &[],
+        from_base: &[],
     }];
     for p in &spec.parameterizations {
         plans.push(VariantPlan {
@@ -190,6 +195,7 @@ pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
             derived: &p.derived,
             map: Some(&p.map),
             scale: &p.scale,
+            from_base: &p.from_base,
         });
     }
     plans.iter().map(|plan| derive(spec, plan)).collect()
@@ -300,6 +306,34 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         parameter_scope.unavailable.remove(&d.name.text);
         parameter_scope.names.insert(d.name.text.clone(), e);
         derived.push((d.clone(), e));
+    }
+
+    // The conversion from the model's own parameters (own symbols `_base_NAME`, so that they
+    // cannot meet the variant's), in the order of the variant's parameters.
+    let mut base_scope = SpecScope {
+        names: HashMap::new(),
+        unavailable: state_reason.clone(),
+        positions: &positions,
+        velocities: &velocities,
+        accelerations: &accelerations,
+        allow_dt: false,
+    };
+    let mut base_symbols = Vec::new();
+    if !plan.from_base.is_empty() {
+        for p in &spec.parameters {
+            let id = graph.symbol_id(&format!("_base_{}", p.name.text));
+            base_symbols.push(id);
+            let e = graph.symbol_expr(id);
+            base_scope.names.insert(p.name.text.clone(), e);
+        }
+    }
+    let mut from_base = Vec::new();
+    for p in &plan.parameters {
+        if let Some((_, source)) = plan.from_base.iter().find(|(t, _)| t.text == p.name.text) {
+            let e = parse_expression(&mut graph, &source.text, &mut base_scope)
+                .map_err(|e| expr_error(spec, source, e))?;
+            from_base.push(e);
+        }
     }
 
     // The model's own parameters, as the variant sees them.
@@ -531,6 +565,8 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         residual_v,
         residual_p,
         row_scale,
+        from_base,
+        base_symbols,
     };
     check_definite(&equations, &at)?;
     Ok(equations)

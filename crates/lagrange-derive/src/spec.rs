@@ -75,6 +75,8 @@ struct RawParameterization {
     map: IndexMap<Spanned<String>, Spanned<String>>,
     #[serde(default)]
     scale: IndexMap<Spanned<String>, Spanned<String>>,
+    #[serde(default)]
+    from_base: IndexMap<Spanned<String>, Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -257,6 +259,9 @@ pub struct Parameterization {
     pub map: Vec<(Name, Source)>,
     /// Optional positive factors that multiply equation rows (by coordinate).
     pub scale: Vec<(Name, Source)>,
+    /// Each primary parameter as an expression of the model's own parameters (all or none),
+    /// which converts dimensional input into this parameter set.
+    pub from_base: Vec<(Name, Source)>,
 }
 
 /// A checked spec.
@@ -600,6 +605,40 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
             }
             scale.push((target, reader.expression(v)));
         }
+        let mut from_base = Vec::new();
+        for (k, v) in &rp.from_base {
+            let target = reader.name(k);
+            if !primary.iter().any(|p| p.name.text == target.text) {
+                let known: Vec<&str> = primary.iter().map(|p| p.name.text.as_str()).collect();
+                return Err(SpecError::new(
+                    target.location.clone(),
+                    format!(
+                        "`{}` in [from_base] of `{}` is not one of its parameters",
+                        target.text, name.text
+                    ),
+                )
+                .help(format!(
+                    "[from_base] gives each of {} from the model's parameters{}",
+                    known.join(", "),
+                    suggestion(&target.text, &known)
+                )));
+            }
+            from_base.push((target, reader.expression(v)));
+        }
+        if !from_base.is_empty()
+            && let Some(missing) = primary
+                .iter()
+                .find(|p| !from_base.iter().any(|(t, _)| t.text == p.name.text))
+        {
+            return Err(SpecError::new(
+                missing.name.location.clone(),
+                format!(
+                    "`{}` of `{}` has no [from_base] expression",
+                    missing.name.text, name.text
+                ),
+            )
+            .help("give every parameter of the set from the model's parameters, or none"));
+        }
         parameterizations.push(Parameterization {
             name,
             doc: rp.doc.clone(),
@@ -607,6 +646,7 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
             derived,
             map,
             scale,
+            from_base,
         });
     }
 

@@ -125,6 +125,7 @@ fn generated_functions_have_the_expected_items() {
                 "derived_parameters",
                 "energies",
                 "factor_mass",
+                "from_base",
                 "generalized_forces",
                 "mass_forcing",
                 "residual_jacobians",
@@ -160,7 +161,7 @@ fn slosh_vehicle_shape() {
         shapes,
         [
             ("slosh_vehicle.dimensional", "dimensional", 4, 14, 0),
-            ("slosh_vehicle", "nondimensional", 4, 11, 1),
+            ("slosh_vehicle", "nondimensional", 4, 11, 2),
         ]
     );
     let expected_state = ["z_dot", "x_dot", "theta", "theta_dot", "phi", "phi_dot"];

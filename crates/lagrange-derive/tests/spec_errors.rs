@@ -705,3 +705,45 @@ fn potential_without_kinetic_energy() {
         Some("give the kinetic energy T (and V), or the Lagrangian L"),
     );
 }
+
+#[test]
+fn from_base_of_an_unknown_parameter() {
+    let text = format!(
+        "{}from_base = {{ w = \"(k/m).sqrt()\", ww = \"k\" }}\n",
+        parameterized("{ m = \"1\", k = \"w.powi(2)\" }")
+    );
+    check(
+        &text,
+        "15:35",
+        "ww = ",
+        "`ww` in [from_base] of `unit` is not one of its parameters",
+        Some("[from_base] gives each of w from the model's parameters; did you mean `w`?"),
+    );
+}
+
+#[test]
+fn from_base_with_an_unknown_symbol() {
+    let text = format!(
+        "{}from_base = {{ w = \"(k/mass).sqrt()\" }}\n",
+        parameterized("{ m = \"1\", k = \"w.powi(2)\" }")
+    );
+    check(
+        &text,
+        "15:23",
+        "mass",
+        "unknown symbol `mass`",
+        Some("known names here: k, m"),
+    );
+}
+
+#[test]
+fn from_base_converts_base_parameters() {
+    let text = format!(
+        "{}from_base = {{ w = \"(k/m).sqrt()\" }}\n",
+        parameterized("{ m = \"1\", k = \"w.powi(2)\" }")
+    );
+    let g = generate_str("t.toml", "t", &text).expect("valid");
+    let source = &g.variants[1].functions;
+    assert!(source.contains("pub fn from_base"), "{source}");
+    assert!(source.contains("(_base_k / _base_m).sqrt()"), "{source}");
+}

@@ -87,6 +87,8 @@ pub struct ModelInfo {
     pub spec_file: &'static str,
     /// The parameter set (`dimensional`, `nondimensional`, ...).
     pub variant: &'static str,
+    /// The model of the spec's own parameters, from which `Model::from_base` converts.
+    pub base: &'static str,
     pub doc: &'static str,
     pub coordinates: &'static [CoordinateInfo],
     pub parameters: &'static [ParameterInfo],
@@ -232,6 +234,9 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     ),
     /// T, V and the Jacobi integral.
     pub energies: fn(&[f64; NQ], &[f64; NQ], &[f64; NP]) -> [f64; 3],
+    /// This parameter set from the base model's parameters; false if the spec gives no
+    /// conversion.
+    pub from_base: fn(&[f64], &mut [f64]) -> bool,
     /// Q(q, q̇).
     pub generalized_forces: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [f64; NQ]),
     /// Derived parameters from the parameters.
@@ -428,6 +433,10 @@ pub trait Model: Sync {
     /// The derived parameters (such as trim forces) for a parameter vector.
     fn derived_parameters(&self, p: &[f64]) -> Result<Vec<f64>, EvalError>;
 
+    /// This model's parameters from those of its base model (`info().base`, the spec's own,
+    /// dimensional parameters); None if the spec gives no conversion.
+    fn parameters_from_base(&self, base: &[f64]) -> Option<Result<Vec<f64>, EvalError>>;
+
     /// The first-order vector field ẏ = f(y, p).
     fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError>;
 
@@ -492,6 +501,18 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
 
     fn derived_parameters(&self, p: &[f64]) -> Result<Vec<f64>, EvalError> {
         Ok((self.derived_parameters)(self.parameters(p)?).to_vec())
+    }
+
+    fn parameters_from_base(&self, base: &[f64]) -> Option<Result<Vec<f64>, EvalError>> {
+        let mut out = vec![0.0; NP];
+        if !(self.from_base)(base, &mut out) {
+            return None;
+        }
+        Some(if out.iter().all(|x| x.is_finite()) {
+            Ok(out)
+        } else {
+            Err(EvalError::NonFinite)
+        })
     }
 
     fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError> {

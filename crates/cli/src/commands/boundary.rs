@@ -17,9 +17,8 @@ pub struct Args {
     /// the current value of P2, then traced in both.
     #[arg(long, value_name = "P1,P2")]
     vary: String,
-    /// Other parameter values `name=value,...`.
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    set: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
     /// One boundary per value of another parameter: `--family kbar=5,10,15,20`.
     #[arg(long, value_name = "NAME=V1,V2,...")]
     family: Option<String>,
@@ -108,7 +107,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     if indices[0] == indices[1] {
         return Err(Failure::input("--vary: the two parameters must differ"));
     }
-    let base = super::parameters(model, &args.set)?;
+    let base = super::parameters(model, &args.parameters)?;
     let mut bounds = [(0.0, 0.0); 2];
     for (j, &i) in indices.iter().enumerate() {
         let p = &info.parameters[i];

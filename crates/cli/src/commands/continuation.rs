@@ -22,9 +22,8 @@ pub struct Args {
     /// End value of the varied parameter.
     #[arg(long)]
     to: f64,
-    /// Other parameter values `name=value,...` (unlisted ones take their defaults).
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    set: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
     /// Initial guess of the equilibrium `name=value,...` (unlisted states are 0).
     #[arg(long, value_name = "NAME=VALUE,...")]
     state: Vec<String>,
@@ -52,7 +51,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
     let index = info.parameter_index(&args.vary).map_err(Failure::input)?;
-    let mut p = super::parameters(model, &args.set)?;
+    let mut p = super::parameters(model, &args.parameters)?;
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {
             return Err(Failure::input(format!(

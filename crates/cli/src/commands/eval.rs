@@ -12,9 +12,8 @@ pub struct Args {
     /// State values `name=value,...` (unlisted states are 0), e.g. theta=0.1,phi=-0.2.
     #[arg(long, value_name = "NAME=VALUE,...")]
     state: Vec<String>,
-    /// Parameter values `name=value,...` (unlisted parameters take their defaults).
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    set: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -23,7 +22,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<String, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
-    let p = super::parameters(model, &args.set)?;
+    let p = super::parameters(model, &args.parameters)?;
     let mut y = vec![0.0; info.ny()];
     for (name, value) in
         crate::assignments::parse("--state", &args.state).map_err(Failure::input)?

@@ -12,9 +12,8 @@ use slosh_model::{Model, Trim, linearize, root_locus, trim};
 pub struct Point {
     /// Model name (see `slosh models`).
     name: String,
-    /// Parameter values `name=value,...` (unlisted ones take their defaults).
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    set: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
     /// Initial guess of the steady state `name=value,...` (unlisted states are 0).
     #[arg(long, value_name = "NAME=VALUE,...")]
     guess: Vec<String>,
@@ -92,7 +91,7 @@ struct Setup {
 fn setup(point: &Point) -> Result<Setup, Failure> {
     let model = super::find_model(&point.name)?;
     let info = model.info();
-    let parameters = super::parameters(model, &point.set)?;
+    let parameters = super::parameters(model, &point.parameters)?;
     let mut guess = vec![0.0; info.ny()];
     for (name, value) in
         crate::assignments::parse("--guess", &point.guess).map_err(Failure::input)?
@@ -281,7 +280,7 @@ pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
 pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
     let model = super::find_model(&args.point.name)?;
     let info = model.info();
-    let parameters = super::parameters(model, &args.point.set)?;
+    let parameters = super::parameters(model, &args.point.parameters)?;
     let index = info.parameter_index(&args.vary).map_err(Failure::input)?;
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {

@@ -16,12 +16,72 @@ pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
     slosh_model::find(name).map_err(Failure::input)
 }
 
-/// The parameter vector: the model's defaults with `--set` overrides, every value checked
-/// against its range.
-pub fn parameters(model: &dyn Model, set: &[String]) -> Result<Vec<f64>, Failure> {
+/// The parameters of a model on the command line.
+#[derive(clap::Args)]
+pub struct ParameterArgs {
+    /// Parameter values `name=value,...` (unlisted ones take their defaults).
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    set: Vec<String>,
+    /// Dimensional input `name=value,...` for the parameters of the spec's base model (such
+    /// as m0, m, R, l, b, k, g for `slosh_vehicle`), converted by the spec's [from_base];
+    /// unlisted ones take the base model's defaults, and --set applies after.
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    dimensional: Vec<String>,
+}
+
+/// The parameter vector: the model's defaults (or the converted `--dimensional` input) with
+/// `--set` overrides, every value checked against its range.
+pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, Failure> {
     let info = model.info();
     let mut p = info.defaults();
-    for (name, value) in crate::assignments::parse("--set", set).map_err(Failure::input)? {
+    if !args.dimensional.is_empty() {
+        let base = find_model(info.base)?;
+        let mut d = base.info().defaults();
+        let given = crate::assignments::parse("--dimensional", &args.dimensional)
+            .map_err(Failure::input)?;
+        for (name, value) in &given {
+            let index = base.info().parameter_index(name).map_err(Failure::input)?;
+            d[index] = *value;
+        }
+        // A base parameter the conversion does not read would be dropped silently.
+        if let Some(reference) = model.parameters_from_base(&d).and_then(Result::ok) {
+            for (name, _) in &given {
+                let index = base.info().parameter_index(name).map_err(Failure::input)?;
+                let mut moved = d.clone();
+                moved[index] = d[index] * 1.5 + 1.0;
+                if model.parameters_from_base(&moved).and_then(Result::ok)
+                    == Some(reference.clone())
+                {
+                    return Err(Failure::input(format!(
+                        "--dimensional {name}: `{}` does not depend on `{name}` (it is fixed or \
+                         derived there); use the model `{}` to vary it",
+                        info.name, info.base
+                    )));
+                }
+            }
+        }
+        base.info()
+            .check_parameters(&d)
+            .map_err(|e| Failure::input(format!("--dimensional: {e}")))?;
+        p = match model.parameters_from_base(&d) {
+            None if model.info().name == info.base => d,
+            None => {
+                return Err(Failure::input(format!(
+                    "--dimensional: the spec of `{}` gives no [from_base] conversion from `{}`",
+                    info.name, info.base
+                )));
+            }
+            Some(converted) => converted.map_err(|e| {
+                Failure::input(format!("--dimensional: the converted parameters: {e}"))
+            })?,
+        };
+        info.check_parameters(&p).map_err(|e| {
+            Failure::input(format!(
+                "--dimensional gives parameters outside their ranges: {e}"
+            ))
+        })?;
+    }
+    for (name, value) in crate::assignments::parse("--set", &args.set).map_err(Failure::input)? {
         let index = info.parameter_index(&name).map_err(Failure::input)?;
         p[index] = value;
     }

@@ -9,9 +9,8 @@ use slosh_model::{Output, SimulationEnd, SimulationOptions, simulate};
 pub struct Args {
     /// Model name (see `slosh models`).
     name: String,
-    /// Parameter values `name=value,...` (unlisted ones take their defaults).
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    set: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
     /// Initial state `name=value,...` (unlisted states are 0).
     #[arg(long, value_name = "NAME=VALUE,...")]
     init: Vec<String>,
@@ -41,7 +40,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<String, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
-    let p = super::parameters(model, &args.set)?;
+    let p = super::parameters(model, &args.parameters)?;
     let mut y0 = vec![0.0; info.ny()];
     for (name, value) in crate::assignments::parse("--init", &args.init).map_err(Failure::input)? {
         y0[info.state_index(&name).map_err(Failure::input)?] = value;

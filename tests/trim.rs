@@ -171,3 +171,80 @@ fn the_linearization_matches_finite_differences_of_the_nonlinear_model() {
     }
     eprintln!("linearization at a non-trivial trim vs central differences: worst {worst:.2e}");
 }
+
+/// The second-order linearized matrices at the trim (21) equal eqs. (22)–(25) re-typed by hand,
+/// in the coordinates (z, x, θ, φ).
+#[test]
+fn second_order_matrices_are_equations_22_to_25() {
+    let model = model();
+    let mut rng = Rng::new(22);
+    for _ in 0..100 {
+        let mut p = model.info().defaults();
+        for (name, lo, hi) in [
+            ("eps", 0.0, 0.9),
+            ("rho", 0.3, 3.0),
+            ("beta", -2.0, 3.0),
+            ("kbar", 0.5, 40.0),
+            ("lambda", 0.0, 40.0),
+            ("cz", 0.0, 2.0),
+            ("cx", 0.0, 2.0),
+            ("ctheta", 0.0, 2.0),
+            ("cphi", 0.0, 2.0),
+        ] {
+            set(model, &mut p, name, rng.uniform(lo, hi));
+        }
+        let g = |n: &str| get(model, &p, n);
+        let (e, r, b, k, l) = (g("eps"), g("rho"), g("beta"), g("kbar"), g("lambda"));
+        let (cz, cx, ct, cp) = (g("cz"), g("cx"), g("ctheta"), g("cphi"));
+        let b1 = 1.0 - b;
+        let mass = [
+            [1.0, 0.0, e * b1, e],
+            [0.0, 1.0, 0.0, 0.0],
+            [e * b1, 0.0, r * r * (1.0 - e) + e * b1 * b1, e * b1],
+            [1.0, 0.0, b1, 1.0],
+        ];
+        let damping = [
+            [cz * (1.0 - e), 0.0, 0.0, 0.0],
+            [0.0, cx * (1.0 - e), 0.0, 0.0],
+            [0.0, 0.0, ct * (1.0 - e), e * cp],
+            [0.0, 0.0, 0.0, cp],
+        ];
+        let stiffness = [
+            [0.0; 4],
+            [0.0; 4],
+            [0.0, 0.0, e * l * b1 + k * (1.0 - e), e * l],
+            [0.0, 0.0, l, l],
+        ];
+        let s = slosh_model::second_order(model, &p, &[0.0; 6]).unwrap();
+        for (ours, printed, what) in [
+            (&s.mass, &mass, "M"),
+            (&s.damping, &damping, "C"),
+            (&s.stiffness, &stiffness, "K"),
+        ] {
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!(
+                        (ours[(i, j)] - printed[i][j]).abs() < 1e-12 * (1.0 + printed[i][j].abs()),
+                        "{what}[{i}][{j}] = {} vs {}",
+                        ours[(i, j)],
+                        printed[i][j]
+                    );
+                }
+            }
+        }
+        // Inputs: F̄_z(1 − ε) in (22), M̄(1 − ε) in (24).
+        let (fz, mbar) = (
+            model.info().parameter_index("Fz").unwrap(),
+            model.info().parameter_index("Mbar").unwrap(),
+        );
+        let input = |i: usize, j: usize| s.input[(i, j)];
+        assert!((input(0, fz) - (1.0 - e)).abs() < 1e-12);
+        assert!((input(2, mbar) - (1.0 - e)).abs() < 1e-12);
+        for i in [1, 2, 3] {
+            assert!(input(i, fz).abs() < 1e-12);
+        }
+        for i in [0, 1, 3] {
+            assert!(input(i, mbar).abs() < 1e-12);
+        }
+    }
+}

@@ -23,7 +23,7 @@ pub use model::{
 pub use simulate::{
     Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };
-pub use trim::{Trim, TrimError, static_stiffness, trim};
+pub use trim::{SecondOrder, Trim, TrimError, second_order, static_stiffness, trim};
 
 /// The generated models and their registry.
 #[allow(

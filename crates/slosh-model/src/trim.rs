@@ -90,19 +90,32 @@ pub fn trim(model: &dyn Model, parameters: &[f64], guess: &[f64]) -> Result<Trim
     })
 }
 
-/// K = −∂R/∂q at the state y over the non-ignorable coordinates, from the first-order
-/// Jacobian: ∂q̈/∂q = M⁻¹ ∂R/∂q, so ∂R/∂q = M ∂q̈/∂q.
-pub fn static_stiffness(
+/// The linearized second-order equations M δq̈ + C δq̇ + K δq = B δp at a state, over all
+/// coordinates (the columns of K for ignorable coordinates are zero), with the generated
+/// equations' row scales.
+#[derive(Debug, Clone)]
+pub struct SecondOrder {
+    pub mass: DMatrix<f64>,
+    pub damping: DMatrix<f64>,
+    pub stiffness: DMatrix<f64>,
+    /// One column per parameter.
+    pub input: DMatrix<f64>,
+}
+
+/// M, and C = −∂R/∂q̇, K = −∂R/∂q, B = ∂R/∂p of the residual R = F − M q̈, from the first-order
+/// Jacobians: ∂q̈/∂z = M⁻¹ ∂R/∂z, so ∂R/∂z = M ∂q̈/∂z.
+pub fn second_order(
     model: &dyn Model,
     parameters: &[f64],
     y: &[f64],
-) -> Result<(DMatrix<f64>, Vec<usize>), EvalError> {
+) -> Result<SecondOrder, EvalError> {
     let info = model.info();
     let ny = info.ny();
     let nq = info.coordinates.len();
     let mut f = vec![0.0; ny];
     let mut jy = DMatrix::zeros(ny, ny);
-    model.jacobians(y, parameters, &mut f, &mut jy, None)?;
+    let mut jp = DMatrix::zeros(ny, parameters.len());
+    model.jacobians(y, parameters, &mut f, &mut jy, Some(&mut jp))?;
     let layout = info.state_layout();
     let mut q = vec![0.0; nq];
     let mut v = vec![0.0; nq];
@@ -113,16 +126,35 @@ pub fn static_stiffness(
         v[i] = y[velocity];
     }
     let (mass, _) = model.mass_forcing(&q, &v, parameters)?;
-    // ∂q̈/∂q over all coordinates (zero columns for the ignorable ones).
-    let mut dq = DMatrix::zeros(nq, nq);
-    for (i, &(_, velocity)) in layout.iter().enumerate() {
-        for (k, &(position, _)) in layout.iter().enumerate() {
+    let (mut dq, mut dv) = (DMatrix::zeros(nq, nq), DMatrix::zeros(nq, nq));
+    for (i, &(_, row)) in layout.iter().enumerate() {
+        for (k, &(position, velocity)) in layout.iter().enumerate() {
             if let Some(position) = position {
-                dq[(i, k)] = jy[(velocity, position)];
+                dq[(i, k)] = jy[(row, position)];
             }
+            dv[(i, k)] = jy[(row, velocity)];
         }
     }
-    let k_full = -(mass * dq);
-    let kept: Vec<usize> = (0..nq).filter(|&i| layout[i].0.is_some()).collect();
-    Ok((k_full.select_rows(&kept).select_columns(&kept), kept))
+    let rows: Vec<usize> = layout.iter().map(|&(_, velocity)| velocity).collect();
+    let dp = jp.select_rows(&rows);
+    Ok(SecondOrder {
+        damping: -(&mass * dv),
+        stiffness: -(&mass * dq),
+        input: &mass * dp,
+        mass,
+    })
+}
+
+/// K over the non-ignorable coordinates (rows and columns) at the state y, and their indices.
+pub fn static_stiffness(
+    model: &dyn Model,
+    parameters: &[f64],
+    y: &[f64],
+) -> Result<(DMatrix<f64>, Vec<usize>), EvalError> {
+    let layout = model.info().state_layout();
+    let k = second_order(model, parameters, y)?.stiffness;
+    let kept: Vec<usize> = (0..layout.len())
+        .filter(|&i| layout[i].0.is_some())
+        .collect();
+    Ok((k.select_rows(&kept).select_columns(&kept), kept))
 }

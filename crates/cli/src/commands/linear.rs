@@ -42,6 +42,9 @@ pub struct LinearizeArgs {
     /// Input parameters, the columns of B (default: all).
     #[arg(long, value_delimiter = ',')]
     inputs: Vec<String>,
+    /// Print the second-order form M δq̈ + C δq̇ + K δq = B δp over the coordinates instead.
+    #[arg(long)]
+    second_order: bool,
 }
 
 #[derive(clap::Args)]
@@ -168,6 +171,9 @@ pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
 pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
     let s = setup(&args.point)?;
     let info = s.model.info();
+    if args.second_order {
+        return second_order_text(args, &s);
+    }
     let full = linearize(s.model, &s.parameters, &s.trim.state).map_err(Failure::runtime)?;
     let ss = if args.full { full } else { full.reduced() };
     let inputs: Vec<usize> = if args.inputs.is_empty() {
@@ -344,6 +350,64 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
                 }
             }
             text
+        }
+    };
+    output::deliver(text, args.point.out.as_deref())
+}
+
+fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure> {
+    let info = s.model.info();
+    let so = slosh_model::second_order(s.model, &s.parameters, &s.trim.state)
+        .map_err(Failure::runtime)?;
+    let inputs: Vec<usize> = if args.inputs.is_empty() {
+        (0..info.parameters.len()).collect()
+    } else {
+        args.inputs
+            .iter()
+            .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
+            .collect::<Result<_, _>>()?
+    };
+    let coordinates: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();
+    let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
+    let rows_of = |m: &nalgebra::DMatrix<f64>| {
+        m.row_iter()
+            .map(|r| r.iter().copied().collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
+    let b = so.input.select_columns(&inputs);
+    let text = match args.point.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "steady_state": s.trim.state,
+            "coordinates": coordinates,
+            "inputs": input_names,
+            "mass": rows_of(&so.mass),
+            "damping": rows_of(&so.damping),
+            "stiffness": rows_of(&so.stiffness),
+            "input": rows_of(&b),
+        })),
+        format => {
+            let mut rows = vec![
+                std::iter::once("row".to_string())
+                    .chain(
+                        ["M", "C", "K"]
+                            .iter()
+                            .flat_map(|m| coordinates.iter().map(move |c| format!("{m}:{c}"))),
+                    )
+                    .chain(input_names.iter().map(|n| format!("B:{n}")))
+                    .collect::<Vec<_>>(),
+            ];
+            for (i, name) in coordinates.iter().enumerate() {
+                rows.push(
+                    std::iter::once(name.to_string())
+                        .chain([&so.mass, &so.damping, &so.stiffness].iter().flat_map(|m| {
+                            (0..coordinates.len()).map(move |j| output::number(m[(i, j)]))
+                        }))
+                        .chain((0..inputs.len()).map(|j| output::number(b[(i, j)])))
+                        .collect(),
+                );
+            }
+            rows_text(rows, format)
         }
     };
     output::deliver(text, args.point.out.as_deref())

@@ -109,6 +109,17 @@ fn setup(point: &Point) -> Result<Setup, Failure> {
     })
 }
 
+/// The parameters named by `--inputs`, all of them when none is named.
+fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<usize>, Failure> {
+    if names.is_empty() {
+        return Ok((0..info.parameters.len()).collect());
+    }
+    names
+        .iter()
+        .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
+        .collect()
+}
+
 fn complex_json(z: &[Complex<f64>]) -> Vec<Value> {
     z.iter().map(|z| json!([z.re, z.im])).collect()
 }
@@ -176,14 +187,7 @@ pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
     }
     let full = linearize(s.model, &s.parameters, &s.trim.state).map_err(Failure::runtime)?;
     let ss = if args.full { full } else { full.reduced() };
-    let inputs: Vec<usize> = if args.inputs.is_empty() {
-        (0..info.parameters.len()).collect()
-    } else {
-        args.inputs
-            .iter()
-            .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
-            .collect::<Result<_, _>>()?
-    };
+    let inputs = input_indices(info, &args.inputs)?;
     let states: Vec<&str> = ss.states.iter().map(|&i| info.state_names[i]).collect();
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
     let text = match args.point.format {
@@ -359,14 +363,7 @@ fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure>
     let info = s.model.info();
     let so = slosh_model::second_order(s.model, &s.parameters, &s.trim.state)
         .map_err(Failure::runtime)?;
-    let inputs: Vec<usize> = if args.inputs.is_empty() {
-        (0..info.parameters.len()).collect()
-    } else {
-        args.inputs
-            .iter()
-            .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
-            .collect::<Result<_, _>>()?
-    };
+    let inputs = input_indices(info, &args.inputs)?;
     let coordinates: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
     let rows_of = |m: &nalgebra::DMatrix<f64>| {

@@ -60,6 +60,16 @@ enum Command {
         after_help = "Example:\n  slosh rootlocus slosh_vehicle --vary eps --from 0 --to 0.6 --input Mbar --output theta"
     )]
     Rootlocus(commands::linear::RootLocusArgs),
+    /// A stability map over a grid of parameters (in parallel; --shard for cluster arrays).
+    #[command(
+        after_help = "Example:\n  slosh sweep slosh_vehicle --grid eps=0:0.9:200 --grid beta=0:4:200 --out map.csv\n  slosh sweep slosh_vehicle --grid eps=0:0.9:200 --grid beta=0:4:200 --shard 0/3 --out part0.csv"
+    )]
+    Sweep(commands::sweep::Args),
+    /// Join the CSV slices of a sharded sweep into one.
+    #[command(
+        after_help = "Example:\n  slosh sweep-merge part0.csv part1.csv part2.csv --out map.csv"
+    )]
+    SweepMerge(commands::sweep::MergeArgs),
 }
 
 /// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
@@ -103,6 +113,8 @@ fn main() -> ExitCode {
         Command::Linearize(args) => commands::linear::run_linearize(&args),
         Command::Tf(args) => commands::linear::run_tf(&args),
         Command::Rootlocus(args) => commands::linear::run_rootlocus(&args),
+        Command::Sweep(args) => commands::sweep::run(&args),
+        Command::SweepMerge(args) => commands::sweep::merge(&args),
     };
     match result {
         Ok(text) => {

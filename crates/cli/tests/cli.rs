@@ -637,3 +637,57 @@ fn dimensional_input_is_converted_and_checked() {
         "does not depend on `F_x`",
     );
 }
+
+#[test]
+fn sweep_shards_merge_into_the_whole_sweep() {
+    let dir = std::env::temp_dir().join(format!("slosh-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let grid = ["--grid", "eps=0:0.9:23", "--grid", "beta=0:4:17"];
+    let whole = dir.join("whole.csv");
+    let mut args = vec!["sweep", "slosh_vehicle"];
+    args.extend(grid);
+    let whole_arg = whole.to_str().unwrap().to_string();
+    let mut a = args.clone();
+    a.extend(["--out", &whole_arg]);
+    assert!(slosh(&a).status.success());
+    let mut parts = Vec::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let path = dir.join(format!("part{}.csv", &shard[..1]));
+        let path_arg = path.to_str().unwrap().to_string();
+        let mut a = args.clone();
+        a.extend(["--shard", shard, "--out", &path_arg]);
+        assert!(slosh(&a).status.success());
+        parts.push(path_arg);
+    }
+    let merged = stdout(&slosh(&["sweep-merge", &parts[1], &parts[2], &parts[0]]));
+    assert_eq!(merged, std::fs::read_to_string(&whole).unwrap());
+    assert_eq!(merged.lines().count(), 1 + 23 * 17);
+    fails_with(
+        &["sweep-merge", &parts[0], &parts[2]],
+        2,
+        "index 130 is missing",
+    );
+    fails_with(
+        &["sweep", "slosh_vehicle", "--grid", "eps=0:1.2:10"],
+        2,
+        "1.2 is outside the allowed range [0, 1) of `eps`",
+    );
+    fails_with(
+        &["sweep", "slosh_vehicle", "--grid", "eps=0:0.5"],
+        2,
+        "expected NAME=FROM:TO:POINTS",
+    );
+    fails_with(
+        &[
+            "sweep",
+            "slosh_vehicle",
+            "--grid",
+            "eps=0:0.5:5",
+            "--shard",
+            "3/3",
+        ],
+        2,
+        "expected I/N with 0 ≤ I < N",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

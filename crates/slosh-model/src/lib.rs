@@ -11,6 +11,7 @@ pub mod linear;
 pub mod lu;
 pub mod model;
 pub mod simulate;
+pub mod sweep;
 pub mod trim;
 
 pub use error::{EvalError, ParameterError};

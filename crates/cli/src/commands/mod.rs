@@ -7,6 +7,7 @@ pub mod linear;
 pub mod model;
 pub mod models;
 pub mod simulate;
+pub mod sweep;
 
 use crate::Failure;
 use slosh_model::Model;

@@ -1,0 +1,212 @@
+//! `slosh sweep MODEL --grid P=LO:HI:N ...`: a stability map over a parameter grid, and
+//! `slosh sweep-merge` to join the slices of a sharded sweep.
+
+use crate::Failure;
+use crate::output::{self, Format};
+use serde_json::json;
+use slosh_model::sweep::{Axis, grid_size, shard_range, sweep};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model name (see `slosh models`).
+    name: String,
+    /// A grid axis `name=from:to:points`; several give a grid of that dimension.
+    #[arg(long, value_name = "NAME=FROM:TO:POINTS", required = true)]
+    grid: Vec<String>,
+    #[command(flatten)]
+    parameters: super::ParameterArgs,
+    /// Initial guess of the steady state at every point `name=value,...` (unlisted states are 0).
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    guess: Vec<String>,
+    /// Compute only slice i of N (`--shard 0/3`); `slosh sweep-merge` joins the CSV slices.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Output format (CSV or JSON; a table is CSV aligned).
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+    /// Write the output to this file instead of the terminal.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// The CSV slices written by `slosh sweep --shard i/N`, in any order.
+    #[arg(required = true)]
+    files: Vec<std::path::PathBuf>,
+    /// Write the merged CSV to this file instead of the terminal.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Failure> {
+    let bad = || {
+        Failure::input(format!(
+            "--grid `{text}`: expected NAME=FROM:TO:POINTS, e.g. eps=0:0.9:200"
+        ))
+    };
+    let (name, spec) = text.split_once('=').ok_or_else(bad)?;
+    let parts: Vec<&str> = spec.split(':').collect();
+    let [from, to, points] = parts.as_slice() else {
+        return Err(bad());
+    };
+    let number = |s: &str| s.trim().parse::<f64>().ok().filter(|x| x.is_finite());
+    let (from, to) = (number(from).ok_or_else(bad)?, number(to).ok_or_else(bad)?);
+    let points: usize = points.trim().parse().map_err(|_| bad())?;
+    if points == 0 || (points > 1 && from >= to) {
+        return Err(Failure::input(format!(
+            "--grid `{text}`: give FROM < TO and at least one point"
+        )));
+    }
+    let parameter = info.parameter_index(name.trim()).map_err(Failure::input)?;
+    for x in [from, to] {
+        if !info.parameters[parameter].allows(x) {
+            return Err(Failure::input(format!(
+                "--grid `{text}`: {x} is outside the allowed range {} of `{}`",
+                info.parameters[parameter].range(),
+                name.trim()
+            )));
+        }
+    }
+    Ok(Axis {
+        parameter,
+        from,
+        to,
+        points,
+    })
+}
+
+fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
+    let bad = || Failure::input(format!("--shard `{text}`: expected I/N with 0 ≤ I < N"));
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+pub fn run(args: &Args) -> Result<String, Failure> {
+    let model = super::find_model(&args.name)?;
+    let info = model.info();
+    let parameters = super::parameters(model, &args.parameters)?;
+    let axes: Vec<Axis> = args
+        .grid
+        .iter()
+        .map(|g| parse_axis(info, g))
+        .collect::<Result<_, _>>()?;
+    let mut guess = vec![0.0; info.ny()];
+    for (name, value) in
+        crate::assignments::parse("--guess", &args.guess).map_err(Failure::input)?
+    {
+        guess[info.state_index(&name).map_err(Failure::input)?] = value;
+    }
+    let size = grid_size(&axes);
+    let (shard, shards) = match &args.shard {
+        Some(text) => parse_shard(text)?,
+        None => (0, 1),
+    };
+    let points = sweep(
+        model,
+        &parameters,
+        &axes,
+        &guess,
+        shard_range(size, shard, shards),
+    );
+    let names: Vec<&str> = axes
+        .iter()
+        .map(|a| info.parameters[a.parameter].name)
+        .collect();
+    let text = match args.format {
+        Format::Json => output::json(&json!({
+            "model": info.name,
+            "grid": names,
+            "size": size,
+            "shard": [shard, shards],
+            "points": points.iter().map(|p| json!({
+                "index": p.index,
+                "params": names.iter().zip(&p.values).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                "found": p.state.is_some(),
+                "unstable": p.unstable,
+                "largest_real_part": if p.largest_real_part.is_finite() { json!(p.largest_real_part) } else { json!(null) },
+                "state": p.state,
+            })).collect::<Vec<_>>(),
+        })),
+        format => {
+            let mut rows = vec![
+                std::iter::once("index".to_string())
+                    .chain(names.iter().map(|n| n.to_string()))
+                    .chain(["found", "unstable", "largest_real_part"].map(String::from))
+                    .collect::<Vec<_>>(),
+            ];
+            for p in &points {
+                rows.push(
+                    std::iter::once(p.index.to_string())
+                        .chain(p.values.iter().map(|v| format!("{v:e}")))
+                        .chain([
+                            p.state.is_some().to_string(),
+                            p.unstable.to_string(),
+                            format!("{:e}", p.largest_real_part),
+                        ])
+                        .collect(),
+                );
+            }
+            if format == Format::Csv {
+                output::csv(&rows)
+            } else {
+                output::table(&rows)
+            }
+        }
+    };
+    output::deliver(text, args.out.as_deref())
+}
+
+pub fn merge(args: &MergeArgs) -> Result<String, Failure> {
+    let mut header: Option<String> = None;
+    let mut rows: Vec<(usize, String)> = Vec::new();
+    for path in &args.files {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))?;
+        let mut lines = text.lines();
+        let first = lines.next().unwrap_or_default().to_string();
+        match &header {
+            None => header = Some(first),
+            Some(h) if *h != first => {
+                return Err(Failure::input(format!(
+                    "{}: its columns `{first}` differ from `{h}`: slices of different sweeps",
+                    path.display()
+                )));
+            }
+            Some(_) => {}
+        }
+        for (k, line) in lines.enumerate() {
+            let index = line
+                .split(',')
+                .next()
+                .and_then(|i| i.parse().ok())
+                .ok_or_else(|| {
+                    Failure::input(format!("{}:{}: not a sweep row", path.display(), k + 2))
+                })?;
+            rows.push((index, line.to_string()));
+        }
+    }
+    rows.sort_by_key(|(i, _)| *i);
+    for (k, (i, _)) in rows.iter().enumerate() {
+        if *i != k {
+            return Err(Failure::input(format!(
+                "the slices do not cover the grid: index {k} is {} (a slice missing or given twice)",
+                if *i > k { "missing" } else { "repeated" }
+            )));
+        }
+    }
+    let mut text = header.unwrap_or_default();
+    text.push('\n');
+    for (_, line) in rows {
+        text.push_str(&line);
+        text.push('\n');
+    }
+    output::deliver(text, args.out.as_deref())
+}

@@ -1,0 +1,108 @@
+//! Stability maps: the steady state and its stability at every point of a parameter grid.
+//!
+//! Every grid point is computed on its own, from the same guess (Newton's method on the full
+//! equations, as `trim`), so the result does not depend on the order of the points, on the
+//! number of threads or on how the grid is split into shards: the slices of a sharded sweep,
+//! merged, equal the whole sweep exactly.
+
+use crate::model::Model;
+use rayon::prelude::*;
+
+/// One axis of a grid: a parameter from `from` to `to` in `points` values (both ends included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub parameter: usize,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+}
+
+impl Axis {
+    pub fn value(&self, k: usize) -> f64 {
+        if self.points == 1 {
+            self.from
+        } else {
+            self.from + (self.to - self.from) * k as f64 / (self.points - 1) as f64
+        }
+    }
+}
+
+/// The result at one grid point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPoint {
+    /// Position in the grid, the first axis varying slowest.
+    pub index: usize,
+    /// The values of the grid's parameters.
+    pub values: Vec<f64>,
+    /// The steady state, if Newton's method found one from the guess.
+    pub state: Option<Vec<f64>>,
+    /// Eigenvalues with positive real part, and the largest real part (NaN without a state).
+    pub unstable: usize,
+    pub largest_real_part: f64,
+}
+
+/// The number of points of a grid.
+pub fn grid_size(axes: &[Axis]) -> usize {
+    axes.iter().map(|a| a.points).product()
+}
+
+/// The indices of shard `shard` of `shards` (contiguous, as even as possible).
+pub fn shard_range(size: usize, shard: usize, shards: usize) -> std::ops::Range<usize> {
+    (size * shard / shards)..(size * (shard + 1) / shards)
+}
+
+/// The grid's parameter values at a flat index, the first axis varying slowest.
+fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
+    let mut values = vec![0.0; axes.len()];
+    for (k, axis) in axes.iter().enumerate().rev() {
+        values[k] = axis.value(index % axis.points);
+        index /= axis.points;
+    }
+    values
+}
+
+/// The stability map of `model` over the points `range` of the grid `axes` (all of them for
+/// `0..grid_size(axes)`), the other parameters at `parameters`, steady states from `guess`.
+/// Runs in parallel; the order of the result is the order of the indices.
+pub fn sweep(
+    model: &dyn Model,
+    parameters: &[f64],
+    axes: &[Axis],
+    guess: &[f64],
+    range: std::ops::Range<usize>,
+) -> Vec<SweepPoint> {
+    range
+        .into_par_iter()
+        .map(|index| {
+            let values = values_at(axes, index);
+            let mut p = parameters.to_vec();
+            for (axis, v) in axes.iter().zip(&values) {
+                p[axis.parameter] = *v;
+            }
+            let steady = crate::trim(model, &p, guess).ok();
+            let (unstable, largest_real_part) = match &steady {
+                Some(t) => {
+                    let eigenvalues = crate::linearize(model, &p, &t.state)
+                        .map(|s| s.poles())
+                        .unwrap_or_default();
+                    let scale = 1.0 + eigenvalues.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+                    (
+                        eigenvalues.iter().filter(|z| z.re > 1e-9 * scale).count(),
+                        eigenvalues
+                            .iter()
+                            .map(|z| z.re)
+                            .fold(f64::NEG_INFINITY, f64::max),
+                    )
+                }
+                None => (0, f64::NAN),
+            };
+            SweepPoint {
+                index,
+                values,
+                state: steady.map(|t| t.state),
+                unstable,
+                largest_real_part,
+            }
+        })
+        .collect()
+}

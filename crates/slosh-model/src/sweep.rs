@@ -71,6 +71,18 @@ pub fn sweep(
     guess: &[f64],
     range: std::ops::Range<usize>,
 ) -> Vec<SweepPoint> {
+    sweep_with(model, parameters, axes, guess, range, &|| {})
+}
+
+/// Like `sweep`; `done` is called (from any thread) after each point, for progress reports.
+pub fn sweep_with(
+    model: &dyn Model,
+    parameters: &[f64],
+    axes: &[Axis],
+    guess: &[f64],
+    range: std::ops::Range<usize>,
+    done: &(dyn Fn() + Sync),
+) -> Vec<SweepPoint> {
     range
         .into_par_iter()
         .map(|index| {
@@ -96,6 +108,7 @@ pub fn sweep(
                 }
                 None => (0, f64::NAN),
             };
+            done();
             SweepPoint {
                 index,
                 values,

@@ -4,7 +4,8 @@
 use crate::Failure;
 use crate::output::{self, Format};
 use serde_json::json;
-use slosh_model::sweep::{Axis, grid_size, shard_range, sweep};
+use slosh_model::sweep::{Axis, grid_size, shard_range, sweep_with};
+use std::io::IsTerminal;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -21,6 +22,9 @@ pub struct Args {
     /// Compute only slice i of N (`--shard 0/3`); `slosh sweep-merge` joins the CSV slices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// No progress bar (there is none either when standard error is not a terminal).
+    #[arg(long)]
+    quiet: bool,
     /// Output format (CSV or JSON; a table is CSV aligned).
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
@@ -109,13 +113,16 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         Some(text) => parse_shard(text)?,
         None => (0, 1),
     };
-    let points = sweep(
-        model,
-        &parameters,
-        &axes,
-        &guess,
-        shard_range(size, shard, shards),
-    );
+    let range = shard_range(size, shard, shards);
+    let progress = if args.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(range.len() as u64)
+    };
+    let points = sweep_with(model, &parameters, &axes, &guess, range, &|| {
+        progress.inc(1)
+    });
+    progress.finish_and_clear();
     let names: Vec<&str> = axes
         .iter()
         .map(|a| info.parameters[a.parameter].name)

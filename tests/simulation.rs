@@ -143,14 +143,7 @@ fn energy_is_conserved_without_damping_and_forces() {
     )
     .unwrap();
     let energy = |y: &[f64]| {
-        let mut q = vec![0.0; info.coordinates.len()];
-        let mut v = vec![0.0; info.coordinates.len()];
-        for (i, &(position, velocity)) in info.state_layout().iter().enumerate() {
-            if let Some(k) = position {
-                q[i] = y[k];
-            }
-            v[i] = y[velocity];
-        }
+        let (q, v) = info.split_state(y);
         let e = model.energies(&q, &v, &p).unwrap();
         e.kinetic + e.potential
     };

@@ -91,3 +91,12 @@ pub fn deliver(text: String, out: Option<&std::path::Path>) -> Result<String, cr
         None => Ok(text),
     }
 }
+
+/// Rows as CSV, or as aligned columns for any other format.
+pub fn rows(rows: &[Vec<String>], format: Format) -> String {
+    if format == Format::Csv {
+        csv(rows)
+    } else {
+        table(rows)
+    }
+}

@@ -24,7 +24,7 @@ pub use model::{
 pub use simulate::{
     Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };
-pub use trim::{SecondOrder, Trim, TrimError, second_order, static_stiffness, trim};
+pub use trim::{SecondOrder, Trim, TrimError, second_order, static_stiffness, steady_state, trim};
 
 /// The generated models and their registry.
 #[allow(

@@ -197,29 +197,25 @@ pub fn root_locus(
         zeros: Vec::new(),
         crossings: Vec::new(),
     };
-    // The transfer function and the largest real part of its poles at one value.
-    let mut at =
-        |value: f64, y: &mut Vec<f64>| -> Result<(TransferFunction, f64), crate::TrimError> {
-            p[parameter] = value;
-            let steady = crate::trim(model, &p, y)?;
-            *y = steady.state;
-            let g = linearize(model, &p, y)
-                .map_err(crate::TrimError::Evaluation)?
-                .reduced()
-                .transfer_function(input, output)
-                .ok_or_else(|| {
-                    crate::TrimError::Invalid("the output state is decoupled from the rest".into())
-                })?;
-            let largest = g
-                .poles()
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            Ok((g, largest))
-        };
+    // The transfer function, its poles, and their largest real part at one value.
+    type AtValue = (TransferFunction, Vec<Complex<f64>>, f64);
+    let mut at = |value: f64, y: &mut Vec<f64>| -> Result<AtValue, crate::TrimError> {
+        p[parameter] = value;
+        *y = crate::steady_state(model, &p, y)?.0;
+        let g = linearize(model, &p, y)
+            .map_err(crate::TrimError::Evaluation)?
+            .reduced()
+            .transfer_function(input, output)
+            .ok_or_else(|| {
+                crate::TrimError::Invalid("the output state is decoupled from the rest".into())
+            })?;
+        let poles = g.poles();
+        let largest = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        Ok((g, poles, largest))
+    };
     let mut previous: Option<(f64, f64, Vec<f64>)> = None;
     for &value in values {
-        let (g, largest) = at(value, &mut y)?;
+        let (g, poles, largest) = at(value, &mut y)?;
         if let Some((v0, r0, y0)) = &previous
             && (*r0 < 0.0) != (largest < 0.0)
         {
@@ -227,9 +223,8 @@ pub fn root_locus(
             let tolerance = 4.0 * f64::EPSILON * value.abs().max(1.0);
             let crossing =
                 bifurcation::roots::illinois((*v0, *r0), (value, largest), tolerance, |v| {
-                    let (g, largest) = at(v, &mut y_root).ok()?;
-                    let pole = g
-                        .poles()
+                    let (_, poles, largest) = at(v, &mut y_root).ok()?;
+                    let pole = poles
                         .into_iter()
                         .max_by(|a, b| a.re.total_cmp(&b.re))
                         .unwrap_or_default();
@@ -239,7 +234,7 @@ pub fn root_locus(
                 locus.crossings.push(c);
             }
         }
-        locus.poles.push(g.poles());
+        locus.poles.push(poles);
         locus.zeros.push(g.zeros());
         previous = Some((value, largest, y.clone()));
     }

@@ -180,6 +180,20 @@ impl ModelInfo {
 
     /// For each coordinate, the index of its position in the state (None if ignorable) and
     /// the index of its velocity.
+    /// Positions and velocities of all coordinates from a first-order state (ignorable
+    /// positions, which the state does not hold, are zero).
+    pub fn split_state(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let nq = self.coordinates.len();
+        let (mut q, mut v) = (vec![0.0; nq], vec![0.0; nq]);
+        for (i, (position, velocity)) in self.state_layout().into_iter().enumerate() {
+            if let Some(k) = position {
+                q[i] = y[k];
+            }
+            v[i] = y[velocity];
+        }
+        (q, v)
+    }
+
     pub fn state_layout(&self) -> Vec<(Option<usize>, usize)> {
         let mut next = 0;
         self.coordinates

@@ -91,19 +91,19 @@ pub fn sweep_with(
             for (axis, v) in axes.iter().zip(&values) {
                 p[axis.parameter] = *v;
             }
-            let steady = crate::trim(model, &p, guess).ok();
-            let (unstable, largest_real_part) = match &steady {
-                Some(t) => {
-                    let eigenvalues = crate::linearize(model, &p, &t.state)
-                        .map(|s| s.poles())
-                        .unwrap_or_default();
-                    let scale = 1.0 + eigenvalues.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+            let state = crate::steady_state(model, &p, guess).ok().map(|(y, _)| y);
+            let eigenvalues = state.as_ref().and_then(|y| {
+                let n = y.len();
+                let (mut f, mut jy) = (vec![0.0; n], nalgebra::DMatrix::zeros(n, n));
+                model.jacobians(y, &p, &mut f, &mut jy, None).ok()?;
+                Some(jy.complex_eigenvalues())
+            });
+            let (unstable, largest_real_part) = match &eigenvalues {
+                Some(e) => {
+                    let scale = 1.0 + e.iter().fold(0.0f64, |m, z| m.max(z.norm()));
                     (
-                        eigenvalues.iter().filter(|z| z.re > 1e-9 * scale).count(),
-                        eigenvalues
-                            .iter()
-                            .map(|z| z.re)
-                            .fold(f64::NEG_INFINITY, f64::max),
+                        e.iter().filter(|z| z.re > 1e-9 * scale).count(),
+                        e.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
                     )
                 }
                 None => (0, f64::NAN),
@@ -112,7 +112,7 @@ pub fn sweep_with(
             SweepPoint {
                 index,
                 values,
-                state: steady.map(|t| t.state),
+                state,
                 unstable,
                 largest_real_part,
             }

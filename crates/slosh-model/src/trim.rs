@@ -52,8 +52,28 @@ impl fmt::Display for TrimError {
 
 impl std::error::Error for TrimError {}
 
-/// The steady state of `model` at `parameters` nearest `guess` (Newton from it).
+/// The steady state of `model` at `parameters` nearest `guess` (Newton from it), with its
+/// static stiffness.
 pub fn trim(model: &dyn Model, parameters: &[f64], guess: &[f64]) -> Result<Trim, TrimError> {
+    let (state, iterations) = steady_state(model, parameters, guess)?;
+    let (stiffness, coordinates) =
+        static_stiffness(model, parameters, &state).map_err(TrimError::Evaluation)?;
+    Ok(Trim {
+        stiffness_determinant: stiffness.determinant(),
+        state,
+        iterations,
+        stiffness,
+        coordinates,
+    })
+}
+
+/// The steady state alone, and the Newton iterations it took (for sweeps and root loci,
+/// which need no stiffness).
+pub fn steady_state(
+    model: &dyn Model,
+    parameters: &[f64],
+    guess: &[f64],
+) -> Result<(Vec<f64>, usize), TrimError> {
     let ny = model.info().ny();
     if guess.len() != ny {
         return Err(TrimError::Invalid(format!(
@@ -78,16 +98,7 @@ pub fn trim(model: &dyn Model, parameters: &[f64], guess: &[f64]) -> Result<Trim
         &options,
     )
     .map_err(TrimError::NoConvergence)?;
-    let state = result.solution.as_slice().to_vec();
-    let (stiffness, coordinates) =
-        static_stiffness(model, parameters, &state).map_err(TrimError::Evaluation)?;
-    Ok(Trim {
-        stiffness_determinant: stiffness.determinant(),
-        state,
-        iterations: result.iterations,
-        stiffness,
-        coordinates,
-    })
+    Ok((result.solution.as_slice().to_vec(), result.iterations))
 }
 
 /// The linearized second-order equations M δq̈ + C δq̇ + K δq = B δp at a state, over all
@@ -117,14 +128,7 @@ pub fn second_order(
     let mut jp = DMatrix::zeros(ny, parameters.len());
     model.jacobians(y, parameters, &mut f, &mut jy, Some(&mut jp))?;
     let layout = info.state_layout();
-    let mut q = vec![0.0; nq];
-    let mut v = vec![0.0; nq];
-    for (i, &(position, velocity)) in layout.iter().enumerate() {
-        if let Some(k) = position {
-            q[i] = y[k];
-        }
-        v[i] = y[velocity];
-    }
+    let (q, v) = info.split_state(y);
     let (mass, _) = model.mass_forcing(&q, &v, parameters)?;
     let (mut dq, mut dv) = (DMatrix::zeros(nq, nq), DMatrix::zeros(nq, nq));
     for (i, &(_, row)) in layout.iter().enumerate() {

@@ -409,11 +409,7 @@ fn render(
                 ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
                 rows.extend(ranked.into_iter().map(|(_, row)| row));
             }
-            if format == Format::Csv {
-                output::csv(&rows)
-            } else {
-                output::table(&rows)
-            }
+            output::rows(&rows, format)
         }
     }
 }

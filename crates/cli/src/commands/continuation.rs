@@ -67,12 +67,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         ));
     }
     p[index] = args.from;
-    let mut y0 = vec![0.0; info.ny()];
-    for (name, value) in
-        crate::assignments::parse("--state", &args.state).map_err(Failure::input)?
-    {
-        y0[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let y0 = super::state(info, "--state", &args.state)?;
     let field = ModelField::new(model);
     let continuation = EquilibriumContinuation {
         field: &field,

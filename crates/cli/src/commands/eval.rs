@@ -23,12 +23,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
     let p = super::parameters(model, &args.parameters)?;
-    let mut y = vec![0.0; info.ny()];
-    for (name, value) in
-        crate::assignments::parse("--state", &args.state).map_err(Failure::input)?
-    {
-        y[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let y = super::state(info, "--state", &args.state)?;
     let (ny, np) = (info.ny(), info.np());
     let mut f = vec![0.0; ny];
     let mut jy = DMatrix::zeros(ny, ny);

@@ -95,12 +95,7 @@ fn setup(point: &Point) -> Result<Setup, Failure> {
     let model = super::find_model(&point.name)?;
     let info = model.info();
     let parameters = super::parameters(model, &point.parameters)?;
-    let mut guess = vec![0.0; info.ny()];
-    for (name, value) in
-        crate::assignments::parse("--guess", &point.guess).map_err(Failure::input)?
-    {
-        guess[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let guess = super::state(info, "--guess", &point.guess)?;
     let trim = trim(model, &parameters, &guess).map_err(Failure::runtime)?;
     Ok(Setup {
         model,
@@ -137,14 +132,6 @@ fn complex_text(z: &Complex<f64>) -> String {
     }
 }
 
-fn rows_text(rows: Vec<Vec<String>>, format: Format) -> String {
-    if format == Format::Csv {
-        output::csv(&rows)
-    } else {
-        output::table(&rows)
-    }
-}
-
 pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
     let s = setup(&args.point)?;
     let info = s.model.info();
@@ -173,7 +160,7 @@ pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
                 "det K (static stiffness)".into(),
                 output::number(s.trim.stiffness_determinant),
             ]);
-            rows_text(rows, format)
+            output::rows(&rows, format)
         }
     };
     output::deliver(text, args.point.out.as_deref())
@@ -214,7 +201,7 @@ pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
                         .collect(),
                 );
             }
-            rows_text(rows, format)
+            output::rows(&rows, format)
         }
     };
     output::deliver(text, args.point.out.as_deref())
@@ -271,7 +258,7 @@ pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
                     output::number(g.denominator[k]),
                 ]);
             }
-            let mut text = rows_text(rows, format);
+            let mut text = output::rows(&rows, format);
             if format == Format::Table {
                 let list =
                     |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(", ");
@@ -306,12 +293,7 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
     }
     let input = info.parameter_index(&args.input).map_err(Failure::input)?;
     let output_state = info.state_index(&args.output).map_err(Failure::input)?;
-    let mut guess = vec![0.0; info.ny()];
-    for (name, value) in
-        crate::assignments::parse("--guess", &args.point.guess).map_err(Failure::input)?
-    {
-        guess[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let guess = super::state(info, "--guess", &args.point.guess)?;
     let values: Vec<f64> = (0..args.points)
         .map(|k| args.from + (args.to - args.from) * k as f64 / (args.points - 1) as f64)
         .collect();
@@ -342,7 +324,7 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
                     |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(" ");
                 rows.push(vec![output::number(*v), list(poles), list(zeros)]);
             }
-            let mut text = rows_text(rows, format);
+            let mut text = output::rows(&rows, format);
             if format == Format::Table {
                 for (v, z) in &locus.crossings {
                     text.push_str(&format!(
@@ -404,7 +386,7 @@ fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure>
                         .collect(),
                 );
             }
-            rows_text(rows, format)
+            output::rows(&rows, format)
         }
     };
     output::deliver(text, args.point.out.as_deref())

@@ -89,3 +89,16 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
     info.check_parameters(&p).map_err(Failure::input)?;
     Ok(p)
 }
+
+/// A state vector from `name=value,...` assignments of `option` (unlisted states are 0).
+pub fn state(
+    info: &slosh_model::ModelInfo,
+    option: &str,
+    items: &[String],
+) -> Result<Vec<f64>, Failure> {
+    let mut y = vec![0.0; info.ny()];
+    for (name, value) in crate::assignments::parse(option, items).map_err(Failure::input)? {
+        y[info.state_index(&name).map_err(Failure::input)?] = value;
+    }
+    Ok(y)
+}

@@ -41,10 +41,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
     let p = super::parameters(model, &args.parameters)?;
-    let mut y0 = vec![0.0; info.ny()];
-    for (name, value) in crate::assignments::parse("--init", &args.init).map_err(Failure::input)? {
-        y0[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let y0 = super::state(info, "--init", &args.init)?;
     let mut stop_when = Vec::new();
     for (name, bound) in
         crate::assignments::parse("--stop-when", &args.stop_when).map_err(Failure::input)?
@@ -103,11 +100,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
                         .collect(),
                 );
             }
-            let mut text = if args.format == Format::Csv {
-                output::csv(&rows)
-            } else {
-                output::table(&rows)
-            };
+            let mut text = output::rows(&rows, args.format);
             if args.format == Format::Table
                 && let Some(reason) = &stopped
             {

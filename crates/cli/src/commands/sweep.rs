@@ -102,12 +102,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         .iter()
         .map(|g| parse_axis(info, g))
         .collect::<Result<_, _>>()?;
-    let mut guess = vec![0.0; info.ny()];
-    for (name, value) in
-        crate::assignments::parse("--guess", &args.guess).map_err(Failure::input)?
-    {
-        guess[info.state_index(&name).map_err(Failure::input)?] = value;
-    }
+    let guess = super::state(info, "--guess", &args.guess)?;
     let size = grid_size(&axes);
     let (shard, shards) = match &args.shard {
         Some(text) => parse_shard(text)?,
@@ -161,11 +156,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
                         .collect(),
                 );
             }
-            if format == Format::Csv {
-                output::csv(&rows)
-            } else {
-                output::table(&rows)
-            }
+            output::rows(&rows, format)
         }
     };
     output::deliver(text, args.out.as_deref())

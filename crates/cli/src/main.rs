@@ -3,6 +3,7 @@
 mod assignments;
 mod commands;
 mod output;
+mod plot;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -11,8 +12,18 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(name = "slosh", version, about, long_about = None)]
 struct Cli {
+    /// No progress bars or notes on standard error (errors are still reported).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether `--quiet` was given.
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
 }
 
 #[derive(Subcommand)]
@@ -102,6 +113,7 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
     let result = match cli.command {
         Command::Models(args) => commands::models::run(&args),
         Command::Model(args) => commands::model::run(&args),

@@ -61,6 +61,35 @@ fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
     values
 }
 
+/// The steady state found from `guess` at `parameters` (None if Newton's method fails), its
+/// number of eigenvalues with positive real part and the largest real part (NaN without one).
+pub fn stability(
+    model: &dyn Model,
+    parameters: &[f64],
+    guess: &[f64],
+) -> (Option<Vec<f64>>, usize, f64) {
+    let state = crate::steady_state(model, parameters, guess)
+        .ok()
+        .map(|(y, _)| y);
+    let eigenvalues = state.as_ref().and_then(|y| {
+        let n = y.len();
+        let (mut f, mut jy) = (vec![0.0; n], nalgebra::DMatrix::zeros(n, n));
+        model.jacobians(y, parameters, &mut f, &mut jy, None).ok()?;
+        Some(jy.complex_eigenvalues())
+    });
+    let (unstable, largest_real_part) = match &eigenvalues {
+        Some(e) => {
+            let scale = 1.0 + e.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+            (
+                e.iter().filter(|z| z.re > 1e-9 * scale).count(),
+                e.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
+            )
+        }
+        None => (0, f64::NAN),
+    };
+    (state, unstable, largest_real_part)
+}
+
 /// The stability map of `model` over the points `range` of the grid `axes` (all of them for
 /// `0..grid_size(axes)`), the other parameters at `parameters`, steady states from `guess`.
 /// Runs in parallel; the order of the result is the order of the indices.
@@ -91,23 +120,7 @@ pub fn sweep_with(
             for (axis, v) in axes.iter().zip(&values) {
                 p[axis.parameter] = *v;
             }
-            let state = crate::steady_state(model, &p, guess).ok().map(|(y, _)| y);
-            let eigenvalues = state.as_ref().and_then(|y| {
-                let n = y.len();
-                let (mut f, mut jy) = (vec![0.0; n], nalgebra::DMatrix::zeros(n, n));
-                model.jacobians(y, &p, &mut f, &mut jy, None).ok()?;
-                Some(jy.complex_eigenvalues())
-            });
-            let (unstable, largest_real_part) = match &eigenvalues {
-                Some(e) => {
-                    let scale = 1.0 + e.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-                    (
-                        e.iter().filter(|z| z.re > 1e-9 * scale).count(),
-                        e.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
-                    )
-                }
-                None => (0, f64::NAN),
-            };
+            let (state, unstable, largest_real_part) = stability(model, &p, guess);
             done();
             SweepPoint {
                 index,

@@ -2,6 +2,7 @@
 
 use crate::Failure;
 use crate::output::{self, Format};
+use crate::plot::{self, Curve, Figure, Marker, Plot, Shape};
 use bifurcation::{
     ContinuationOptions, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint,
     CurveSpecialPoint, EquilibriumContinuation, SpecialKind,
@@ -33,6 +34,8 @@ pub struct Args {
     /// Largest arclength step along the boundary (default: 1/100 of the box diagonal).
     #[arg(long)]
     max_step: Option<f64>,
+    #[command(flatten)]
+    plot: super::PlotArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -156,28 +159,11 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     let families: Vec<Option<(String, f64, usize)>> = match &args.family {
         None => vec![None],
         Some(text) => {
-            let pairs = text.split_once('=').ok_or_else(|| {
-                Failure::input(format!("--family `{text}`: expected NAME=V1,V2,..."))
-            })?;
-            let i = info
-                .parameter_index(pairs.0.trim())
-                .map_err(Failure::input)?;
-            let mut list = Vec::new();
-            for v in pairs.1.split(',') {
-                let x: f64 = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| Failure::input(format!("--family: `{v}` is not a number")))?;
-                if !info.parameters[i].allows(x) {
-                    return Err(Failure::input(format!(
-                        "--family: {}={x} is outside its allowed range {}",
-                        pairs.0.trim(),
-                        info.parameters[i].range()
-                    )));
-                }
-                list.push(Some((pairs.0.trim().to_string(), x, i)));
-            }
-            list
+            let f = super::family(info, text)?;
+            f.values
+                .iter()
+                .map(|&v| Some((f.name.clone(), v, f.index)))
+                .collect()
         }
     };
     let diagonal =
@@ -267,8 +253,95 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             special_points,
         });
     }
+    args.plot
+        .draw(|| figure(model, &base, indices, bounds, &traced))?;
     let text = render(info, &base, indices, &traced, args.format);
     output::deliver(text, args.out.as_deref())
+}
+
+/// The boundaries in the plane of the two parameters, one colour per family, with their
+/// codimension-two points, and the regions on either side of the first boundary named by the
+/// stability of the steady state computed there.
+fn figure(
+    model: &dyn slosh_model::Model,
+    base: &[f64],
+    indices: [usize; 2],
+    bounds: [(f64, f64); 2],
+    traced: &[Traced],
+) -> Plot {
+    let info = model.info();
+    let [px, py] = indices.map(|i| &info.parameters[i]);
+    let mut figure = Figure {
+        title: format!("{}: stability boundaries", info.name),
+        x_label: plot::axis_label(px.name, px.unit),
+        y_label: plot::axis_label(py.name, py.unit),
+        ..Default::default()
+    };
+    let family_label = |t: &Traced| {
+        t.family
+            .as_ref()
+            .map(|(n, v)| format!("{} = {v}", plot::symbol(n)))
+    };
+    for (k, t) in traced.iter().enumerate() {
+        figure.curves.push(Curve {
+            points: t
+                .points
+                .iter()
+                .map(|p| (p.parameters[0], p.parameters[1]))
+                .collect(),
+            dashed: false,
+            colour: k,
+            label: family_label(t).or_else(|| Some(t.kind.label().to_string())),
+        });
+        figure
+            .markers
+            .extend(t.special_points.iter().map(|s| Marker {
+                at: (s.point.parameters[0], s.point.parameters[1]),
+                label: s.kind.to_string(),
+                shape: Shape::Dot,
+            }));
+    }
+    // Name a region where every family agrees, at most one stable and one unstable, near the
+    // corners of the box (the legend keeps the upper right).
+    let mut named = Vec::new();
+    for (fx, fy) in [(0.04, 0.1), (0.04, 0.96), (0.72, 0.1), (0.4, 0.96)] {
+        let at = [
+            bounds[0].0 + fx * (bounds[0].1 - bounds[0].0),
+            bounds[1].0 + fy * (bounds[1].1 - bounds[1].0),
+        ];
+        let verdicts: Vec<Option<usize>> = traced
+            .iter()
+            .map(|t| {
+                let mut p = base.to_vec();
+                if let Some((name, value)) = &t.family
+                    && let Ok(i) = info.parameter_index(name)
+                {
+                    p[i] = *value;
+                }
+                p[indices[0]] = at[0];
+                p[indices[1]] = at[1];
+                let guess = t
+                    .points
+                    .first()
+                    .map_or(vec![0.0; info.ny()], |q| q.state.clone());
+                let (state, unstable, _) = slosh_model::sweep::stability(model, &p, &guess);
+                state.map(|_| unstable)
+            })
+            .collect();
+        let Some(Some(unstable)) = verdicts.first().copied() else {
+            continue;
+        };
+        if verdicts.iter().any(|v| *v != Some(unstable)) || named.contains(&(unstable == 0)) {
+            continue;
+        }
+        named.push(unstable == 0);
+        let text = match unstable {
+            0 => "stable".to_string(),
+            n => format!("unstable ({n} eigenvalue{})", if n == 1 { "" } else { "s" }),
+        };
+        figure.notes.push((at[0], at[1], text));
+    }
+    Plot::Lines(figure)
 }
 
 fn render(

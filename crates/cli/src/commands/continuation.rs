@@ -2,6 +2,7 @@
 
 use crate::Failure;
 use crate::output::{self, Format};
+use crate::plot::{self, Figure, Marker, Plot, Shape};
 use bifurcation::{
     Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
     Termination,
@@ -39,6 +40,11 @@ pub struct Args {
     /// Most points per branch.
     #[arg(long, default_value_t = 2000)]
     max_points: usize,
+    /// The state on the vertical axis of the plot (default: the one that varies most).
+    #[arg(long, value_name = "STATE")]
+    plot_state: Option<String>,
+    #[command(flatten)]
+    plot: super::PlotArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -119,6 +125,12 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             }
         }
     }
+    let plotted = match &args.plot_state {
+        Some(name) => Some(info.state_index(name).map_err(Failure::input)?),
+        None => None,
+    };
+    args.plot
+        .draw(|| diagram(info, index, plotted, &branches))?;
     let text = render(info, &p, index, &branches, args.format);
     let text = output::deliver(text, args.out.as_deref())?;
     // A run that could not go on is an error, even though its points are shown.
@@ -142,6 +154,55 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         }
     }
     Ok(text)
+}
+
+/// The bifurcation diagram: one state against the parameter, stable solid, unstable dashed,
+/// special points labelled.
+fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Branch]) -> Plot {
+    let state = state.unwrap_or_else(|| {
+        // The state that varies most along the branches is the informative one.
+        let range = |i: usize| {
+            let values = branches
+                .iter()
+                .flat_map(|b| b.points.iter().map(move |p| p.state[i]));
+            let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+            hi - lo
+        };
+        (0..info.ny())
+            .max_by(|&a, &b| range(a).total_cmp(&range(b)))
+            .unwrap_or(0)
+    });
+    let parameter = &info.parameters[index];
+    let mut figure = Figure {
+        title: format!("{}: equilibria (solid stable, dashed unstable)", info.name),
+        x_label: plot::axis_label(parameter.name, parameter.unit),
+        y_label: plot::symbol(info.state_names[state]),
+        ..Default::default()
+    };
+    for (k, b) in branches.iter().enumerate() {
+        let points: Vec<((f64, f64), bool)> = b
+            .points
+            .iter()
+            .map(|p| ((p.parameter, p.state[state]), p.stable))
+            .collect();
+        let label = format!("branch {}", k + 1);
+        figure
+            .curves
+            .extend(plot::stability_runs(&points, k, Some(label)));
+        figure.markers.extend(
+            b.special_points
+                .iter()
+                .filter(|s| s.kind != SpecialKind::EP)
+                .map(|s| Marker {
+                    at: (s.point.parameter, s.point.state[state]),
+                    label: s.kind.to_string(),
+                    shape: Shape::Dot,
+                }),
+        );
+    }
+    Plot::Lines(figure)
 }
 
 fn params_map(info: &ModelInfo, p: &[f64], index: usize, value: f64) -> Map<String, Value> {

@@ -3,6 +3,7 @@
 
 use crate::Failure;
 use crate::output::{self, Format};
+use crate::plot::{self, Curve, Figure, Marker, Plot, Shape};
 use nalgebra::Complex;
 use serde_json::{Value, json};
 use slosh_model::{Model, Trim, linearize, root_locus, trim};
@@ -45,6 +46,9 @@ pub struct LinearizeArgs {
     /// Print the second-order form M δq̈ + C δq̇ + K δq = B δp over the coordinates instead.
     #[arg(long)]
     second_order: bool,
+    /// Draw the eigenvalues of A in the complex plane.
+    #[command(flatten)]
+    plot: super::PlotArgs,
 }
 
 #[derive(clap::Args)]
@@ -61,6 +65,9 @@ pub struct TfArgs {
     /// writes D with ρ²; default: monic).
     #[arg(long, default_value_t = 1.0)]
     leading: f64,
+    /// Draw the poles and zeros in the complex plane.
+    #[command(flatten)]
+    plot: super::PlotArgs,
 }
 
 #[derive(clap::Args)]
@@ -83,6 +90,9 @@ pub struct RootLocusArgs {
     /// The output state of the transfer function.
     #[arg(long, default_value = "theta")]
     output: String,
+    /// Draw the locus: poles solid, zeros dashed, the first value marked by open circles.
+    #[command(flatten)]
+    plot: super::PlotArgs,
 }
 
 struct Setup {
@@ -176,6 +186,8 @@ pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
     let ss = if args.full { full } else { full.reduced() };
     let inputs = input_indices(info, &args.inputs)?;
     let states: Vec<&str> = ss.states.iter().map(|&i| info.state_names[i]).collect();
+    args.plot
+        .draw(|| complex_plane(format!("{}: eigenvalues of A", info.name), &ss.poles(), &[]))?;
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
     let text = match args.point.format {
         Format::Json => output::json(&json!({
@@ -231,6 +243,15 @@ pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
         })?
         .scaled(args.leading);
     let (poles, zeros) = (g.poles(), g.zeros());
+    args.plot.draw(|| {
+        let title = format!(
+            "{}: {}/{}, poles (dots) and zeros (rings)",
+            info.name,
+            plot::symbol(&args.output),
+            plot::symbol(&args.input)
+        );
+        complex_plane(title, &poles, &zeros)
+    })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -306,6 +327,8 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
         &guess,
     )
     .map_err(Failure::runtime)?;
+    args.plot
+        .draw(|| locus_figure(info, index, &args.input, &args.output, &locus))?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -339,6 +362,121 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
         }
     };
     output::deliver(text, args.point.out.as_deref())
+}
+
+/// Points of the complex plane: dots, and rings for `rings`.
+fn complex_plane(title: String, dots: &[Complex<f64>], rings: &[Complex<f64>]) -> Plot {
+    let marker = |shape: Shape| {
+        move |z: &Complex<f64>| Marker {
+            at: (z.re, z.im),
+            label: String::new(),
+            shape,
+        }
+    };
+    let mut markers: Vec<Marker> = dots.iter().map(marker(Shape::Dot)).collect();
+    markers.extend(rings.iter().map(marker(Shape::Ring)));
+    Plot::Lines(Figure {
+        title,
+        x_label: "Re s [1/s]".into(),
+        y_label: "Im s [1/s]".into(),
+        markers,
+        ..Default::default()
+    })
+}
+
+/// The root locus as the paper draws Figs. 6–7: the roots of D solid, those of N dashed,
+/// the first parameter value marked by open circles and the crossings by dots.
+fn locus_figure(
+    info: &slosh_model::ModelInfo,
+    index: usize,
+    input: &str,
+    output: &str,
+    locus: &slosh_model::RootLocus,
+) -> Plot {
+    let parameter = &info.parameters[index];
+    let (first, last) = (
+        locus.values.first().copied().unwrap_or(0.0),
+        locus.values.last().copied().unwrap_or(0.0),
+    );
+    let mut figure = Figure {
+        title: format!(
+            "{}: root locus of {}/{}, {} from {} to {}",
+            info.name,
+            plot::symbol(output),
+            plot::symbol(input),
+            plot::symbol(parameter.name),
+            output::number(first),
+            output::number(last)
+        ),
+        x_label: "Re s [1/s]".into(),
+        y_label: "Im s [1/s]".into(),
+        ..Default::default()
+    };
+    for (roots, dashed, colour, label) in [
+        (&locus.poles, false, 0, "poles (roots of D)"),
+        (&locus.zeros, true, 1, "zeros (roots of N)"),
+    ] {
+        for branch in root_branches(roots) {
+            if let Some(&start) = branch.first() {
+                figure.markers.push(Marker {
+                    at: start,
+                    label: String::new(),
+                    shape: Shape::Ring,
+                });
+            }
+            figure.curves.push(Curve {
+                points: branch,
+                dashed,
+                colour,
+                label: Some(label.into()),
+            });
+        }
+    }
+    for (value, z) in &locus.crossings {
+        figure.markers.push(Marker {
+            at: (z.re, z.im),
+            label: format!(
+                "{} = {}",
+                plot::symbol(parameter.name),
+                output::number(*value)
+            ),
+            shape: Shape::Dot,
+        });
+    }
+    Plot::Lines(figure)
+}
+
+/// Joins the roots at successive parameter values into continuous branches: each branch takes
+/// the nearest root not yet taken, the closest pairs first. A change in the number of roots
+/// starts new branches.
+fn root_branches(roots: &[Vec<Complex<f64>>]) -> Vec<Vec<(f64, f64)>> {
+    let mut done: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open: Vec<Vec<(f64, f64)>> = Vec::new();
+    for step in roots {
+        if open.len() != step.len() {
+            done.append(&mut open);
+            open = step.iter().map(|z| vec![(z.re, z.im)]).collect();
+            continue;
+        }
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (b, branch) in open.iter().enumerate() {
+            let (x, y) = *branch.last().expect("branches are never empty");
+            for (r, z) in step.iter().enumerate() {
+                pairs.push(((z.re - x).hypot(z.im - y), b, r));
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut branch_taken, mut root_taken) = (vec![false; open.len()], vec![false; step.len()]);
+        for (_, b, r) in pairs {
+            if !branch_taken[b] && !root_taken[r] {
+                branch_taken[b] = true;
+                root_taken[r] = true;
+                open[b].push((step[r].re, step[r].im));
+            }
+        }
+    }
+    done.append(&mut open);
+    done
 }
 
 fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure> {

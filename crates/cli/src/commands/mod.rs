@@ -12,6 +12,24 @@ pub mod sweep;
 use crate::Failure;
 use slosh_model::Model;
 
+/// Figures of a command's result.
+#[derive(clap::Args)]
+pub struct PlotArgs {
+    /// Also draw the result to FILE.svg or FILE.png (repeat the option for both).
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Vec<std::path::PathBuf>,
+}
+
+impl PlotArgs {
+    /// Draws the figure `make` builds, only if a file was asked for.
+    pub fn draw(&self, make: impl FnOnce() -> crate::plot::Plot) -> Result<(), Failure> {
+        if self.plot.is_empty() {
+            return Ok(());
+        }
+        crate::plot::save_all(&make(), &self.plot)
+    }
+}
+
 /// The model of this name, or an input error naming the closest ones.
 pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
     slosh_model::find(name).map_err(Failure::input)
@@ -88,6 +106,41 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
     }
     info.check_parameters(&p).map_err(Failure::input)?;
     Ok(p)
+}
+
+/// One run per value of a parameter: `NAME=V1,V2,...` as given to `--family`.
+pub struct Family {
+    pub name: String,
+    pub index: usize,
+    pub values: Vec<f64>,
+}
+
+/// Parses `--family NAME=V1,V2,...`, each value checked against the parameter's range.
+pub fn family(info: &slosh_model::ModelInfo, text: &str) -> Result<Family, Failure> {
+    let (name, list) = text
+        .split_once('=')
+        .ok_or_else(|| Failure::input(format!("--family `{text}`: expected NAME=V1,V2,...")))?;
+    let name = name.trim();
+    let index = info.parameter_index(name).map_err(Failure::input)?;
+    let mut values = Vec::new();
+    for v in list.split(',') {
+        let x: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| Failure::input(format!("--family {name}: `{v}` is not a number")))?;
+        if !info.parameters[index].allows(x) {
+            return Err(Failure::input(format!(
+                "--family: {name}={x} is outside its allowed range {}",
+                info.parameters[index].range()
+            )));
+        }
+        values.push(x);
+    }
+    Ok(Family {
+        name: name.to_string(),
+        index,
+        values,
+    })
 }
 
 /// A state vector from `name=value,...` assignments of `option` (unlisted states are 0).

@@ -3,8 +3,9 @@
 
 use crate::Failure;
 use crate::output::{self, Format};
+use crate::plot::{self, Figure, HeatMap, Plot};
 use serde_json::json;
-use slosh_model::sweep::{Axis, grid_size, shard_range, sweep_with};
+use slosh_model::sweep::{Axis, SweepPoint, grid_size, shard_range, sweep_with};
 use std::io::IsTerminal;
 
 #[derive(clap::Args)]
@@ -22,9 +23,10 @@ pub struct Args {
     /// Compute only slice i of N (`--shard 0/3`); `slosh sweep-merge` joins the CSV slices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
-    /// No progress bar (there is none either when standard error is not a terminal).
-    #[arg(long)]
-    quiet: bool,
+    /// Draw the map: a heat map of the number of unstable eigenvalues for two parameters,
+    /// the largest real part for one.
+    #[command(flatten)]
+    plot: super::PlotArgs,
     /// Output format (CSV or JSON; a table is CSV aligned).
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
@@ -108,8 +110,19 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         Some(text) => parse_shard(text)?,
         None => (0, 1),
     };
+    if shards > 1 && !args.plot.plot.is_empty() {
+        return Err(Failure::input(
+            "--plot draws a whole grid, not a shard: run the sweep without --shard to plot it",
+        ));
+    }
+    if axes.len() > 2 && !args.plot.plot.is_empty() {
+        return Err(Failure::input(format!(
+            "--plot draws grids of one or two parameters; this one has {}",
+            axes.len()
+        )));
+    }
     let range = shard_range(size, shard, shards);
-    let progress = if args.quiet || !std::io::stderr().is_terminal() {
+    let progress = if crate::quiet() || !std::io::stderr().is_terminal() {
         indicatif::ProgressBar::hidden()
     } else {
         indicatif::ProgressBar::new(range.len() as u64)
@@ -122,6 +135,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         .iter()
         .map(|a| info.parameters[a.parameter].name)
         .collect();
+    args.plot.draw(|| map_figure(info, &axes, &points))?;
     let text = match args.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -160,6 +174,53 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         }
     };
     output::deliver(text, args.out.as_deref())
+}
+
+/// The stability map of a whole grid: unstable-eigenvalue counts over two parameters, or the
+/// largest real part along one (solid where stable, dashed where not).
+fn map_figure(info: &slosh_model::ModelInfo, axes: &[Axis], points: &[SweepPoint]) -> Plot {
+    let label = |a: &Axis| {
+        let p = &info.parameters[a.parameter];
+        plot::axis_label(p.name, p.unit)
+    };
+    if let [x, y] = axes {
+        let mut cells = vec![None; x.points * y.points];
+        for p in points {
+            // The first axis varies slowest: index = i·ny + j.
+            let (i, j) = (p.index / y.points, p.index % y.points);
+            cells[j * x.points + i] = p.state.as_ref().map(|_| p.unstable);
+        }
+        let most = cells.iter().flatten().copied().max().unwrap_or(0);
+        return Plot::Heat(HeatMap {
+            title: format!("{}: stability map", info.name),
+            x_label: label(x),
+            y_label: label(y),
+            x: (0..x.points).map(|k| x.value(k)).collect(),
+            y: (0..y.points).map(|k| y.value(k)).collect(),
+            cells,
+            categories: (0..=most)
+                .map(|n| match n {
+                    0 => "stable".to_string(),
+                    1 => "1 unstable eigenvalue".to_string(),
+                    n => format!("{n} unstable eigenvalues"),
+                })
+                .collect(),
+            missing: "no steady state found".into(),
+        });
+    }
+    let axis = &axes[0];
+    let runs: Vec<((f64, f64), bool)> = points
+        .iter()
+        .filter(|p| p.largest_real_part.is_finite())
+        .map(|p| ((p.values[0], p.largest_real_part), p.unstable == 0))
+        .collect();
+    Plot::Lines(Figure {
+        title: format!("{}: largest real part of the eigenvalues", info.name),
+        x_label: label(axis),
+        y_label: "max Re λ [1/s]".into(),
+        curves: plot::stability_runs(&runs, 0, None),
+        ..Default::default()
+    })
 }
 
 pub fn merge(args: &MergeArgs) -> Result<String, Failure> {

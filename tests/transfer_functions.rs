@@ -4,60 +4,17 @@
 //! `docs/paper-notes.md`).
 
 use nalgebra::{Complex, Matrix3, Vector3};
+use slosh_model::paper::{Parameters, transfer_functions_as_printed};
 use slosh_model::{Model, TransferFunction, find, linearize};
 use slosh_suite::Rng;
 
-struct P {
-    eps: f64,
-    rho: f64,
-    beta: f64,
-    kbar: f64,
-    lambda: f64,
-    cz: f64,
-    ctheta: f64,
-    cphi: f64,
-}
+/// The parameters of eqs. (27)–(29).
+type P = Parameters;
 
-/// Eqs. (27)–(29) as printed: N_z, N_θ, D, highest power first.
+/// Eqs. (27)–(29) as printed (typed in `slosh_model::paper`): N_z, N_θ, D, highest power first.
 fn printed(p: &P) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let P {
-        eps,
-        rho,
-        beta,
-        kbar,
-        lambda,
-        cz,
-        ctheta,
-        cphi,
-    } = *p;
-    let e = eps / (1.0 - eps);
-    let s = kbar - e * lambda * beta;
-    let r2 = rho * rho;
-    let nz = vec![
-        r2,
-        ctheta + r2 * cphi + e * cphi * (1.0 - beta).powi(2),
-        s + cphi * ctheta + lambda * (r2 + e * beta * beta) - e * cphi * (1.0 - beta),
-        cphi * s + lambda * ctheta,
-        lambda * s,
-    ];
-    let ntheta = vec![
-        1.0,
-        cz + cphi / (1.0 - eps),
-        lambda / (1.0 - eps) + cz * cphi,
-        lambda * cz,
-    ];
-    let d = vec![
-        r2,
-        ctheta + r2 * (cz + cphi / (1.0 - eps)) - e * cphi * beta * (1.0 - beta),
-        s + (r2 + e * beta * beta) * (lambda + cz * cphi) + ctheta * (cz + cphi / (1.0 - eps))
-            - e * cphi * beta * cz,
-        (cz + cphi / (1.0 - eps)) * s
-            + lambda * cz * (r2 + e * beta * beta)
-            + ctheta * (lambda / (1.0 - eps) + cz * cphi),
-        (lambda / (1.0 - eps) + cz * cphi) * s + lambda * cz * (ctheta - e * cphi * beta),
-        lambda * cz * s,
-    ];
-    (nz, ntheta, d)
+    let printed = transfer_functions_as_printed(p);
+    (printed.n_z, printed.n_theta, printed.d)
 }
 
 /// Eqs. (27)–(29) corrected (see `docs/paper-notes.md`): four coefficients differ from print.

@@ -263,17 +263,12 @@ pub fn random_parameters(model: &dyn slosh_model::Model, rng: &mut Rng) -> Vec<f
     p
 }
 
-/// The root of sin θ/θ = k̄(1 − ε)/(ελβ) in (0, π), by bisection: the paper's non-trivial
-/// equilibrium, with φ = −θ, past the pitchfork.
+/// The paper's non-trivial equilibrium past the pitchfork (φ = −θ): the root of
+/// sin θ/θ = k̄(1 − ε)/(ελβ) in (0, π).
 pub fn nontrivial_theta(eps: f64, kbar: f64, lambda: f64, beta: f64) -> f64 {
-    let target = kbar * (1.0 - eps) / (eps * lambda * beta);
-    let g = |t: f64| t.sin() / t - target;
-    let (mut lo, mut hi) = (1e-9, std::f64::consts::PI);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 { lo = mid } else { hi = mid }
-    }
-    0.5 * (lo + hi)
+    slosh_model::paper::tumbled_pitch(eps, kbar, lambda, beta).unwrap_or_else(|| {
+        panic!("no tumbled state at eps={eps}, kbar={kbar}, lambda={lambda}, beta={beta}")
+    })
 }
 
 #[cfg(test)]

@@ -11,12 +11,12 @@ use std::process::ExitCode;
 /// Stability workbench for vehicles carrying sloshing liquid: models generated from Lagrangians.
 #[derive(Parser)]
 #[command(name = "slosh", version, about, long_about = None)]
-struct Cli {
+pub struct Cli {
     /// No progress bars or notes on standard error (errors are still reported).
     #[arg(long, global = true)]
     quiet: bool,
     #[command(subcommand)]
-    command: Command,
+    pub command: Command,
 }
 
 static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -27,7 +27,7 @@ pub fn quiet() -> bool {
 }
 
 #[derive(Subcommand)]
-enum Command {
+pub enum Command {
     /// List the generated models with their coordinates and parameters.
     #[command(after_help = "Example:\n  slosh models\n  slosh models --format json")]
     Models(commands::models::Args),
@@ -81,6 +81,15 @@ enum Command {
         after_help = "Example:\n  slosh sweep-merge part0.csv part1.csv part2.csv --out map.csv"
     )]
     SweepMerge(commands::sweep::MergeArgs),
+    /// Run the studies of a job file (continue, boundary, simulate, tf, rootlocus, sweep, ...).
+    #[command(
+        after_help = "Example:\n  slosh run examples/fig3.toml --out results\n\nA study is a [[study]] table: `command`, an optional `name` and `model`, and the command's\noptions as keys (`t_end = 100`, `family = \"eps=0.1,0.3\"`, `set = { kbar = 15 }`,\n`plot = [\"fig.svg\", \"fig.png\"]`). See docs/jobs.md."
+    )]
+    Run(commands::run::Args),
+    /// Recompute every result of the paper: data (CSV), figures (SVG, PNG) and a report
+    /// beside the paper's numbers.
+    #[command(after_help = "Example:\n  slosh reproduce --out paper")]
+    Reproduce(commands::reproduce::Args),
 }
 
 /// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
@@ -111,10 +120,14 @@ impl Failure {
     }
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
-    let result = match cli.command {
+/// Parses a command line (the first item is the program name) without exiting on errors.
+pub fn parse_from(argv: &[String]) -> Result<Cli, clap::Error> {
+    Cli::try_parse_from(argv)
+}
+
+/// Runs one command: the text for standard output, or what went wrong.
+pub fn execute(command: Command) -> Result<String, Failure> {
+    match command {
         Command::Models(args) => commands::models::run(&args),
         Command::Model(args) => commands::model::run(&args),
         Command::Eval(args) => commands::eval::run(&args),
@@ -127,7 +140,15 @@ fn main() -> ExitCode {
         Command::Rootlocus(args) => commands::linear::run_rootlocus(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::SweepMerge(args) => commands::sweep::merge(&args),
-    };
+        Command::Run(args) => commands::run::run(&args),
+        Command::Reproduce(args) => commands::reproduce::run(&args),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
+    let result = execute(cli.command);
     match result {
         Ok(text) => {
             // A closed pipe (`slosh ... | head`) is not an error of ours.

@@ -14,16 +14,13 @@ pub enum Format {
     Json,
 }
 
-/// A number in a table: full precision, compact.
+/// A number as text: the shortest form that reads back to the same double (so CSV and
+/// tables lose nothing), in scientific notation when very small or large.
 pub fn number(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else if x.abs() >= 1e-4 && x.abs() < 1e6 {
-        let s = format!("{x:.10}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
+        format!("{x}")
     } else {
-        format!("{x:.10e}")
+        format!("{x:e}")
     }
 }
 

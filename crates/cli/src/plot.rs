@@ -399,7 +399,7 @@ pub fn stability_runs(
     let mut curves: Vec<Curve> = Vec::new();
     for (k, &(p, stable)) in points.iter().enumerate() {
         match curves.last_mut() {
-            Some(c) if c.dashed == !stable => c.points.push(p),
+            Some(c) if c.dashed != stable => c.points.push(p),
             _ => {
                 let mut start = Vec::new();
                 if k > 0 {

@@ -236,7 +236,7 @@ fn continue_finds_the_branch_point_and_switches() {
         "--to",
         "0.6",
     ]));
-    assert!(table.contains("BP at eps = 0.2538071066"), "{table}");
+    assert!(table.contains("BP at eps = 0.25380710659"), "{table}");
 }
 
 #[test]

@@ -10,6 +10,7 @@ pub mod field;
 pub mod linear;
 pub mod lu;
 pub mod model;
+pub mod paper;
 pub mod simulate;
 pub mod sweep;
 pub mod trim;

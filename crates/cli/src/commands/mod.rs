@@ -6,6 +6,8 @@ pub mod eval;
 pub mod linear;
 pub mod model;
 pub mod models;
+pub mod reproduce;
+pub mod run;
 pub mod simulate;
 pub mod sweep;
 

@@ -1,0 +1,103 @@
+//! What the paper prints, typed in by hand (misprints included), for comparing with what the
+//! workbench computes: the baseline of its Section 3.1, the static stability factor (20),
+//! the critical slosh mass fraction and the transfer-function polynomials (27)–(29).
+//! Nothing here is used to compute a result; see `docs/paper-notes.md` for the comparison.
+
+/// The non-dimensional parameters the transfer functions depend on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Parameters {
+    pub eps: f64,
+    pub rho: f64,
+    pub beta: f64,
+    pub kbar: f64,
+    pub lambda: f64,
+    pub cz: f64,
+    pub ctheta: f64,
+    pub cphi: f64,
+}
+
+/// The baseline of Section 3.1 (c̄_x = 0.1 as well; it enters only the decoupled axial mode).
+pub const BASELINE: Parameters = Parameters {
+    eps: 0.3,
+    rho: 1.1,
+    beta: 1.5,
+    kbar: 10.0,
+    lambda: 19.6,
+    cz: 0.1,
+    ctheta: 0.1,
+    cphi: 0.1,
+};
+
+/// The critical slosh mass fraction at the baseline, as the paper states it (Section 3.1).
+pub const CRITICAL_SLOSH_MASS_FRACTION: f64 = 0.253;
+
+/// The static stability factor S of eq. (20); the trivial steady state is unstable for S < 0.
+pub fn stability_factor(p: &Parameters) -> f64 {
+    p.kbar - p.eps * p.lambda * p.beta / (1.0 - p.eps)
+}
+
+/// N_z, N_θ and D of eqs. (27)–(29) as printed, highest power first (D led by ρ²).
+pub struct Polynomials {
+    pub n_z: Vec<f64>,
+    pub n_theta: Vec<f64>,
+    pub d: Vec<f64>,
+}
+
+/// Eqs. (27)–(29) exactly as printed, with E = ε/(1 − ε).
+pub fn transfer_functions_as_printed(p: &Parameters) -> Polynomials {
+    let Parameters {
+        eps,
+        rho,
+        beta,
+        lambda,
+        cz,
+        ctheta,
+        cphi,
+        ..
+    } = *p;
+    let e = eps / (1.0 - eps);
+    let s = stability_factor(p);
+    let r2 = rho * rho;
+    let n_z = vec![
+        r2,
+        ctheta + r2 * cphi + e * cphi * (1.0 - beta).powi(2),
+        s + cphi * ctheta + lambda * (r2 + e * beta * beta) - e * cphi * (1.0 - beta),
+        cphi * s + lambda * ctheta,
+        lambda * s,
+    ];
+    let n_theta = vec![
+        1.0,
+        cz + cphi / (1.0 - eps),
+        lambda / (1.0 - eps) + cz * cphi,
+        lambda * cz,
+    ];
+    let d = vec![
+        r2,
+        ctheta + r2 * (cz + cphi / (1.0 - eps)) - e * cphi * beta * (1.0 - beta),
+        s + (r2 + e * beta * beta) * (lambda + cz * cphi) + ctheta * (cz + cphi / (1.0 - eps))
+            - e * cphi * beta * cz,
+        (cz + cphi / (1.0 - eps)) * s
+            + lambda * cz * (r2 + e * beta * beta)
+            + ctheta * (lambda / (1.0 - eps) + cz * cphi),
+        (lambda / (1.0 - eps) + cz * cphi) * s + lambda * cz * (ctheta - e * cphi * beta),
+        lambda * cz * s,
+    ];
+    Polynomials { n_z, n_theta, d }
+}
+
+/// The pitch angle of the tumbled steady state past the pitchfork (φ* = −θ*), from the static
+/// balance of the paper's eqs. (16)–(19) with (21): the root of sin θ/θ = k̄(1 − ε)/(ελβ) in
+/// (0, π), by bisection. None where that ratio is not in (0, 1) (no tumbled state).
+pub fn tumbled_pitch(eps: f64, kbar: f64, lambda: f64, beta: f64) -> Option<f64> {
+    let target = kbar * (1.0 - eps) / (eps * lambda * beta);
+    if !(target > 0.0 && target < 1.0) {
+        return None;
+    }
+    let g = |t: f64| t.sin() / t - target;
+    let (mut lo, mut hi) = (1e-9, std::f64::consts::PI);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 { lo = mid } else { hi = mid }
+    }
+    Some(0.5 * (lo + hi))
+}

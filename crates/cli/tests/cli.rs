@@ -647,8 +647,9 @@ fn sweep_shards_merge_into_the_whole_sweep() {
     let mut args = vec!["sweep", "slosh_vehicle"];
     args.extend(grid);
     let whole_arg = whole.to_str().unwrap().to_string();
+    let whole_svg = dir.join("whole.svg").to_str().unwrap().to_string();
     let mut a = args.clone();
-    a.extend(["--out", &whole_arg]);
+    a.extend(["--out", &whole_arg, "--plot", &whole_svg]);
     assert!(slosh(&a).status.success());
     let mut parts = Vec::new();
     for shard in ["0/3", "1/3", "2/3"] {
@@ -659,8 +660,34 @@ fn sweep_shards_merge_into_the_whole_sweep() {
         assert!(slosh(&a).status.success());
         parts.push(path_arg);
     }
-    let merged = stdout(&slosh(&["sweep-merge", &parts[1], &parts[2], &parts[0]]));
+    let merged_svg = dir.join("merged.svg").to_str().unwrap().to_string();
+    let merged = stdout(&slosh(&[
+        "sweep-merge",
+        &parts[1],
+        &parts[2],
+        &parts[0],
+        "--plot",
+        &merged_svg,
+    ]));
     assert_eq!(merged, std::fs::read_to_string(&whole).unwrap());
+    // The merged map is drawn as the whole one: the same cells (only the labels differ, the
+    // merge knowing no units).
+    let shapes = |path: &str| {
+        let svg = std::fs::read_to_string(path).unwrap();
+        let mut kept = String::new();
+        for piece in svg.split("<text").enumerate().map(|(k, p)| {
+            if k == 0 {
+                p
+            } else {
+                p.split_once("</text>").map_or("", |x| x.1)
+            }
+        }) {
+            kept.push_str(piece);
+        }
+        kept
+    };
+    assert!(shapes(&whole_svg).matches("<rect").count() > 17);
+    assert_eq!(shapes(&merged_svg), shapes(&whole_svg));
     assert_eq!(merged.lines().count(), 1 + 23 * 17);
     fails_with(
         &["sweep-merge", &parts[0], &parts[2]],

@@ -43,6 +43,9 @@ pub struct MergeArgs {
     /// Write the merged CSV to this file instead of the terminal.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
+    /// Draw the merged map, as `slosh sweep --plot` does.
+    #[command(flatten)]
+    plot: super::PlotArgs,
 }
 
 fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Failure> {
@@ -135,7 +138,17 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         .iter()
         .map(|a| info.parameters[a.parameter].name)
         .collect();
-    args.plot.draw(|| map_figure(info, &axes, &points))?;
+    args.plot.draw(|| {
+        let grid: Vec<(String, Vec<f64>)> = axes
+            .iter()
+            .map(|a| {
+                let p = &info.parameters[a.parameter];
+                let values = (0..a.points).map(|k| a.value(k)).collect();
+                (plot::axis_label(p.name, p.unit), values)
+            })
+            .collect();
+        map_figure(info.name, &grid, &cells(&points))
+    })?;
     let text = match args.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -176,28 +189,34 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     output::deliver(text, args.out.as_deref())
 }
 
+/// One grid point as a figure needs it: the unstable-eigenvalue count (None without a steady
+/// state) and the largest real part.
+struct Cell {
+    index: usize,
+    value: f64,
+    unstable: Option<usize>,
+    largest_real_part: f64,
+}
+
 /// The stability map of a whole grid: unstable-eigenvalue counts over two parameters, or the
-/// largest real part along one (solid where stable, dashed where not).
-fn map_figure(info: &slosh_model::ModelInfo, axes: &[Axis], points: &[SweepPoint]) -> Plot {
-    let label = |a: &Axis| {
-        let p = &info.parameters[a.parameter];
-        plot::axis_label(p.name, p.unit)
-    };
-    if let [x, y] = axes {
-        let mut cells = vec![None; x.points * y.points];
-        for p in points {
+/// largest real part along one (solid where stable, dashed where not). `grid` holds each
+/// axis's label and values.
+fn map_figure(model: &str, grid: &[(String, Vec<f64>)], cells: &[Cell]) -> Plot {
+    if let [(x_label, x), (y_label, y)] = grid {
+        let mut map = vec![None; x.len() * y.len()];
+        for c in cells {
             // The first axis varies slowest: index = i·ny + j.
-            let (i, j) = (p.index / y.points, p.index % y.points);
-            cells[j * x.points + i] = p.state.as_ref().map(|_| p.unstable);
+            let (i, j) = (c.index / y.len(), c.index % y.len());
+            map[j * x.len() + i] = c.unstable;
         }
-        let most = cells.iter().flatten().copied().max().unwrap_or(0);
+        let most = map.iter().flatten().copied().max().unwrap_or(0);
         return Plot::Heat(HeatMap {
-            title: format!("{}: stability map", info.name),
-            x_label: label(x),
-            y_label: label(y),
-            x: (0..x.points).map(|k| x.value(k)).collect(),
-            y: (0..y.points).map(|k| y.value(k)).collect(),
-            cells,
+            title: format!("{model}: stability map"),
+            x_label: x_label.clone(),
+            y_label: y_label.clone(),
+            x: x.clone(),
+            y: y.clone(),
+            cells: map,
             categories: (0..=most)
                 .map(|n| match n {
                     0 => "stable".to_string(),
@@ -208,19 +227,30 @@ fn map_figure(info: &slosh_model::ModelInfo, axes: &[Axis], points: &[SweepPoint
             missing: "no steady state found".into(),
         });
     }
-    let axis = &axes[0];
-    let runs: Vec<((f64, f64), bool)> = points
+    let runs: Vec<((f64, f64), bool)> = cells
         .iter()
-        .filter(|p| p.largest_real_part.is_finite())
-        .map(|p| ((p.values[0], p.largest_real_part), p.unstable == 0))
+        .filter(|c| c.largest_real_part.is_finite())
+        .map(|c| ((c.value, c.largest_real_part), c.unstable == Some(0)))
         .collect();
     Plot::Lines(Figure {
-        title: format!("{}: largest real part of the eigenvalues", info.name),
-        x_label: label(axis),
+        title: format!("{model}: largest real part of the eigenvalues"),
+        x_label: grid.first().map_or(String::new(), |g| g.0.clone()),
         y_label: "max Re λ [1/s]".into(),
         curves: plot::stability_runs(&runs, 0, None),
         ..Default::default()
     })
+}
+
+fn cells(points: &[SweepPoint]) -> Vec<Cell> {
+    points
+        .iter()
+        .map(|p| Cell {
+            index: p.index,
+            value: p.values[0],
+            unstable: p.state.as_ref().map(|_| p.unstable),
+            largest_real_part: p.largest_real_part,
+        })
+        .collect()
 }
 
 pub fn merge(args: &MergeArgs) -> Result<String, Failure> {
@@ -261,11 +291,65 @@ pub fn merge(args: &MergeArgs) -> Result<String, Failure> {
             )));
         }
     }
-    let mut text = header.unwrap_or_default();
+    let header = header.unwrap_or_default();
+    if !args.plot.plot.is_empty() {
+        let figure = merged_figure(&header, &rows)?;
+        crate::plot::save_all(&figure, &args.plot.plot)?;
+    }
+    let mut text = header;
     text.push('\n');
     for (_, line) in rows {
         text.push_str(&line);
         text.push('\n');
     }
     output::deliver(text, args.out.as_deref())
+}
+
+/// The figure of merged sweep rows (`index,P1[,P2],found,unstable,largest_real_part`): the
+/// grid is the sorted distinct values of each parameter column.
+fn merged_figure(header: &str, rows: &[(usize, String)]) -> Result<Plot, Failure> {
+    let columns: Vec<&str> = header.split(',').collect();
+    let names = &columns[1..columns.len().saturating_sub(3).max(1)];
+    if names.is_empty() || names.len() > 2 || columns.len() != names.len() + 4 {
+        return Err(Failure::input(format!(
+            "--plot draws sweeps of one or two parameters; the columns are `{header}`"
+        )));
+    }
+    let mut cells = Vec::new();
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (index, line) in rows {
+        let fields: Vec<&str> = line.split(',').collect();
+        let number = |k: usize| -> Result<f64, Failure> {
+            fields.get(k).and_then(|s| s.parse().ok()).ok_or_else(|| {
+                Failure::input(format!("row {index}: column {} is not a number", k + 1))
+            })
+        };
+        for (k, axis) in values.iter_mut().enumerate() {
+            axis.push(number(1 + k)?);
+        }
+        let found = fields.get(names.len() + 1) == Some(&"true");
+        cells.push(Cell {
+            index: *index,
+            value: number(1)?,
+            unstable: found
+                .then(|| number(names.len() + 2).map(|u| u as usize))
+                .transpose()?,
+            largest_real_part: number(names.len() + 3)?,
+        });
+    }
+    let grid: Vec<(String, Vec<f64>)> = names
+        .iter()
+        .zip(values)
+        .map(|(name, mut v)| {
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            (plot::symbol(name), v)
+        })
+        .collect();
+    if grid.iter().map(|g| g.1.len()).product::<usize>() != rows.len() {
+        return Err(Failure::input(
+            "--plot: the merged rows do not form a full grid",
+        ));
+    }
+    Ok(map_figure("sweep", &grid, &cells))
 }

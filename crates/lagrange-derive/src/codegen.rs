@@ -411,7 +411,7 @@ enum Structure {
 /// a pivot below 1e-14 of its diagonal entry makes the function return false, and the caller
 /// then uses a pivoted factorization.
 #[allow(clippy::needless_range_loop)] // indices are the matrix positions written into the code
-fn factor_body(eq: &Equations) -> (TokenStream, Vec<Vec<Structure>>) {
+fn factor_body(eq: &Equations) -> (Vec<Stmt>, Vec<Vec<Structure>>) {
     let g = &eq.graph;
     let n = eq.nq();
     let mut structure: Vec<Vec<Structure>> = (0..n)
@@ -428,57 +428,125 @@ fn factor_body(eq: &Equations) -> (TokenStream, Vec<Vec<Structure>>) {
                 .collect()
         })
         .collect();
-    let idx = |i: usize| Literal::usize_unsuffixed(i);
-    let mut statements = vec![quote!(*_lu = *_mass;)];
+    // Built as syntax trees: for many coordinates these are most of the generated lines,
+    // and parsing them back from tokens was most of the emission time.
+    let lu = |i: usize, j: usize| element("_lu", &[i, j]);
+    let inv = |k: usize| element("_inv", &[k]);
+    let mut statements: Vec<Stmt> = vec![syn::parse_quote!(*_lu = *_mass;)];
     for k in 0..n {
-        let kk = idx(k);
         match structure[k][k] {
-            Structure::Zero => return (quote!(let _ = (_mass, _lu, _inv); false), structure),
-            Structure::One => statements.push(quote!(_inv[#kk] = 1.0;)),
-            Structure::General => statements.push(quote! {
-                if !(_lu[#kk][#kk].abs() > 1e-14 * _mass[#kk][#kk].abs()) {
-                    return false;
-                }
-                _inv[#kk] = 1.0 / _lu[#kk][#kk];
-            }),
+            Structure::Zero => {
+                return (
+                    vec![
+                        syn::parse_quote!(let _ = (_mass, _lu, _inv);),
+                        Stmt::Expr(syn::parse_quote!(false), None),
+                    ],
+                    structure,
+                );
+            }
+            Structure::One => statements.push(assign_statement(inv(k), number(1.0))),
+            Structure::General => {
+                let kk = Literal::usize_unsuffixed(k);
+                statements.push(syn::parse_quote! {
+                    if !(_lu[#kk][#kk].abs() > 1e-14 * _mass[#kk][#kk].abs()) {
+                        return false;
+                    }
+                });
+                statements.push(assign_statement(
+                    inv(k),
+                    binary(number(1.0), BinOp::Div(Default::default()), lu(k, k)),
+                ));
+            }
         }
         for i in k + 1..n {
             if structure[i][k] == Structure::Zero {
                 continue;
             }
-            let ii = idx(i);
             if structure[k][k] != Structure::One {
-                statements.push(quote!(_lu[#ii][#kk] *= _inv[#kk];));
+                statements.push(compound(lu(i, k), BinOp::MulAssign(Default::default()), inv(k)));
             }
             for j in k + 1..n {
                 if structure[k][j] == Structure::Zero {
                     continue;
                 }
-                let jj = idx(j);
-                statements.push(quote!(_lu[#ii][#jj] -= _lu[#ii][#kk] * _lu[#kk][#jj];));
+                let product = binary(lu(i, k), BinOp::Mul(Default::default()), lu(k, j));
+                statements.push(compound(lu(i, j), BinOp::SubAssign(Default::default()), product));
                 structure[i][j] = Structure::General;
             }
         }
     }
-    (quote!(#(#statements)* true), structure)
+    statements.push(Stmt::Expr(syn::parse_quote!(true), None));
+    (statements, structure)
+}
+
+/// `place op= value;`
+fn compound(place: Expr, op: BinOp, value: Expr) -> Stmt {
+    Stmt::Expr(binary(place, op, value), Some(Default::default()))
 }
 
 /// Forward and back substitution with the factors of `factor_mass`, skipping the entries that
 /// are structurally zero and the unit pivots. `columns` selects the form that solves for
 /// several right-hand sides at once (`_x[i][c]`) instead of one vector (`_x[i]`).
 #[allow(clippy::needless_range_loop)]
-fn solve_body(structure: &[Vec<Structure>], columns: bool) -> TokenStream {
+fn solve_body(structure: &[Vec<Structure>], columns: bool) -> Vec<Stmt> {
     let n = structure.len();
-    let idx = |i: usize| Literal::usize_unsuffixed(i);
-    let mut statements = Vec::new();
-    let update = |i: usize, k: usize| {
-        let (ii, kk) = (idx(i), idx(k));
+    let column = || path(&Ident::new("_c", Span::call_site()));
+    let x = |i: usize| {
+        let row = element("_x", &[i]);
         if columns {
-            quote!(for _c in 0..C { _x[#ii][_c] -= _lu[#ii][#kk] * _x[#kk][_c]; })
+            Expr::Index(syn::ExprIndex {
+                attrs: Vec::new(),
+                expr: Box::new(row),
+                bracket_token: Default::default(),
+                index: Box::new(column()),
+            })
         } else {
-            quote!(_x[#ii] -= _lu[#ii][#kk] * _x[#kk];)
+            row
         }
     };
+    // One statement, in a loop over the columns for the columns form.
+    let each_column = |statement: Stmt| -> Stmt {
+        if !columns {
+            return statement;
+        }
+        let range = Expr::Range(syn::ExprRange {
+            attrs: Vec::new(),
+            start: Some(Box::new(Expr::Lit(syn::ExprLit {
+                attrs: Vec::new(),
+                lit: syn::Lit::new(Literal::usize_unsuffixed(0)),
+            }))),
+            limits: syn::RangeLimits::HalfOpen(Default::default()),
+            end: Some(Box::new(path(&Ident::new("C", Span::call_site())))),
+        });
+        let for_loop = syn::ExprForLoop {
+            attrs: Vec::new(),
+            label: None,
+            for_token: Default::default(),
+            pat: Box::new(syn::Pat::Ident(syn::PatIdent {
+                attrs: Vec::new(),
+                by_ref: None,
+                mutability: None,
+                ident: Ident::new("_c", Span::call_site()),
+                subpat: None,
+            })),
+            in_token: Default::default(),
+            expr: Box::new(range),
+            body: syn::Block {
+                brace_token: Default::default(),
+                stmts: vec![statement],
+            },
+        };
+        Stmt::Expr(Expr::ForLoop(for_loop), None)
+    };
+    let update = |i: usize, k: usize| {
+        let product = binary(
+            element("_lu", &[i, k]),
+            BinOp::Mul(Default::default()),
+            x(k),
+        );
+        each_column(compound(x(i), BinOp::SubAssign(Default::default()), product))
+    };
+    let mut statements: Vec<Stmt> = vec![syn::parse_quote!(let _ = (_lu, _inv);)];
     for i in 0..n {
         for k in 0..i {
             if structure[i][k] != Structure::Zero {
@@ -493,15 +561,14 @@ fn solve_body(structure: &[Vec<Structure>], columns: bool) -> TokenStream {
             }
         }
         if structure[i][i] != Structure::One {
-            let ii = idx(i);
-            statements.push(if columns {
-                quote!(for _c in 0..C { _x[#ii][_c] *= _inv[#ii]; })
-            } else {
-                quote!(_x[#ii] *= _inv[#ii];)
-            });
+            statements.push(each_column(compound(
+                x(i),
+                BinOp::MulAssign(Default::default()),
+                element("_inv", &[i]),
+            )));
         }
     }
-    quote!(let _ = (_lu, _inv); #(#statements)*)
+    statements
 }
 
 fn literal(r: &Rational) -> Expr {
@@ -734,7 +801,7 @@ pub fn functions_source(eq: &Equations) -> String {
             _lu: &mut [[f64; #nq_lit]; #nq_lit],
             _inv: &mut [f64; #nq_lit],
         ) -> bool {
-            #factor
+            factor_body!();
         }
 
         /// q̈ = M⁻¹F in one pass (M, F, the structured factorization and the solve inlined
@@ -759,7 +826,7 @@ pub fn functions_source(eq: &Equations) -> String {
         /// Solves M x = b in place with the factors of `factor_mass`.
         #[inline]
         pub fn solve_mass(_lu: &[[f64; #nq_lit]; #nq_lit], _inv: &[f64; #nq_lit], _x: &mut [f64; #nq_lit]) {
-            #solve_vector
+            solve_vector_body!();
         }
 
         /// Solves M X = B in place for C right-hand sides with the factors of `factor_mass`.
@@ -768,7 +835,7 @@ pub fn functions_source(eq: &Equations) -> String {
             _inv: &[f64; #nq_lit],
             _x: &mut [[f64; C]; #nq_lit],
         ) {
-            #solve_columns
+            solve_columns_body!();
         }
 
         /// Derivatives of the residual R = F − M q̈ with respect to q and q̇ and, if `_rp` is
@@ -830,6 +897,9 @@ pub fn functions_source(eq: &Equations) -> String {
     bodies.insert("generalized_forces_body".into(), q_body.required);
     bodies.insert("derived_parameters_body".into(), d_body.required);
     bodies.insert("from_base_body".into(), from_base_body.required);
+    bodies.insert("factor_body".into(), factor);
+    bodies.insert("solve_vector_body".into(), solve_vector);
+    bodies.insert("solve_columns_body".into(), solve_columns);
     for item in &mut file.items {
         if let syn::Item::Fn(f) = item {
             splice(&mut f.block.stmts, &mut bodies);

@@ -41,15 +41,41 @@ pub struct GeneratedVariant {
 /// takes the name `name`.
 pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, SpecError> {
     let spec = spec::parse_spec(file, name, text)?;
-    let variants = mechanics::derive_all(&spec)?
+    let derived = mechanics::derive_all(&spec)?;
+    let emitted = parallel_map(&derived, |equations| {
+        (
+            codegen::functions_source(equations),
+            codegen::equations_text(equations),
+        )
+    });
+    let variants = derived
         .into_iter()
-        .map(|equations| GeneratedVariant {
-            functions: codegen::functions_source(&equations),
-            equations_text: codegen::equations_text(&equations),
+        .zip(emitted)
+        .map(|(equations, (functions, equations_text))| GeneratedVariant {
+            functions,
+            equations_text,
             equations,
         })
         .collect();
     Ok(Generated { spec, variants })
+}
+
+/// `f` applied to every item, one scoped thread per item after the first (the variants of a
+/// spec are few and independent), in order.
+pub(crate) fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    match items {
+        [] => Vec::new(),
+        [only] => vec![f(only)],
+        [first, rest @ ..] => std::thread::scope(|scope| {
+            let handles: Vec<_> = rest.iter().map(|item| scope.spawn(|| f(item))).collect();
+            let mut out = vec![f(first)];
+            out.extend(handles.into_iter().map(|h| match h.join() {
+                Ok(r) => r,
+                Err(panic) => std::panic::resume_unwind(panic),
+            }));
+            out
+        }),
+    }
 }
 
 /// Parses, derives and emits one spec file; the model is named after the file stem.

@@ -198,7 +198,10 @@ pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
             from_base: &p.from_base,
         });
     }
-    plans.iter().map(|plan| derive(spec, plan)).collect()
+    // The variants are independent: one thread each.
+    crate::parallel_map(&plans, |plan| derive(spec, plan))
+        .into_iter()
+        .collect()
 }
 
 fn expr_error(spec: &Spec, source: &Source, e: crate::parse::ExprError) -> SpecError {

@@ -31,7 +31,7 @@ fn static_factor(model: &dyn Model, p: &[f64], modes: usize) -> f64 {
 
 #[test]
 fn the_checked_in_specs_are_the_templates_output() {
-    for modes in [2, 3] {
+    for modes in [2, 3, 4] {
         let path = format!(
             "{}/crates/slosh-model/models/slosh_vehicle_{modes}modes.toml",
             env!("CARGO_MANIFEST_DIR")
@@ -49,7 +49,7 @@ fn without_the_extra_masses_the_model_is_the_papers() {
     let paper = find("slosh_vehicle").unwrap();
     let pi = paper.info();
     let mut rng = Rng::new(11);
-    for modes in [2, 3] {
+    for modes in [2, 3, 4] {
         let multi = model(modes);
         let mi = multi.info();
         for _ in 0..50 {
@@ -98,7 +98,7 @@ fn without_the_extra_masses_the_model_is_the_papers() {
 #[test]
 fn the_derived_static_factor_is_the_closed_form() {
     let mut rng = Rng::new(5);
-    for modes in [2, 3] {
+    for modes in [2, 3, 4] {
         let m = model(modes);
         let s = m
             .info()
@@ -171,7 +171,7 @@ fn boundary(
 
 #[test]
 fn boundaries_of_two_and_three_modes_lie_on_the_closed_form() {
-    for modes in [2, 3] {
+    for modes in [2, 3, 4] {
         let m = model(modes);
         let defaults = m.info().defaults();
         let get = |name: &str| defaults[index(m, name)];

@@ -463,14 +463,22 @@ fn factor_body(eq: &Equations) -> (Vec<Stmt>, Vec<Vec<Structure>>) {
                 continue;
             }
             if structure[k][k] != Structure::One {
-                statements.push(compound(lu(i, k), BinOp::MulAssign(Default::default()), inv(k)));
+                statements.push(compound(
+                    lu(i, k),
+                    BinOp::MulAssign(Default::default()),
+                    inv(k),
+                ));
             }
             for j in k + 1..n {
                 if structure[k][j] == Structure::Zero {
                     continue;
                 }
                 let product = binary(lu(i, k), BinOp::Mul(Default::default()), lu(k, j));
-                statements.push(compound(lu(i, j), BinOp::SubAssign(Default::default()), product));
+                statements.push(compound(
+                    lu(i, j),
+                    BinOp::SubAssign(Default::default()),
+                    product,
+                ));
                 structure[i][j] = Structure::General;
             }
         }
@@ -544,7 +552,11 @@ fn solve_body(structure: &[Vec<Structure>], columns: bool) -> Vec<Stmt> {
             BinOp::Mul(Default::default()),
             x(k),
         );
-        each_column(compound(x(i), BinOp::SubAssign(Default::default()), product))
+        each_column(compound(
+            x(i),
+            BinOp::SubAssign(Default::default()),
+            product,
+        ))
     };
     let mut statements: Vec<Stmt> = vec![syn::parse_quote!(let _ = (_lu, _inv);)];
     for i in 0..n {

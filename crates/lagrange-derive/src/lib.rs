@@ -51,11 +51,13 @@ pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, Spe
     let variants = derived
         .into_iter()
         .zip(emitted)
-        .map(|(equations, (functions, equations_text))| GeneratedVariant {
-            functions,
-            equations_text,
-            equations,
-        })
+        .map(
+            |(equations, (functions, equations_text))| GeneratedVariant {
+                functions,
+                equations_text,
+                equations,
+            },
+        )
         .collect();
     Ok(Generated { spec, variants })
 }

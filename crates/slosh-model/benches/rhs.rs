@@ -1,5 +1,6 @@
 //! Evaluation speed of the paper's generated model: the vector field f(y) (with the 4×4
-//! solve) and f with its full exact Jacobians, through the fixed-size and the dynamic API.
+//! solve) and f with its full exact Jacobians, through the fixed-size and the dynamic API;
+//! and f and its state Jacobian for every model with several slosh modes.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
@@ -35,6 +36,26 @@ fn bench(c: &mut Criterion) {
     c.bench_function("slosh_vehicle: dyn Model::jacobians f, df/dy, df/dp", |b| {
         b.iter(|| MODEL.jacobians(black_box(&y), black_box(&p), &mut f, &mut jy, Some(&mut jp)))
     });
+    // Every registered multi-mode model, through the dynamic API, at its defaults.
+    for model in slosh_model::models()
+        .iter()
+        .filter(|m| m.info().name.ends_with("modes"))
+    {
+        let info = model.info();
+        let p = info.defaults();
+        let y: Vec<f64> = (0..info.ny())
+            .map(|k| 0.1 * (k as f64 + 1.0).sin())
+            .collect();
+        let mut f = vec![0.0; info.ny()];
+        let mut jy = DMatrix::zeros(info.ny(), info.ny());
+        c.bench_function(&format!("{}: dyn Model::rhs f(y)", info.name), |b| {
+            b.iter(|| model.rhs(black_box(&y), black_box(&p), &mut f))
+        });
+        c.bench_function(
+            &format!("{}: dyn Model::jacobians f, df/dy", info.name),
+            |b| b.iter(|| model.jacobians(black_box(&y), black_box(&p), &mut f, &mut jy, None)),
+        );
+    }
 }
 
 criterion_group!(benches, bench);

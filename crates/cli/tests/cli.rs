@@ -718,3 +718,39 @@ fn sweep_shards_merge_into_the_whole_sweep() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn every_registered_model_is_in_every_command_by_itself() {
+    let v = json(&slosh(&["models", "--format", "json"]));
+    let names: Vec<String> = v["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap().to_string())
+        .collect();
+    assert!(
+        names.iter().any(|n| n == "slosh_vehicle_3modes"),
+        "{names:?}"
+    );
+    for name in &names {
+        let eval = json(&slosh(&["eval", name, "--format", "json"]));
+        assert!(
+            eval["f"].as_array().is_some_and(|f| !f.is_empty()),
+            "{name}: {eval}"
+        );
+        let o = slosh(&["linearize", name, "--format", "json"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
+    // A multi-mode model through continuation, by its own parameter names.
+    let table = stdout(&slosh(&[
+        "continue",
+        "slosh_vehicle_2modes",
+        "--vary",
+        "eps1",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+    ]));
+    assert!(table.contains("BP at eps1 = 0.2300507614"), "{table}");
+}

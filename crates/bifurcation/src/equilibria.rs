@@ -138,6 +138,9 @@ pub enum StartError {
     NoEquilibrium(NewtonFailure),
     /// The parameter index or a vector length is wrong.
     Invalid(String),
+    /// ∂f/∂x is singular at every point from `from` to `to`: the equilibria are not isolated,
+    /// and special points cannot be detected.
+    NotIsolated { from: f64, to: f64 },
 }
 
 impl fmt::Display for StartError {
@@ -147,11 +150,23 @@ impl fmt::Display for StartError {
                 write!(f, "no equilibrium near the starting point: {e}")
             }
             StartError::Invalid(m) => f.write_str(m),
+            StartError::NotIsolated { from, to } => write!(
+                f,
+                "the equilibria are not isolated: the Jacobian has a zero eigenvalue at every \
+                 point from {from} to {to}, so branch points cannot be detected (an undamped \
+                 free coordinate or a conserved quantity does this); add damping to it, or \
+                 remove the coordinate from the model"
+            ),
         }
     }
 }
 
 impl std::error::Error for StartError {}
+
+/// The largest angle between the tangents of two consecutive points (30°).
+const MAX_TURN: f64 = std::f64::consts::FRAC_PI_6;
+/// The largest angle between the secant of a step and either tangent (15°).
+const MAX_SECANT: f64 = std::f64::consts::FRAC_PI_6 / 2.0;
 
 /// Continuation of the equilibria of `field` in the parameter `index`, the other parameters
 /// held at `parameters`.
@@ -391,13 +406,40 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 }),
                 Err(e) => Err(e),
             };
+            // A step is kept if the corrector stayed near the predictor and the branch turned
+            // by less than MAX_TURN: a corrector that lands on a neighbouring branch (across
+            // the two folds of an S, say) does both, and would skip the folds between.
+            // The secant must also agree with both tangents (to MAX_SECANT): on a smooth arc
+            // it is halfway between them, while a corrector that slid onto a parallel branch
+            // leaves two parallel tangents and a slanted secant.
+            let angle = |a: &DVector<f64>, b: &DVector<f64>| {
+                let cos = a.dot(b) / (a.norm() * b.norm());
+                cos.clamp(-1.0, 1.0).acos()
+            };
+            let turn = |next: &Solved| angle(&next.tangent, &current.tangent);
+            let slant = |next: &Solved| {
+                let secant = &next.u - &current.u;
+                angle(&secant, &current.tangent).max(angle(&secant, &next.tangent))
+            };
             let next = match next {
-                Ok(next) if (&next.u - &current.u).norm() < 2.0 * ds + 1e-12 => next,
+                Ok(next)
+                    if (&next.u - &current.u).norm() < 2.0 * ds + 1e-12
+                        && turn(&next) < MAX_TURN
+                        && slant(&next) < MAX_SECANT =>
+                {
+                    next
+                }
                 failed => {
                     ds *= 0.5;
                     if ds < options.min_step {
                         let reason = match failed {
                             Err(e) => e.to_string(),
+                            Ok(next) if turn(&next) >= MAX_TURN || slant(&next) >= MAX_SECANT => {
+                                format!(
+                                    "the branch turns by {:.0}° within one step",
+                                    turn(&next).max(slant(&next)).to_degrees()
+                                )
+                            }
                             Ok(_) => "the corrector jumped away from the branch".to_string(),
                         };
                         branch.termination = Termination::Failed {
@@ -452,6 +494,27 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         branch
             .special_points
             .sort_by(|a, b| a.point.arclength.total_cmp(&b.point.arclength));
+        // A zero eigenvalue at every point: the branch is one of a continuum of equilibria,
+        // the branch-point test is zero throughout, and a branch point would pass unseen.
+        let singular = |p: &Point| {
+            let scale = p
+                .eigenvalues
+                .iter()
+                .fold(1.0f64, |m, &(re, im)| m.max(re.hypot(im)));
+            p.eigenvalues
+                .iter()
+                .any(|&(re, im)| re.hypot(im) <= 1e-10 * scale)
+        };
+        if options.detect_special_points
+            && branch.points.len() >= 3
+            && branch.points.iter().all(singular)
+        {
+            let (first, last) = (&branch.points[0], &branch.points[branch.points.len() - 1]);
+            return Err(StartError::NotIsolated {
+                from: first.parameter,
+                to: last.parameter,
+            });
+        }
         Ok(branch)
     }
 

@@ -754,3 +754,63 @@ fn every_registered_model_is_in_every_command_by_itself() {
     ]));
     assert!(table.contains("BP at eps1 = 0.2300507614"), "{table}");
 }
+
+#[test]
+fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
+    fails_with(
+        &[
+            "continue",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0.05",
+            "--to",
+            "0.6",
+            "--set",
+            "cz=0,cx=0,ctheta=0,cphi=0",
+        ],
+        1,
+        "the equilibria are not isolated",
+    );
+    fails_with(
+        &[
+            "rootlocus",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0",
+            "--to",
+            "0.5",
+            "--points",
+            "100000000",
+        ],
+        2,
+        "at most 1000000 values",
+    );
+    fails_with(
+        &[
+            "simulate",
+            "slosh_vehicle",
+            "--t-end",
+            "1e10",
+            "--every",
+            "1e-3",
+        ],
+        2,
+        "more than 1e8",
+    );
+    fails_with(
+        &[
+            "sweep",
+            "slosh_vehicle",
+            "--grid",
+            "eps=0:0.5:100000000000",
+            "--grid",
+            "beta=0:1:1000000000",
+        ],
+        2,
+        "more than 10^12",
+    );
+}

@@ -64,20 +64,37 @@ pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, Spe
 
 /// `f` applied to every item, one scoped thread per item after the first (the variants of a
 /// spec are few and independent), in order.
-pub(crate) fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    match items {
-        [] => Vec::new(),
-        [only] => vec![f(only)],
-        [first, rest @ ..] => std::thread::scope(|scope| {
-            let handles: Vec<_> = rest.iter().map(|item| scope.spawn(|| f(item))).collect();
-            let mut out = vec![f(first)];
-            out.extend(handles.into_iter().map(|h| match h.join() {
-                Ok(r) => r,
-                Err(panic) => std::panic::resume_unwind(panic),
-            }));
-            out
-        }),
-    }
+pub(crate) fn parallel_map<'a, T: Sync, R: Send>(
+    items: &'a [T],
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let Some((first, rest)) = items.split_first() else {
+        return Vec::new();
+    };
+    let f = &f;
+    std::thread::scope(|scope| {
+        // Derivation recurses over expression trees: the main thread's stack size, not the
+        // 2 MiB default of spawned threads. Where no thread can be had, the work is done here.
+        let spawned: Vec<_> = rest
+            .iter()
+            .map(|item: &'a T| {
+                std::thread::Builder::new()
+                    .stack_size(8 << 20)
+                    .spawn_scoped(scope, move || f(item))
+                    .map_err(|_| item)
+            })
+            .collect();
+        let mut out = vec![f(first)];
+        out.extend(spawned.into_iter().map(|h| {
+            match h {
+                Ok(handle) => handle
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                Err(item) => f(item),
+            }
+        }));
+        out
+    })
 }
 
 /// Parses, derives and emits one spec file; the model is named after the file stem.

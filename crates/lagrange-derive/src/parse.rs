@@ -53,6 +53,11 @@ pub trait Scope {
     fn time_derivative(&mut self, graph: &mut Graph, e: ExprId) -> Result<ExprId, String>;
 }
 
+/// The longest expression, in bytes.
+pub const MAX_LENGTH: usize = 20_000;
+/// The deepest nesting of brackets in an expression.
+pub const MAX_NESTING: usize = 64;
+
 /// Parses `text` as a Rust expression and builds it in `graph`.
 pub fn parse_expression(
     graph: &mut Graph,
@@ -66,6 +71,37 @@ pub fn parse_expression(
             message: "empty expression".into(),
             help: Some("write an expression such as `0.5*m*dt(x).powi(2)`".into()),
         });
+    }
+    // Bounded before parsing: the parser, the builder and the drop of the syntax tree all
+    // recurse, and a pathological expression must be an error, not a stack overflow.
+    if text.len() > MAX_LENGTH {
+        return Err(ExprError {
+            line: 1,
+            column: 0,
+            message: format!(
+                "the expression is {} bytes long, more than {MAX_LENGTH}",
+                text.len()
+            ),
+            help: Some("name its parts in [definitions] and combine them".into()),
+        });
+    }
+    let mut depth = 0usize;
+    for (line, content) in text.lines().enumerate() {
+        for (column, c) in content.chars().enumerate() {
+            match c {
+                '(' | '[' | '{' => depth += 1,
+                ')' | ']' | '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+            if depth > MAX_NESTING {
+                return Err(ExprError {
+                    line: line + 1,
+                    column,
+                    message: format!("brackets nest deeper than {MAX_NESTING} levels here"),
+                    help: Some("name inner parts in [definitions]".into()),
+                });
+            }
+        }
     }
     // Lex first: syn reports a lexing failure only as "cannot parse string into token stream".
     if let Err(e) = text.parse::<proc_macro2::TokenStream>() {

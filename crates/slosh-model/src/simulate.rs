@@ -283,6 +283,9 @@ impl<Y: StateVector> Solout<f64, Y> for Recorder<'_> {
     }
 }
 
+/// The most outputs of `Output::Every` (each a state vector in memory).
+const MAX_OUTPUTS: f64 = 1e8;
+
 fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), SimulationError> {
     let invalid = |m: String| Err(SimulationError::Invalid(m));
     if !(options.t_end.is_finite() && options.t_end > 0.0) {
@@ -299,6 +302,15 @@ fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), Simulatio
     match &options.output {
         Output::Every(dt) if !(dt.is_finite() && *dt > 0.0) => {
             return invalid(format!("the output spacing must be positive, not {dt}"));
+        }
+        // Every output is kept in memory: a spacing far below the end time is a mistake.
+        Output::Every(dt) if options.t_end / dt > MAX_OUTPUTS => {
+            return invalid(format!(
+                "an output every {dt} up to t = {} is {:.3e} outputs, more than {MAX_OUTPUTS:e}; \
+                 give a larger spacing",
+                options.t_end,
+                options.t_end / dt
+            ));
         }
         Output::Times(times) => {
             if let Some(t) = times

@@ -41,9 +41,9 @@ pub struct SweepPoint {
     pub largest_real_part: f64,
 }
 
-/// The number of points of a grid.
+/// The number of points of a grid (saturating at `usize::MAX`, never overflowing).
 pub fn grid_size(axes: &[Axis]) -> usize {
-    axes.iter().map(|a| a.points).product()
+    axes.iter().fold(1usize, |n, a| n.saturating_mul(a.points))
 }
 
 /// The indices of shard `shard` of `shards` (contiguous, as even as possible).

@@ -70,7 +70,7 @@ struct Traced {
     special_points: Vec<CurveSpecialPoint>,
 }
 
-fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
+pub fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
     let (name, bounds) = text
         .split_once('=')
         .ok_or_else(|| format!("--range `{text}`: expected NAME=LO:HI, e.g. beta=0:4"))?;

@@ -312,6 +312,12 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
     if args.points < 2 || args.from >= args.to {
         return Err(Failure::input("give --from < --to and at least 2 --points"));
     }
+    if args.points > 1_000_000 {
+        return Err(Failure::input(format!(
+            "--points {}: at most 1000000 values (the locus keeps every root of each)",
+            args.points
+        )));
+    }
     let input = info.parameter_index(&args.input).map_err(Failure::input)?;
     let output_state = info.state_index(&args.output).map_err(Failure::input)?;
     let guess = super::state(info, "--guess", &args.point.guess)?;

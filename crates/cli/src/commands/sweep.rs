@@ -48,7 +48,7 @@ pub struct MergeArgs {
     plot: super::PlotArgs,
 }
 
-fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Failure> {
+pub fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Failure> {
     let bad = || {
         Failure::input(format!(
             "--grid `{text}`: expected NAME=FROM:TO:POINTS, e.g. eps=0:0.9:200"
@@ -85,7 +85,7 @@ fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Failure
     })
 }
 
-fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
+pub fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
     let bad = || Failure::input(format!("--shard `{text}`: expected I/N with 0 ≤ I < N"));
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (
@@ -109,6 +109,19 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         .collect::<Result<_, _>>()?;
     let guess = super::state(info, "--guess", &args.guess)?;
     let size = grid_size(&axes);
+    // A bound that no cluster reaches (10¹² points at 5 µs are 58 core-days), so that an
+    // overflowing or mistyped grid is an error rather than a run that never ends.
+    const MOST: usize = 1_000_000_000_000;
+    if size > MOST {
+        return Err(Failure::input(format!(
+            "--grid: the grid has {} points, more than 10^12; coarsen it",
+            if size == usize::MAX {
+                "over 2^64".to_string()
+            } else {
+                size.to_string()
+            }
+        )));
+    }
     let (shard, shards) = match &args.shard {
         Some(text) => parse_shard(text)?,
         None => (0, 1),

@@ -36,6 +36,7 @@ use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms;
 use crate::roots;
+use crate::step;
 use nalgebra::{Complex, ComplexField, DMatrix, DVector, Dyn, LU};
 use serde::Serialize;
 
@@ -635,12 +636,17 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 .correct(&current.z, &current.tangent, ds, &borders, &options.newton)
                 .map_err(|e| e.to_string())
                 .and_then(|corrected| self.solved(corrected, &current.tangent, detect));
+            let step = step.and_then(|next| {
+                match step::refused(&current.z, &current.tangent, &next.z, &next.tangent, ds) {
+                    None => Ok(next),
+                    Some(reason) => Err(reason),
+                }
+            });
             let next = match step {
-                Ok(next) if (&next.z - &current.z).norm() < 2.0 * ds + 1e-12 => next,
-                other => {
+                Ok(next) => next,
+                Err(reason) => {
                     ds *= 0.5;
                     if ds < options.min_step {
-                        let reason = other.err().unwrap_or("the corrector jumped away".into());
                         curve.end = CurveEnd::Failed(format!(
                             "the step fell below {:.1e} at {}: {reason}",
                             options.min_step,

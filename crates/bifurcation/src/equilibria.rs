@@ -11,6 +11,7 @@ use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms;
 use crate::roots;
+use crate::step;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
@@ -162,11 +163,6 @@ impl fmt::Display for StartError {
 }
 
 impl std::error::Error for StartError {}
-
-/// The largest angle between the tangents of two consecutive points (30°).
-const MAX_TURN: f64 = std::f64::consts::FRAC_PI_6;
-/// The largest angle between the secant of a step and either tangent (15°).
-const MAX_SECANT: f64 = std::f64::consts::FRAC_PI_6 / 2.0;
 
 /// Continuation of the equilibria of `field` in the parameter `index`, the other parameters
 /// held at `parameters`.
@@ -406,42 +402,16 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 }),
                 Err(e) => Err(e),
             };
-            // A step is kept if the corrector stayed near the predictor and the branch turned
-            // by less than MAX_TURN: a corrector that lands on a neighbouring branch (across
-            // the two folds of an S, say) does both, and would skip the folds between.
-            // The secant must also agree with both tangents (to MAX_SECANT): on a smooth arc
-            // it is halfway between them, while a corrector that slid onto a parallel branch
-            // leaves two parallel tangents and a slanted secant.
-            let angle = |a: &DVector<f64>, b: &DVector<f64>| {
-                let cos = a.dot(b) / (a.norm() * b.norm());
-                cos.clamp(-1.0, 1.0).acos()
-            };
-            let turn = |next: &Solved| angle(&next.tangent, &current.tangent);
-            let slant = |next: &Solved| {
-                let secant = &next.u - &current.u;
-                angle(&secant, &current.tangent).max(angle(&secant, &next.tangent))
-            };
-            let next = match next {
-                Ok(next)
-                    if (&next.u - &current.u).norm() < 2.0 * ds + 1e-12
-                        && turn(&next) < MAX_TURN
-                        && slant(&next) < MAX_SECANT =>
-                {
-                    next
+            let next = match next.map_err(|e| e.to_string()).and_then(|next| {
+                match step::refused(&current.u, &current.tangent, &next.u, &next.tangent, ds) {
+                    None => Ok(next),
+                    Some(reason) => Err(reason),
                 }
-                failed => {
+            }) {
+                Ok(next) => next,
+                Err(reason) => {
                     ds *= 0.5;
                     if ds < options.min_step {
-                        let reason = match failed {
-                            Err(e) => e.to_string(),
-                            Ok(next) if turn(&next) >= MAX_TURN || slant(&next) >= MAX_SECANT => {
-                                format!(
-                                    "the branch turns by {:.0}° within one step",
-                                    turn(&next).max(slant(&next)).to_degrees()
-                                )
-                            }
-                            Ok(_) => "the corrector jumped away from the branch".to_string(),
-                        };
                         branch.termination = Termination::Failed {
                             parameter: current.u[n],
                             state: current.u.as_slice()[..n].to_vec(),

@@ -12,6 +12,7 @@ pub mod field;
 pub mod newton;
 pub mod normal_forms;
 pub mod roots;
+mod step;
 
 pub use curves::{
     Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,

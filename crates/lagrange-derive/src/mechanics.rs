@@ -441,12 +441,13 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         .map(|&v| graph.diff(lagrangian, v))
         .collect();
     let mut mass = Vec::with_capacity(nq * nq);
-    for &p in &momenta {
+    for (i, &p) in momenta.iter().enumerate() {
         for &v in &velocities {
             mass.push(graph.diff(p, v));
         }
+        let what = format!("the mass matrix row of `{}`", coordinates[i].name);
+        check_size(spec, &graph, &what, &at)?;
     }
-    check_size(spec, &graph, "the mass matrix", &at)?;
     for (k, &m) in mass.iter().enumerate() {
         if let Some(s) = graph
             .free_symbols(&[m])
@@ -477,8 +478,9 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             }
         }
         forcing.push(graph.sum(&terms));
+        let what = format!("the forcing of `{}`", coordinates[i].name);
+        check_size(spec, &graph, &what, &at)?;
     }
-    check_size(spec, &graph, "the forcing", &at)?;
     for (k, c) in coordinates.iter().enumerate().filter(|(_, c)| c.ignorable) {
         let rows = mass.chunks(nq).zip(&forcing).enumerate();
         for (row, (m_row, f)) in rows {
@@ -528,7 +530,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut residual_q = Vec::with_capacity(nq * nq);
     let mut residual_v = Vec::with_capacity(nq * nq);
     let mut residual_p = Vec::with_capacity(nq * parameter_symbols.len());
-    for &r in &residual {
+    for (i, &r) in residual.iter().enumerate() {
         for c in &coordinates {
             residual_q.push(graph.diff(r, c.position));
         }
@@ -538,7 +540,8 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         for &p in &parameter_symbols {
             residual_p.push(graph.diff(r, p));
         }
-        check_size(spec, &graph, "the Jacobians", &at)?;
+        let what = format!("the Jacobian row of `{}`", coordinates[i].name);
+        check_size(spec, &graph, &what, &at)?;
     }
 
     let mut jacobi = vec![graph.neg(lagrangian)];

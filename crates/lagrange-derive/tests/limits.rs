@@ -59,3 +59,12 @@ fn long_chains_within_the_limit_build_on_the_threads_of_the_variants() {
     let calls = format!("theta{}", ".sin()".repeat(500));
     lagrange_derive::generate_str("limits.toml", "limits", &with_potential(&calls)).unwrap();
 }
+
+#[test]
+fn coefficients_beyond_128_bits_are_an_error_with_advice() {
+    let e = error(&with_potential(
+        "0.12345678901234567*0.98765432109876543*0.19283746564738291*0.56473829101928374*theta.powi(2)",
+    ));
+    assert!(e.contains("overflowed 128-bit integers"), "{e}");
+    assert!(e.contains("as parameters instead of literals"), "{e}");
+}

@@ -8,6 +8,12 @@ use slosh_model::{
     steady_state,
 };
 
+/// ε* = k̄/(k̄ + λβ) at the baseline (S = 0 in eq. 20).
+fn critical_fraction() -> f64 {
+    let b = slosh_model::paper::BASELINE;
+    b.kbar / (b.kbar + b.lambda * b.beta)
+}
+
 fn paper() -> &'static dyn Model {
     find("slosh_vehicle").unwrap()
 }
@@ -131,7 +137,7 @@ fn undamped_pitch_and_slosh_give_no_spurious_hopf_point() {
     .unwrap();
     let kinds: Vec<SpecialKind> = branch.special_points.iter().map(|s| s.kind).collect();
     assert_eq!(kinds, [SpecialKind::BP, SpecialKind::EP], "{kinds:?}");
-    let critical = 10.0 / (10.0 + 19.6 * 1.5);
+    let critical = critical_fraction();
     assert!((branch.special_points[0].point.parameter - critical).abs() < 1e-10);
 }
 
@@ -303,7 +309,7 @@ fn a_step_forced_too_large_neither_jumps_branches_nor_skips_the_branch_point() {
         ..Default::default()
     };
     let branch = trivial_branch(with(paper(), &[("eps", 0.05)]), &options).unwrap();
-    let critical = 10.0 / (10.0 + 19.6 * 1.5);
+    let critical = critical_fraction();
     let bp: Vec<_> = branch
         .special_points
         .iter()

@@ -24,6 +24,20 @@ pub fn number(x: f64) -> String {
     }
 }
 
+/// A complex number as `re+imi` (a real one as `re`).
+pub fn complex(z: &nalgebra::Complex<f64>) -> String {
+    if z.im == 0.0 {
+        number(z.re)
+    } else {
+        format!(
+            "{}{}{}i",
+            number(z.re),
+            if z.im < 0.0 { "-" } else { "+" },
+            number(z.im.abs())
+        )
+    }
+}
+
 /// Renders rows as aligned columns; the first row is the header.
 pub fn table(rows: &[Vec<String>]) -> String {
     let columns = rows.iter().map(Vec::len).max().unwrap_or(0);

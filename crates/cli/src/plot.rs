@@ -389,6 +389,23 @@ pub fn axis_label(name: &str, unit: &str) -> String {
     }
 }
 
+/// The index of the state (of `ny`) whose values range widest over `states`: the one worth
+/// drawing when none is named.
+pub fn widest_state<'a>(ny: usize, states: impl Iterator<Item = &'a [f64]> + Clone) -> usize {
+    let range = |i: usize| {
+        let (lo, hi) = states
+            .clone()
+            .map(|y| y[i])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        hi - lo
+    };
+    (0..ny)
+        .max_by(|&a, &b| range(a).total_cmp(&range(b)))
+        .unwrap_or(0)
+}
+
 /// Splits a sequence of points into runs of equal `stable` flag, as solid (stable) and dashed
 /// (unstable) curves; neighbouring runs share their end point so the line is unbroken.
 pub fn stability_runs(

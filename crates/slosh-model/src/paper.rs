@@ -87,17 +87,14 @@ pub fn transfer_functions_as_printed(p: &Parameters) -> Polynomials {
 
 /// The pitch angle of the tumbled steady state past the pitchfork (φ* = −θ*), from the static
 /// balance of the paper's eqs. (16)–(19) with (21): the root of sin θ/θ = k̄(1 − ε)/(ελβ) in
-/// (0, π), by bisection. None where that ratio is not in (0, 1) (no tumbled state).
+/// (0, π). None where that ratio is not in (0, 1) (no tumbled state).
 pub fn tumbled_pitch(eps: f64, kbar: f64, lambda: f64, beta: f64) -> Option<f64> {
     let target = kbar * (1.0 - eps) / (eps * lambda * beta);
     if !(target > 0.0 && target < 1.0) {
         return None;
     }
+    // sin θ/θ falls from 1 to 0 over (0, π): one root, bracketed.
     let g = |t: f64| t.sin() / t - target;
-    let (mut lo, mut hi) = (1e-9, std::f64::consts::PI);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 { lo = mid } else { hi = mid }
-    }
-    Some(0.5 * (lo + hi))
+    let (lo, hi) = (1e-9, std::f64::consts::PI);
+    bifurcation::roots::illinois((lo, g(lo)), (hi, g(hi)), 1e-15, |t| Some((g(t), t)))
 }

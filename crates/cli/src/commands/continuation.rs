@@ -160,19 +160,10 @@ pub fn run(args: &Args) -> Result<String, Failure> {
 /// special points labelled.
 fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Branch]) -> Plot {
     let state = state.unwrap_or_else(|| {
-        // The state that varies most along the branches is the informative one.
-        let range = |i: usize| {
-            let values = branches
-                .iter()
-                .flat_map(|b| b.points.iter().map(move |p| p.state[i]));
-            let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-            hi - lo
-        };
-        (0..info.ny())
-            .max_by(|&a, &b| range(a).total_cmp(&range(b)))
-            .unwrap_or(0)
+        let states = branches
+            .iter()
+            .flat_map(|b| b.points.iter().map(|p| p.state.as_slice()));
+        plot::widest_state(info.ny(), states)
     });
     let parameter = &info.parameters[index];
     let mut figure = Figure {

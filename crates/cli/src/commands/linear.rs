@@ -129,19 +129,6 @@ fn complex_json(z: &[Complex<f64>]) -> Vec<Value> {
     z.iter().map(|z| json!([z.re, z.im])).collect()
 }
 
-fn complex_text(z: &Complex<f64>) -> String {
-    if z.im == 0.0 {
-        output::number(z.re)
-    } else {
-        format!(
-            "{}{}{}i",
-            output::number(z.re),
-            if z.im < 0.0 { "-" } else { "+" },
-            output::number(z.im.abs())
-        )
-    }
-}
-
 pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
     let s = setup(&args.point)?;
     let info = s.model.info();
@@ -281,8 +268,9 @@ pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
-                let list =
-                    |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(", ");
+                let list = |z: &[Complex<f64>]| {
+                    z.iter().map(output::complex).collect::<Vec<_>>().join(", ")
+                };
                 text.push_str(&format!(
                     "poles: {}\nzeros: {}\n",
                     list(&poles),
@@ -349,8 +337,9 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
         format => {
             let mut rows = vec![vec![args.vary.clone(), "poles".into(), "zeros".into()]];
             for ((v, poles), zeros) in locus.values.iter().zip(&locus.poles).zip(&locus.zeros) {
-                let list =
-                    |z: &[Complex<f64>]| z.iter().map(complex_text).collect::<Vec<_>>().join(" ");
+                let list = |z: &[Complex<f64>]| {
+                    z.iter().map(output::complex).collect::<Vec<_>>().join(" ")
+                };
                 rows.push(vec![output::number(*v), list(poles), list(zeros)]);
             }
             let mut text = output::rows(&rows, format);
@@ -360,7 +349,7 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
                         "a pole crosses the imaginary axis at {}={} (s = {})\n",
                         args.vary,
                         output::number(*v),
-                        complex_text(z)
+                        output::complex(z)
                     ));
                 }
             }

@@ -3,9 +3,9 @@
 //! states beside ours, each with an independent check (a closed form or the printed formula).
 
 use crate::Failure;
-use crate::output::number;
+use crate::output::{self, number};
+use crate::plot;
 use bifurcation::{ContinuationOptions, EquilibriumContinuation, SpecialKind};
-use nalgebra::Complex;
 use slosh_model::paper::{self, Parameters};
 use slosh_model::{
     ModelField, Output, SimulationOptions, linearize, root_locus, simulate, steady_state,
@@ -29,7 +29,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<String, Failure> {
     let start = std::time::Instant::now();
     let studies = super::run::parse("examples/paper.toml", PAPER_JOB, &args.out)?;
-    super::run::run_studies(&studies, &args.out)?;
+    super::run::run_studies(studies, &args.out)?;
     let report = Report::compute(&args.out)?;
     let markdown = report.markdown();
     let html = report.html(&args.out)?;
@@ -108,19 +108,6 @@ fn agree(a: f64, b: f64, tolerance: f64) -> bool {
 
 fn yes(ok: bool) -> String {
     if ok { "yes" } else { "**no**" }.into()
-}
-
-fn complex_text(z: &Complex<f64>) -> String {
-    if z.im.abs() < 1e-12 * (1.0 + z.re.abs()) {
-        number(z.re)
-    } else {
-        format!(
-            "{} {} {}i",
-            number(z.re),
-            if z.im < 0.0 { "−" } else { "+" },
-            number(z.im.abs())
-        )
-    }
 }
 
 impl Report {
@@ -220,7 +207,7 @@ impl Report {
                 number(value),
                 poles
                     .iter()
-                    .map(complex_text)
+                    .map(output::complex)
                     .collect::<Vec<_>>()
                     .join(", "),
                 number(s),
@@ -230,7 +217,7 @@ impl Report {
                 let unstable: Vec<String> = poles
                     .iter()
                     .filter(|z| z.re > 0.0)
-                    .map(complex_text)
+                    .map(output::complex)
                     .collect();
                 summary.push(format!(
                     "baseline (eps = 0.3): unstable eigenvalue {} (S = {})",
@@ -303,7 +290,8 @@ impl Report {
                     count += 1;
                 }
                 table.push(vec![
-                    f.replace("kbar", "k̄").replace("eps", "ε"),
+                    f.split_once('=')
+                        .map_or(f.clone(), |(n, v)| format!("{}={v}", plot::symbol(n))),
                     count.to_string(),
                     format!("{worst:.1e}"),
                     yes(worst < 1e-9),
@@ -502,12 +490,9 @@ impl Report {
             for (value, z) in &locus.crossings {
                 table.push(vec![
                     figure.into(),
-                    info.parameters[i]
-                        .name
-                        .replace("eps", "ε")
-                        .replace("beta", "β"),
+                    plot::symbol(info.parameters[i].name),
                     number(*value),
-                    complex_text(z),
+                    output::complex(z),
                     number(closed),
                     yes(agree(*value, closed, 1e-8)),
                 ]);

@@ -36,12 +36,12 @@ const STUDIES: [&str; 9] = [
 /// The keys of a study that are not options of its command.
 const OWN_KEYS: [&str; 3] = ["command", "name", "model"];
 
-/// One study, ready to run: its name, where it was written, and its command line.
+/// One study, ready to run: its name, where it was written, and its parsed command.
 pub struct Study {
     pub name: String,
     pub command: String,
     pub at: String,
-    pub argv: Vec<String>,
+    pub cli: crate::Cli,
 }
 
 pub fn run(args: &Args) -> Result<String, Failure> {
@@ -49,22 +49,18 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.job.display())))?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
     let studies = parse(&args.job.display().to_string(), &text, &dir)?;
-    run_studies(&studies, &dir)
+    run_studies(studies, &dir)
 }
 
 /// Runs parsed studies in order; the text of those without an `out` file is returned, each
 /// under a `# name` line.
-pub fn run_studies(studies: &[Study], dir: &Path) -> Result<String, Failure> {
+pub fn run_studies(studies: Vec<Study>, dir: &Path) -> Result<String, Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
     let mut printed = String::new();
     for study in studies {
         let start = std::time::Instant::now();
-        let cli = crate::parse_from(&study.argv).map_err(|e| {
-            // The argument list was checked when the job was parsed; this is a bug guard.
-            Failure::input(format!("{}: study `{}`: {e}", study.at, study.name))
-        })?;
-        let text = crate::execute(cli.command).map_err(|mut f| {
+        let text = crate::execute(study.cli.command).map_err(|mut f| {
             f.message = format!("{}: study `{}`: {}", study.at, study.name, f.message);
             f
         })?;
@@ -218,8 +214,8 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                     .join(","),
             );
         }
-        // Check the command line now, so a mistake is reported before anything runs.
-        if let Err(e) = crate::parse_from(&argv) {
+        // Parsed now, so that a mistake is reported before anything runs.
+        let cli = crate::parse_from(&argv).map_err(|e| {
             let culprit = e
                 .get(clap::error::ContextKind::InvalidArg)
                 .map(|v| v.to_string())
@@ -228,16 +224,16 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                 .as_deref()
                 .and_then(|flag| options.iter().find(|(f, _)| f == flag))
                 .map_or(span.clone(), |(_, s)| s.clone());
-            return Err(fail(
+            fail(
                 span,
                 format!("study `{name}` ({command_name}): {}", clap_message(&e)),
-            ));
-        }
+            )
+        })?;
         studies.push(Study {
             name,
             command: command_name,
             at: at(span),
-            argv,
+            cli,
         });
     }
     Ok(studies)

@@ -91,7 +91,12 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             .split(',')
             .map(|n| info.state_index(n.trim()).map_err(Failure::input))
             .collect::<Result<_, _>>()?,
-        None => vec![most_varied(info.ny(), runs.iter().map(|(_, _, r)| r))],
+        None => {
+            let states = runs
+                .iter()
+                .flat_map(|(_, _, r)| r.states.iter().map(Vec::as_slice));
+            vec![plot::widest_state(info.ny(), states)]
+        }
     };
     let family_name = family.as_ref().map(|f| f.name.as_str());
     args.plot
@@ -101,25 +106,6 @@ pub fn run(args: &Args) -> Result<String, Failure> {
 }
 
 type Run = (Option<f64>, Vec<f64>, slosh_model::Trajectory);
-
-/// The index of the state with the widest range over all runs.
-fn most_varied<'a>(
-    ny: usize,
-    runs: impl Iterator<Item = &'a slosh_model::Trajectory> + Clone,
-) -> usize {
-    let range = |i: usize| {
-        let (lo, hi) = runs
-            .clone()
-            .flat_map(|r| r.states.iter().map(move |y| y[i]))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        hi - lo
-    };
-    (0..ny)
-        .max_by(|&a, &b| range(a).total_cmp(&range(b)))
-        .unwrap_or(0)
-}
 
 fn time_histories(
     info: &slosh_model::ModelInfo,

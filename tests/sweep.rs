@@ -36,7 +36,11 @@ fn the_stability_map_is_the_sign_of_s_and_shards_join_exactly() {
         let s = 10.0 - e * 19.6 * b / (1.0 - e);
         assert!(point.state.is_some(), "{point:?}");
         if s.abs() > 1e-6 {
-            assert_eq!(point.unstable, usize::from(s < 0.0), "S = {s} at {point:?}");
+            assert_eq!(
+                point.classification.map(|c| c.unstable),
+                Some(usize::from(s < 0.0)),
+                "S = {s} at {point:?}"
+            );
             assert_eq!(point.largest_real_part > 0.0, s < 0.0, "{point:?}");
             checked += 1;
         }

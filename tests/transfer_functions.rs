@@ -111,9 +111,11 @@ fn paper_transfer_functions(q: &P) -> (TransferFunction, TransferFunction, Vec<u
     let gz = reduced
         .transfer_function(parameter(model, "Fz"), z_dot)
         .unwrap()
+        .unwrap()
         .scaled(r2);
     let gt = reduced
         .transfer_function(parameter(model, "Mbar"), theta)
+        .unwrap()
         .unwrap()
         .scaled(r2);
     (gz, gt, reduced.states)
@@ -255,9 +257,10 @@ fn the_poles_are_the_eigenvalues_and_one_crosses_the_origin_at_the_critical_frac
         let reduced = linearize(model, &p, &[0.0; 6]).unwrap().reduced();
         let g = reduced
             .transfer_function(parameter(model, "Mbar"), info.state_index("theta").unwrap())
+            .unwrap()
             .unwrap();
-        let mut poles = g.poles();
-        let mut eigenvalues = reduced.poles();
+        let mut poles = g.poles().unwrap();
+        let mut eigenvalues = reduced.poles().unwrap();
         let key = |z: &Complex<f64>| (z.re, z.im);
         poles.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
         eigenvalues.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());

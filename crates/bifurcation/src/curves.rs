@@ -31,11 +31,13 @@
 //! A zero of a sum test where the summed pair is real is a neutral saddle, not a bifurcation,
 //! and is not reported.
 
-use crate::equilibria::SpecialKind;
+use crate::eigen;
+use crate::equilibria::{SpecialKind, StartError, sorted};
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
-use crate::normal_forms;
+use crate::normal_forms::{self, Estimate};
 use crate::roots;
+use crate::stability::{Classification, Stability};
 use crate::step;
 use nalgebra::{Complex, ComplexField, DMatrix, DVector, Dyn, LU};
 use serde::Serialize;
@@ -94,6 +96,27 @@ pub struct CurveOptions {
     pub detect_special_points: bool,
 }
 
+impl CurveOptions {
+    /// Why these options cannot be used, if they cannot (as
+    /// [`crate::ContinuationOptions::check`], with a box of two finite intervals).
+    pub fn check(&self) -> Result<(), String> {
+        crate::ContinuationOptions {
+            initial_step: self.initial_step,
+            min_step: self.min_step,
+            max_step: self.max_step,
+            max_points: self.max_points,
+            ..Default::default()
+        }
+        .check()?;
+        for (lo, hi) in self.bounds {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(format!("the box side [{lo}, {hi}] is not an interval"));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for CurveOptions {
     fn default() -> CurveOptions {
         CurveOptions {
@@ -118,10 +141,11 @@ pub struct CurvePoint {
     pub frequency: Option<f64>,
     /// Eigenvalues of ∂f/∂x as (re, im), sorted by decreasing real part.
     pub eigenvalues: Vec<(f64, f64)>,
-    /// Number of eigenvalues with positive real part (beyond rounding: the critical ones are
-    /// on the imaginary axis).
+    /// Number of eigenvalues with positive real part and on the imaginary axis (the critical
+    /// ones are on it, so a curve point is never stable).
     pub unstable: usize,
-    pub stable: bool,
+    pub neutral: usize,
+    pub stability: Stability,
     /// The defining function |g| (zero to the tolerance) and, for branch points, |a|.
     pub residual: f64,
     /// Arclength from the first point, in (x, μ₁, μ₂).
@@ -133,9 +157,10 @@ pub struct CurvePoint {
 pub struct CurveSpecialPoint {
     pub kind: SpecialKind,
     pub point: CurvePoint,
-    /// Normal-form coefficients where they are computed: the cusp coefficient `c` at CP, the
-    /// Bogdanov–Takens `a` and `b` at BT (oriented so that a > 0; the sign of ab is the type).
-    pub coefficients: Vec<(String, f64)>,
+    /// Normal-form coefficients where they are computed, with their error estimates: the cusp
+    /// coefficient `c` at CP, the Bogdanov–Takens `a` and `b` at BT (oriented so that a > 0;
+    /// the sign of ab is the type).
+    pub coefficients: Vec<(String, Estimate)>,
 }
 
 /// How a curve ended.
@@ -213,6 +238,7 @@ struct Solved {
     tangent: DVector<f64>,
     eval: Evaluated,
     eigenvalues: Vec<C64>,
+    classification: Classification,
     tests: Vec<f64>,
 }
 
@@ -499,7 +525,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     ) -> Result<Solved, String> {
         let tangent = Self::tangent(&eval.jacobian, previous, factored)
             .ok_or("no tangent (singular Jacobian of the defining system)")?;
-        let eigenvalues: Vec<C64> = eval.jx.complex_eigenvalues().iter().copied().collect();
+        let spectrum = eigen::eigenvalues(&eval.jx).map_err(|e| e.to_string())?;
+        let classification = spectrum.classify();
+        let eigenvalues = spectrum.eigenvalues;
         let tests = if detect {
             self.tests(&z, &eval, &eigenvalues)
         } else {
@@ -510,6 +538,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             tangent,
             eval,
             eigenvalues,
+            classification,
             tests,
         })
     }
@@ -534,7 +563,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             CurveKind::Hopf => {
                 let omega = z[n + 2];
                 let det = eigenvalues.iter().fold(C64::new(1.0, 0.0), |d, l| d * l).re;
-                let l1 = normal_forms::hopf(self.field, x, &p, &eval.jx, omega).unwrap_or(f64::NAN);
+                let l1 = normal_forms::first_lyapunov(self.field, x, &p, &eval.jx, omega)
+                    .unwrap_or(f64::NAN);
                 let rest = without_nearest(eigenvalues, C64::new(0.0, omega), 2);
                 vec![omega, det, l1, pair_sum_test(&rest).0]
             }
@@ -544,16 +574,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
 
     fn point(&self, s: &Solved, arclength: f64) -> CurvePoint {
         let n = self.n();
-        let mut eigenvalues: Vec<(f64, f64)> = s.eigenvalues.iter().map(|l| (l.re, l.im)).collect();
-        eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
-        let scale = 1.0
-            + eigenvalues
-                .iter()
-                .fold(0.0f64, |m, (re, im)| m.max(re.abs()).max(im.abs()));
-        let unstable = eigenvalues
-            .iter()
-            .filter(|(re, _)| *re > 1e-8 * scale)
-            .count();
+        let c = s.classification;
         let residual = match self.kind {
             CurveKind::Fold => s.eval.residual[n].abs(),
             CurveKind::Hopf => s.eval.residual[n].hypot(s.eval.residual[n + 1]),
@@ -563,9 +584,10 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             state: s.z.as_slice()[..n].to_vec(),
             parameters: [s.z[n], s.z[n + 1]],
             frequency: (self.kind == CurveKind::Hopf).then(|| s.z[n + 2]),
-            eigenvalues,
-            unstable,
-            stable: unstable == 0,
+            eigenvalues: sorted(&s.eigenvalues),
+            unstable: c.unstable,
+            neutral: c.neutral,
+            stability: c.stability,
             residual,
             arclength,
         }
@@ -573,7 +595,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
 
     /// Traces the curve from a singular point: the state `x` at the current parameter values
     /// (typically a special point found by a one-parameter run).
-    pub fn run(&self, x: &[f64], options: &CurveOptions) -> Result<Curve, NewtonFailure> {
+    pub fn run(&self, x: &[f64], options: &CurveOptions) -> Result<Curve, StartError> {
         self.run_with(x, options, &mut |_| {})
     }
 
@@ -583,15 +605,18 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         x: &[f64],
         options: &CurveOptions,
         observer: &mut dyn FnMut(&CurvePoint),
-    ) -> Result<Curve, NewtonFailure> {
+    ) -> Result<Curve, StartError> {
         let n = self.n();
         let k = self.unknowns();
-        let fail = |message: String| NewtonFailure::Evaluation {
-            iteration: 0,
-            message,
+        let fail = |message: String| {
+            StartError::NoEquilibrium(NewtonFailure::Evaluation {
+                iteration: 0,
+                message,
+            })
         };
+        options.check().map_err(StartError::Invalid)?;
         if x.len() != n || self.indices.iter().any(|&i| i >= self.parameters.len()) {
-            return Err(fail(format!(
+            return Err(StartError::Invalid(format!(
                 "the start has {} states for a field of {n}, or a parameter index is out of range",
                 x.len()
             )));
@@ -604,7 +629,12 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         // Converge the start with the first parameter free (the second held).
         let mut e2 = DVector::zeros(k);
         e2[n + 1] = 1.0;
-        let (z0, eval, _) = self.correct(&z, &e2, 0.0, &borders, &options.newton)?;
+        let (z0, eval, _) = self
+            .correct(&z, &e2, 0.0, &borders, &options.newton)
+            .map_err(StartError::NoEquilibrium)?;
+        if self.kind == CurveKind::BranchPoint {
+            self.check_symmetry(&z0, &eval)?;
+        }
         self.refresh(&z0, &eval, &mut borders);
         let mut direction = DVector::zeros(k);
         direction[n + 1] = options.initial_step.signum();
@@ -657,14 +687,30 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                     continue;
                 }
             };
+            if let Some(reason) = self.not_a_branch_point(&next) {
+                curve.end = CurveEnd::Failed(format!("at {}: {reason}", at(&next.z)));
+                break;
+            }
             let next = if inside(&next.z) {
                 next
             } else {
                 // End exactly on the boundary that was crossed.
                 curve.end = CurveEnd::Boundary;
                 match self.end_on_boundary(&current, &next, &borders, options, detect) {
+                    // A start on the boundary, stepping out: it is the end point already.
+                    Some(end)
+                        if (&end.z - &current.z).norm() <= 1e-12 * (1.0 + current.z.amax()) =>
+                    {
+                        break;
+                    }
                     Some(end) => end,
-                    None => break,
+                    None => {
+                        curve.end = CurveEnd::Failed(format!(
+                            "the point where the curve leaves the box after {} did not converge",
+                            at(&current.z)
+                        ));
+                        break;
+                    }
                 }
             };
             if detect && self.detect(&current, &next, &borders, &mut curve, arclength) {
@@ -694,6 +740,49 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         Ok(curve)
     }
 
+    /// A branch point of a one-parameter family persists in a second parameter only if that
+    /// parameter keeps the symmetry behind it: the left null vector ψ of f_x must stay
+    /// orthogonal to ∂f/∂μ for both parameters (otherwise the point is a fold in that
+    /// parameter, and moving it unfolds the pitchfork into a fold with a cusp).
+    fn check_symmetry(&self, z: &DVector<f64>, eval: &Evaluated) -> Result<(), StartError> {
+        let n = self.n();
+        let p = self.params(z);
+        let (_, _, jmu) = self
+            .derivatives(&z.as_slice()[..n], &p)
+            .map_err(StartError::Invalid)?;
+        let psi = real(&eval.w);
+        for j in 0..2 {
+            let column: DVector<f64> = jmu.column(j).into();
+            let overlap = psi.dot(&column).abs();
+            if overlap > 1e-6 * psi.norm() * column.norm() {
+                let names = self.field.parameter_names();
+                return Err(StartError::SymmetryBroken {
+                    parameter: names[self.indices[j]].clone(),
+                    value: z[n + j],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Why a point of a branch-point curve is not one, if it is not: its unfolding term a and
+    /// f itself must vanish (to 1e-8 of the Jacobian's size), or the point is no equilibrium.
+    fn not_a_branch_point(&self, s: &Solved) -> Option<String> {
+        if self.kind != CurveKind::BranchPoint {
+            return None;
+        }
+        let n = self.n();
+        let a = s.z[n + 2];
+        let tolerance = 1e-8 * (1.0 + s.eval.jx.norm());
+        (a.abs() > tolerance).then(|| {
+            format!(
+                "the branch-point system's unfolding term is a = {a:.3e}, not 0: the points are no \
+                 longer equilibria, so the branch point does not persist here (a parameter \
+                 breaks the symmetry behind it; trace the fold curve instead)"
+            )
+        })
+    }
+
     /// Bordering vectors from the null vectors of A − iωI at the start; on a Hopf curve ω is
     /// set to the eigenvalue pair nearest the imaginary axis.
     fn initial_borders(&self, z: &mut DVector<f64>) -> Result<Borders, String> {
@@ -702,8 +791,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let (_, jx, _) = self.derivatives(&z.as_slice()[..n], &p)?;
         let mut a = jx.map(|x| C64::new(x, 0.0));
         if self.kind == CurveKind::Hopf {
-            let omega = jx
-                .complex_eigenvalues()
+            let omega = eigen::eigenvalues(&jx)
+                .map_err(|e| e.0)?
+                .eigenvalues
                 .iter()
                 .filter(|l| l.im > 0.0)
                 .min_by(|l, m| l.re.abs().total_cmp(&m.re.abs()))
@@ -712,7 +802,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             z[n + 2] = omega;
             a -= DMatrix::identity(n, n) * C64::new(0.0, omega);
         }
-        let svd = a.svd(true, true);
+        let svd = eigen::svd(a).map_err(|e| e.0)?;
         let i = svd.singular_values.imin();
         let u = svd.u.ok_or("no SVD at the start")?;
         let v_t = svd.v_t.ok_or("no SVD at the start")?;
@@ -842,14 +932,14 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         ends_at_bt
     }
 
-    fn coefficients(&self, kind: SpecialKind, s: &Solved) -> Vec<(String, f64)> {
+    fn coefficients(&self, kind: SpecialKind, s: &Solved) -> Vec<(String, Estimate)> {
         let n = self.n();
         let x = &s.z.as_slice()[..n];
         let p = self.params(&s.z);
         match kind {
             SpecialKind::CP => normal_forms::pitchfork(self.field, x, &p, &s.eval.jx)
                 .ok()
-                .filter(|(_, kind)| kind.as_deref() != Some("transcritical"))
+                .filter(|(_, kind)| kind != "transcritical")
                 .map_or(Vec::new(), |(c, _)| vec![("c".into(), c)]),
             SpecialKind::BT => normal_forms::bogdanov_takens(self.field, x, &p, &s.eval.jx)
                 .map_or(Vec::new(), |(a, b)| vec![("a".into(), a), ("b".into(), b)]),

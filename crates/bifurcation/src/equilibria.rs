@@ -7,10 +7,12 @@
 //! detected by sign changes of test functions between consecutive points and located by a
 //! safeguarded secant iteration on the arclength.
 
+use crate::eigen::{self, Spectrum};
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
-use crate::normal_forms;
+use crate::normal_forms::{self, Estimate};
 use crate::roots;
+use crate::stability::{Classification, Stability};
 use crate::step;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
@@ -31,6 +33,43 @@ pub struct ContinuationOptions {
     pub newton: NewtonOptions,
     /// Detect and locate folds, branch points and Hopf points.
     pub detect_special_points: bool,
+}
+
+impl ContinuationOptions {
+    /// Why these options cannot be used, if they cannot: every step must be finite and
+    /// positive in size (the sign of `initial_step` only sets the direction), the minimum no
+    /// larger than the maximum, the bounds ordered and the point limit at least 2.
+    pub fn check(&self) -> Result<(), String> {
+        let positive = |name: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be a positive, finite number, not {x}"))
+            }
+        };
+        positive("the initial step", self.initial_step.abs())?;
+        positive("the minimum step", self.min_step)?;
+        positive("the largest step", self.max_step)?;
+        if self.min_step > self.max_step {
+            return Err(format!(
+                "the largest step {:e} is below the minimum step {:e}",
+                self.max_step, self.min_step
+            ));
+        }
+        if self.min.is_nan() || self.max.is_nan() || self.min > self.max {
+            return Err(format!(
+                "the parameter bounds [{}, {}] are not an interval",
+                self.min, self.max
+            ));
+        }
+        if self.max_points < 2 {
+            return Err(format!(
+                "a branch needs at least 2 points, not {}",
+                self.max_points
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for ContinuationOptions {
@@ -56,8 +95,12 @@ pub struct Point {
     pub parameter: f64,
     /// Eigenvalues of ∂f/∂x as (re, im), sorted by decreasing real part.
     pub eigenvalues: Vec<(f64, f64)>,
-    /// Number of eigenvalues with positive real part.
+    /// Number of eigenvalues with positive real part, and on the imaginary axis (to
+    /// [`crate::stability::NEUTRAL_TOLERANCE`]).
     pub unstable: usize,
+    pub neutral: usize,
+    pub stability: Stability,
+    /// Whether the point is stable (no eigenvalue on the axis or right of it).
     pub stable: bool,
     /// Arclength from the first point.
     pub arclength: f64,
@@ -84,6 +127,13 @@ pub enum SpecialKind {
     GH,
     /// Double Hopf: two pairs ±iω₁, ±iω₂ (on a Hopf curve).
     HH,
+    /// Hamiltonian–Hopf (Krein collision): two pairs of imaginary eigenvalues meet and leave
+    /// the axis as a quadruple ±a ± iω, where the Hopf test function is identically zero —
+    /// the flutter of undamped and circulatory systems.
+    KC,
+    /// A change in the number of unstable eigenvalues that no other special point explains,
+    /// located between two points of the branch.
+    SC,
 }
 
 impl fmt::Display for SpecialKind {
@@ -100,8 +150,13 @@ pub struct SpecialPoint {
     /// The normal-form coefficient: the fold coefficient a (LP), the cubic coefficient of the
     /// reduced equation at a pitchfork (BP), the first Lyapunov coefficient l₁ (HB).
     pub coefficient: Option<f64>,
-    /// "supercritical" or "subcritical" where that applies.
+    /// An estimate of the coefficient's error (see [`normal_forms`]).
+    pub coefficient_error: Option<f64>,
+    /// "supercritical" or "subcritical" where that applies, "transcritical" at a branch point
+    /// with a quadratic term, "undetermined" where the coefficient is not larger than its error.
     pub criticality: Option<String>,
+    /// For SC and KC points: what changed, between which two points of the branch.
+    pub note: Option<String>,
     /// The tangent of the branch at the point (state, parameter), for branch switching.
     #[serde(skip)]
     pub tangent: Vec<f64>,
@@ -140,8 +195,17 @@ pub enum StartError {
     /// The parameter index or a vector length is wrong.
     Invalid(String),
     /// ∂f/∂x is singular at every point from `from` to `to`: the equilibria are not isolated,
-    /// and special points cannot be detected.
-    NotIsolated { from: f64, to: f64 },
+    /// and special points cannot be detected. `null_space` spans the directions (in the
+    /// state) along which the equilibria continue, at the last point; `states` names them.
+    NotIsolated {
+        from: f64,
+        to: f64,
+        null_space: Vec<Vec<f64>>,
+        states: Vec<String>,
+    },
+    /// A branch-point curve was asked for in a parameter that breaks the symmetry behind the
+    /// branch point: there, the point is a fold of that parameter.
+    SymmetryBroken { parameter: String, value: f64 },
 }
 
 impl fmt::Display for StartError {
@@ -151,12 +215,24 @@ impl fmt::Display for StartError {
                 write!(f, "no equilibrium near the starting point: {e}")
             }
             StartError::Invalid(m) => f.write_str(m),
-            StartError::NotIsolated { from, to } => write!(
+            StartError::NotIsolated {
+                from,
+                to,
+                null_space,
+                states,
+            } => write!(
                 f,
                 "the equilibria are not isolated: the Jacobian has a zero eigenvalue at every \
-                 point from {from} to {to}, so branch points cannot be detected (an undamped \
-                 free coordinate or a conserved quantity does this); add damping to it, or \
-                 remove the coordinate from the model"
+                 point from {from} to {to}, so branch points cannot be detected; {}",
+                crate::continuum::continuum(null_space, states)
+            ),
+            StartError::SymmetryBroken { parameter, value } => write!(
+                f,
+                "`{parameter}` breaks the symmetry that makes this a branch point (at \
+                 {parameter} = {value}, ∂f/∂{parameter} is not orthogonal to the left null \
+                 vector of the Jacobian): moving {parameter} unfolds the pitchfork into a fold \
+                 with a cusp, so no branch-point curve runs in {parameter}; trace the fold curve \
+                 instead, from an equilibrium on a folding branch"
             ),
         }
     }
@@ -182,6 +258,7 @@ struct Solved {
     tangent: DVector<f64>,
     jx: DMatrix<f64>,
     eigenvalues: Vec<Complex<f64>>,
+    classification: Classification,
     /// LP: the parameter component of the tangent; BP: det of the bordered Jacobian;
     /// HB: Π_{i<j} (λᵢ + λⱼ).
     tests: [f64; 3],
@@ -253,7 +330,9 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         let jx: DMatrix<f64> = hu.columns(0, n).into();
         let (tangent, det_bp) = Self::tangent(&hu, previous_tangent)
             .ok_or("the tangent is undefined (singular bordered Jacobian)")?;
-        let eigenvalues: Vec<Complex<f64>> = jx.complex_eigenvalues().iter().copied().collect();
+        let spectrum: Spectrum = eigen::eigenvalues(&jx).map_err(|e| e.to_string())?;
+        let classification = spectrum.classify();
+        let eigenvalues = spectrum.eigenvalues;
         let mut hopf = Complex::new(1.0, 0.0);
         for i in 0..eigenvalues.len() {
             for j in i + 1..eigenvalues.len() {
@@ -266,6 +345,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             tangent,
             jx,
             eigenvalues,
+            classification,
         })
     }
 
@@ -300,22 +380,15 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
 
     fn point(&self, s: &Solved, arclength: f64) -> Point {
         let n = self.n();
-        let mut eigenvalues: Vec<(f64, f64)> = s.eigenvalues.iter().map(|l| (l.re, l.im)).collect();
-        eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
-        let scale = 1.0
-            + eigenvalues
-                .iter()
-                .fold(0.0f64, |m, (re, im)| m.max(re.abs()).max(im.abs()));
-        let unstable = eigenvalues
-            .iter()
-            .filter(|(re, _)| *re > 1e-12 * scale)
-            .count();
+        let c = s.classification;
         Point {
             state: s.u.as_slice()[..n].to_vec(),
             parameter: s.u[n],
-            eigenvalues,
-            unstable,
-            stable: unstable == 0,
+            eigenvalues: sorted(&s.eigenvalues),
+            unstable: c.unstable,
+            neutral: c.neutral,
+            stability: c.stability,
+            stable: c.stability == Stability::Stable,
             arclength,
         }
     }
@@ -329,6 +402,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         observer: &mut dyn FnMut(&Point),
     ) -> Result<Branch, StartError> {
         let n = self.n();
+        options.check().map_err(StartError::Invalid)?;
         if x0.len() != n {
             return Err(StartError::Invalid(format!(
                 "the start has {} states, the field {n}",
@@ -392,71 +466,79 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             .initial_step
             .abs()
             .clamp(options.min_step, options.max_step);
+        let fail = |current: &Solved, reason: String| Termination::Failed {
+            parameter: current.u[n],
+            state: current.u.as_slice()[..n].to_vec(),
+            reason,
+            suggestion: "lower the minimum step, or start closer to the branch; a singular \
+                         point of the field may be here"
+                .into(),
+        };
         while branch.points.len() < options.max_points {
-            let next = match self.correct(&current.u, &current.tangent, ds, &options.newton) {
-                Ok((u, hu)) => self.solved(u, &current.tangent, Some(hu)).map_err(|m| {
-                    NewtonFailure::Evaluation {
-                        iteration: 0,
-                        message: m,
+            let next = self
+                .correct(&current.u, &current.tangent, ds, &options.newton)
+                .map_err(|e| e.to_string())
+                .and_then(|(u, hu)| self.solved(u, &current.tangent, Some(hu)))
+                .and_then(|next| {
+                    match step::refused(&current.u, &current.tangent, &next.u, &next.tangent, ds) {
+                        None => Ok(next),
+                        Some(reason) => Err(reason),
                     }
-                }),
-                Err(e) => Err(e),
+                });
+            // Past a bound, the last point is the one exactly on it.
+            let mu = next.as_ref().map_or(f64::NAN, |next| next.u[n]);
+            let bound = if mu >= options.max {
+                Some(options.max)
+            } else if mu <= options.min {
+                Some(options.min)
+            } else {
+                None
             };
-            let next = match next.map_err(|e| e.to_string()).and_then(|next| {
-                match step::refused(&current.u, &current.tangent, &next.u, &next.tangent, ds) {
-                    None => Ok(next),
-                    Some(reason) => Err(reason),
-                }
-            }) {
+            let next = match (next, bound) {
+                (Ok(_), Some(bound)) => self.end_at(&current, bound, options).ok_or_else(|| {
+                    format!("the point at the bound {bound} of the parameter did not converge")
+                }),
+                (next, _) => next,
+            };
+            let next = match next {
                 Ok(next) => next,
                 Err(reason) => {
                     ds *= 0.5;
                     if ds < options.min_step {
-                        branch.termination = Termination::Failed {
-                            parameter: current.u[n],
-                            state: current.u.as_slice()[..n].to_vec(),
-                            reason: format!("the step fell below the minimum {:.1e}: {reason}", options.min_step),
-                            suggestion: "lower min_step, or start closer to the branch; a singular point of the field may be here".into(),
-                        };
+                        branch.termination = fail(
+                            &current,
+                            format!(
+                                "the step fell below the minimum {:.1e}: {reason}",
+                                options.min_step
+                            ),
+                        );
                         break;
                     }
                     continue;
                 }
             };
-            // Stop exactly at a bound of the parameter (a step landing on it stops there too,
-            // rather than computing the same point again as the end point).
-            let mu = next.u[n];
-            if mu >= options.max || mu <= options.min {
-                let bound = if mu >= options.max {
-                    options.max
-                } else {
-                    options.min
-                };
-                if let Some(end) = self.end_at(&current, bound, options) {
-                    if options.detect_special_points {
-                        self.detect(&current, &end, &mut branch, arclength);
-                    }
-                    arclength += (&end.u - &current.u).norm();
-                    let p = self.point(&end, arclength);
-                    observer(&p);
-                    branch.special_points.push(SpecialPoint {
-                        kind: SpecialKind::EP,
-                        point: p.clone(),
-                        coefficient: None,
-                        criticality: None,
-                        tangent: end.tangent.as_slice().to_vec(),
-                    });
-                    branch.points.push(p);
-                }
-                branch.termination = Termination::Bound(bound);
-                break;
-            }
             if options.detect_special_points {
+                let found = branch.special_points.len();
                 self.detect(&current, &next, &mut branch, arclength);
+                self.account(&current, &next, found, &mut branch, arclength);
             }
             arclength += (&next.u - &current.u).norm();
             let p = self.point(&next, arclength);
             observer(&p);
+            if let Some(bound) = bound {
+                branch.special_points.push(SpecialPoint {
+                    kind: SpecialKind::EP,
+                    point: p.clone(),
+                    coefficient: None,
+                    coefficient_error: None,
+                    criticality: None,
+                    note: None,
+                    tangent: next.tangent.as_slice().to_vec(),
+                });
+                branch.points.push(p);
+                branch.termination = Termination::Bound(bound);
+                break;
+            }
             branch.points.push(p);
             current = next;
             ds = (ds * 1.3).min(options.max_step);
@@ -483,9 +565,108 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             return Err(StartError::NotIsolated {
                 from: first.parameter,
                 to: last.parameter,
+                null_space: crate::continuum::null_space(&current.jx),
+                states: self.field.state_names(),
             });
         }
         Ok(branch)
+    }
+
+    /// Checks that the special points located between `a` and `b` (those from index `found`
+    /// on) account for the change in the number of unstable eigenvalues: a fold or branch
+    /// point moves one eigenvalue across the axis, a Hopf point two. A change they leave
+    /// unexplained is located and reported: as a Krein collision (KC) where two pairs of
+    /// imaginary eigenvalues leave the axis together, otherwise as SC.
+    fn account(&self, a: &Solved, b: &Solved, found: usize, branch: &mut Branch, arclength: f64) {
+        let change = a
+            .classification
+            .unstable
+            .abs_diff(b.classification.unstable);
+        if change == 0 {
+            return;
+        }
+        let explained: usize = branch.special_points[found..]
+            .iter()
+            .map(|s| match s.kind {
+                SpecialKind::LP | SpecialKind::BP => 1,
+                SpecialKind::HB => 2,
+                _ => 0,
+            })
+            .sum();
+        if explained >= change && (explained - change).is_multiple_of(2) {
+            return;
+        }
+        // Bisect on the arclength for where the count leaves its value at `a`.
+        let s_b = a.tangent.dot(&(&b.u - &a.u));
+        let tight = NewtonOptions {
+            tolerance: 1e-14,
+            max_iterations: 20,
+        };
+        let solve = |s: f64| {
+            let (u, hu) = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
+            self.solved(u, &a.tangent, Some(hu)).ok()
+        };
+        let (mut lo, mut hi) = ((0.0, a.clone()), (s_b, b.clone()));
+        for _ in 0..48 {
+            let mid = 0.5 * (lo.0 + hi.0);
+            let Some(point) = solve(mid) else { break };
+            if point.classification.unstable == a.classification.unstable {
+                lo = (mid, point);
+            } else {
+                hi = (mid, point);
+            }
+            if (hi.0 - lo.0).abs() <= 1e-12 * (1.0 + s_b.abs()) {
+                break;
+            }
+        }
+        let (before, after) = (&lo.1, &hi.1);
+        let krein = is_krein_collision(before, after);
+        let kind = if krein {
+            SpecialKind::KC
+        } else {
+            SpecialKind::SC
+        };
+        let describe = |p: &Solved| {
+            format!(
+                "{} unstable at parameter {} (largest Re λ {:.3e})",
+                p.classification.unstable,
+                p.u[self.n()],
+                p.eigenvalues
+                    .iter()
+                    .map(|z| z.re)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            )
+        };
+        let note = if krein {
+            format!(
+                "two pairs of imaginary eigenvalues collide and leave the axis (flutter): {} \
+                 before, {} after",
+                describe(before),
+                describe(after)
+            )
+        } else {
+            format!(
+                "the number of unstable eigenvalues changes from {} to {} between parameter {} \
+                 and {}, and no fold, branch or Hopf point found there explains it ({} before, \
+                 {} after)",
+                a.classification.unstable,
+                b.classification.unstable,
+                a.u[self.n()],
+                b.u[self.n()],
+                describe(before),
+                describe(after)
+            )
+        };
+        let point = self.point(after, arclength + (&after.u - &a.u).norm());
+        branch.special_points.push(SpecialPoint {
+            kind,
+            point,
+            coefficient: None,
+            coefficient_error: None,
+            criticality: None,
+            note: Some(note),
+            tangent: after.tangent.as_slice().to_vec(),
+        });
     }
 
     /// Follows the branch that crosses the current one at the branch point `bp` (found by a
@@ -499,6 +680,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         observer: &mut dyn FnMut(&Point),
     ) -> Result<Branch, StartError> {
         let n = self.n();
+        options.check().map_err(StartError::Invalid)?;
         if bp.kind != SpecialKind::BP {
             return Err(StartError::Invalid(format!(
                 "branch switching needs a branch point, not {}",
@@ -519,7 +701,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         // right singular vectors of the two smallest singular values of Hu padded to square.
         let mut square = DMatrix::zeros(n + 1, n + 1);
         square.view_mut((0, 0), (n, n + 1)).copy_from(&hu);
-        let svd = square.svd(false, true);
+        let svd = eigen::svd(square).map_err(|e| StartError::Invalid(e.0))?;
         let v_t = svd
             .v_t
             .ok_or_else(|| StartError::Invalid("no SVD at the branch point".into()))?;
@@ -606,45 +788,23 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 continue; // a neutral saddle: real eigenvalues ±κ, not a bifurcation
             }
             let point = self.point(&located, arclength + (&located.u - &a.u).norm());
-            let (coefficient, criticality) = match kind {
+            let parameters = self.params_at(point.parameter);
+            let (x, jx) = (&point.state, &located.jx);
+            let (estimate, criticality): (Option<Estimate>, Option<String>) = match kind {
                 SpecialKind::LP => (
-                    normal_forms::fold(
-                        self.field,
-                        &point.state,
-                        &self.params_at(point.parameter),
-                        &located.jx,
-                    )
-                    .ok(),
+                    normal_forms::fold(self.field, x, &parameters, jx).ok(),
                     None,
                 ),
-                SpecialKind::BP => match normal_forms::pitchfork(
-                    self.field,
-                    &point.state,
-                    &self.params_at(point.parameter),
-                    &located.jx,
-                ) {
-                    Ok((c, crit)) => (Some(c), crit),
+                SpecialKind::BP => match normal_forms::pitchfork(self.field, x, &parameters, jx) {
+                    Ok((c, kind)) => (Some(c), Some(kind)),
                     Err(_) => (None, None),
                 },
-                SpecialKind::HB => match hopf_frequency(&located.eigenvalues).map(|omega| {
-                    normal_forms::hopf(
-                        self.field,
-                        &point.state,
-                        &self.params_at(point.parameter),
-                        &located.jx,
-                        omega,
-                    )
-                }) {
+                SpecialKind::HB => match hopf_frequency(&located.eigenvalues)
+                    .map(|omega| normal_forms::hopf(self.field, x, &parameters, jx, omega))
+                {
                     Some(Ok(l1)) => (
                         Some(l1),
-                        Some(
-                            if l1 < 0.0 {
-                                "supercritical"
-                            } else {
-                                "subcritical"
-                            }
-                            .to_string(),
-                        ),
+                        Some(l1.sign_name("supercritical", "subcritical").to_string()),
                     ),
                     _ => (None, None),
                 },
@@ -653,8 +813,10 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             branch.special_points.push(SpecialPoint {
                 kind,
                 point,
-                coefficient,
+                coefficient: estimate.map(|e| e.value),
+                coefficient_error: estimate.map(|e| e.error),
                 criticality,
+                note: None,
                 tangent: located.tangent.as_slice().to_vec(),
             });
         }
@@ -676,6 +838,13 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
     }
 }
 
+/// Eigenvalues as (re, im), by decreasing real part (then imaginary part).
+pub(crate) fn sorted(eigenvalues: &[Complex<f64>]) -> Vec<(f64, f64)> {
+    let mut sorted: Vec<(f64, f64)> = eigenvalues.iter().map(|l| (l.re, l.im)).collect();
+    sorted.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
+    sorted
+}
+
 /// The frequency ω > 0 of the pair nearest the imaginary axis.
 fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
     eigenvalues
@@ -683,6 +852,34 @@ fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
         .filter(|l| l.im > 0.0)
         .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
         .map(|l| l.im)
+}
+
+/// Whether the change from `before` to `after` is two pairs of imaginary eigenvalues leaving
+/// the axis together: the eigenvalues that become unstable are complex, and before there were
+/// at least two pairs on the axis, the nearest two of them close to each other.
+fn is_krein_collision(before: &Solved, after: &Solved) -> bool {
+    let band = |s: &Solved| crate::stability::NEUTRAL_TOLERANCE * (1.0 + s.jx.norm());
+    let leaving: Vec<&Complex<f64>> = after
+        .eigenvalues
+        .iter()
+        .filter(|z| z.re > band(after))
+        .collect();
+    if leaving.is_empty() || leaving.iter().any(|z| z.im.abs() <= band(after)) {
+        return false;
+    }
+    let mut on_axis: Vec<f64> = before
+        .eigenvalues
+        .iter()
+        .filter(|z| z.re.abs() <= band(before).max(1e-7 * (1.0 + z.norm())) && z.im > 0.0)
+        .map(|z| z.im)
+        .collect();
+    on_axis.sort_by(f64::total_cmp);
+    let frequency = leaving[0].im.abs();
+    on_axis.windows(2).any(|w| {
+        let gap = w[1] - w[0];
+        gap <= 1e-3 * (1.0 + frequency)
+            && (0.5 * (w[0] + w[1]) - frequency).abs() <= 1e-2 * (1.0 + frequency)
+    })
 }
 
 /// Whether the eigenvalues contain a purely imaginary pair ±iω, ω > 0 (to rounding).

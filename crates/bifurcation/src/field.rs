@@ -16,8 +16,9 @@ impl fmt::Display for FieldError {
 impl std::error::Error for FieldError {}
 
 /// A smooth vector field ẋ = f(x, p) in `dim()` states and `parameter_names().len()`
-/// parameters, with exact first derivatives. Second derivatives default to central
-/// differences of the Jacobian; override them where they are known.
+/// parameters, with exact first derivatives. Second and third derivatives default to central
+/// differences of the Jacobian; override them where they are known (and say so with
+/// [`VectorField::exact_higher_derivatives`]).
 pub trait VectorField {
     /// Number of states.
     fn dim(&self) -> usize;
@@ -63,8 +64,15 @@ pub trait VectorField {
         self.parameter_jacobian(x, p, jp)
     }
 
+    /// Whether [`VectorField::hessian_product`] and [`VectorField::third_derivative`] are
+    /// exact: fields that override both with exact forms say so, and the error estimates of
+    /// their normal-form coefficients are then those of rounding alone.
+    fn exact_higher_derivatives(&self) -> bool {
+        false
+    }
+
     /// The second derivative B(u, v) = Σ ∂²f/∂xⱼ∂xₖ uⱼ vₖ; by default a central difference of
-    /// the Jacobian along u applied to v (error O(h²) with h scaled to x).
+    /// the Jacobian along u applied to v ([`hessian_by_differences`], error O(h²)).
     fn hessian_product(
         &self,
         x: &[f64],
@@ -72,25 +80,11 @@ pub trait VectorField {
         u: &[f64],
         v: &[f64],
     ) -> Result<DVector<f64>, FieldError> {
-        let n = self.dim();
-        let norm = u.iter().map(|a| a * a).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            return Ok(DVector::zeros(n));
-        }
-        let scale = 1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-        let h = 1e-4 * scale / norm;
-        let mut jp = DMatrix::zeros(n, n);
-        let mut jm = DMatrix::zeros(n, n);
-        let mut out = vec![0.0; n];
-        let xp: Vec<f64> = x.iter().zip(u).map(|(a, b)| a + h * b).collect();
-        let xm: Vec<f64> = x.iter().zip(u).map(|(a, b)| a - h * b).collect();
-        self.jacobian(&xp, p, &mut out, &mut jp)?;
-        self.jacobian(&xm, p, &mut out, &mut jm)?;
-        Ok((jp - jm) * DVector::from_column_slice(v) / (2.0 * h))
+        hessian_by_differences(self, x, p, u, v, 1.0)
     }
 
     /// The third derivative C(u, v, w) = Σ ∂³f/∂xⱼ∂xₖ∂xₗ uⱼ vₖ wₗ; by default a central
-    /// difference of [`VectorField::hessian_product`] along u.
+    /// difference of [`VectorField::hessian_product`] along u ([`third_by_differences`]).
     fn third_derivative(
         &self,
         x: &[f64],
@@ -103,12 +97,72 @@ pub trait VectorField {
         if norm == 0.0 {
             return Ok(DVector::zeros(self.dim()));
         }
-        let scale = 1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-        let h = 1e-3 * scale / norm;
-        let xp: Vec<f64> = x.iter().zip(u).map(|(a, b)| a + h * b).collect();
-        let xm: Vec<f64> = x.iter().zip(u).map(|(a, b)| a - h * b).collect();
+        let h = THIRD_STEP * step_scale(x) / norm;
+        let (xp, xm) = shifted(x, u, h);
         let bp = self.hessian_product(&xp, p, v, w)?;
         let bm = self.hessian_product(&xm, p, v, w)?;
         Ok((bp - bm) / (2.0 * h))
     }
+}
+
+/// The relative step of the Jacobian difference behind B, and of the difference of B behind C.
+const HESSIAN_STEP: f64 = 1e-4;
+const THIRD_STEP: f64 = 1e-3;
+
+fn step_scale(x: &[f64]) -> f64 {
+    1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))
+}
+
+fn shifted(x: &[f64], u: &[f64], h: f64) -> (Vec<f64>, Vec<f64>) {
+    (
+        x.iter().zip(u).map(|(a, b)| a + h * b).collect(),
+        x.iter().zip(u).map(|(a, b)| a - h * b).collect(),
+    )
+}
+
+/// B(u, v) by a central difference of the exact Jacobian along u, with the default step times
+/// `factor` (two steps give an estimate of the difference's error).
+pub fn hessian_by_differences<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    u: &[f64],
+    v: &[f64],
+    factor: f64,
+) -> Result<DVector<f64>, FieldError> {
+    let n = field.dim();
+    let norm = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return Ok(DVector::zeros(n));
+    }
+    let h = factor * HESSIAN_STEP * step_scale(x) / norm;
+    let mut jp = DMatrix::zeros(n, n);
+    let mut jm = DMatrix::zeros(n, n);
+    let mut out = vec![0.0; n];
+    let (xp, xm) = shifted(x, u, h);
+    field.jacobian(&xp, p, &mut out, &mut jp)?;
+    field.jacobian(&xm, p, &mut out, &mut jm)?;
+    Ok((jp - jm) * DVector::from_column_slice(v) / (2.0 * h))
+}
+
+/// C(u, v, w) by a central difference along u of [`hessian_by_differences`], both steps times
+/// `factor`.
+pub fn third_by_differences<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    u: &[f64],
+    v: &[f64],
+    w: &[f64],
+    factor: f64,
+) -> Result<DVector<f64>, FieldError> {
+    let norm = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return Ok(DVector::zeros(field.dim()));
+    }
+    let h = factor * THIRD_STEP * step_scale(x) / norm;
+    let (xp, xm) = shifted(x, u, h);
+    let bp = hessian_by_differences(field, &xp, p, v, w, factor)?;
+    let bm = hessian_by_differences(field, &xm, p, v, w, factor)?;
+    Ok((bp - bm) / (2.0 * h))
 }

@@ -6,20 +6,26 @@
 //! ([`ContinuationOptions`]) and the result ([`Branch`]) are separate values; a run reports
 //! each point to an observer as it is computed, so callers can stream and show progress.
 
+pub mod continuum;
 pub mod curves;
+pub mod eigen;
 pub mod equilibria;
 pub mod field;
 pub mod newton;
 pub mod normal_forms;
 pub mod roots;
+pub mod stability;
 mod step;
 
 pub use curves::{
     Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,
 };
+pub use eigen::{EigenError, Spectrum, eigenvalues};
 pub use equilibria::{
     Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
     StartError, Termination,
 };
 pub use field::{FieldError, VectorField};
 pub use newton::{NewtonFailure, NewtonOptions};
+pub use normal_forms::Estimate;
+pub use stability::{Classification, NEUTRAL_TOLERANCE, Stability};

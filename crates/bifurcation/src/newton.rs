@@ -25,8 +25,12 @@ impl Default for NewtonOptions {
 /// Why Newton's method stopped without converging.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub enum NewtonFailure {
-    /// The Jacobian was singular at iteration `iteration`.
-    SingularJacobian { iteration: usize },
+    /// The Jacobian was singular at iteration `iteration`; `null_space` spans its null
+    /// vectors there (see [`crate::continuum`]).
+    SingularJacobian {
+        iteration: usize,
+        null_space: Vec<Vec<f64>>,
+    },
     /// The residual or the Jacobian could not be evaluated (NaN, a model error).
     Evaluation { iteration: usize, message: String },
     /// No convergence within the iteration limit; the last residual norm.
@@ -36,7 +40,7 @@ pub enum NewtonFailure {
 impl fmt::Display for NewtonFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            NewtonFailure::SingularJacobian { iteration } => {
+            NewtonFailure::SingularJacobian { iteration, .. } => {
                 write!(f, "the Jacobian is singular (Newton iteration {iteration})")
             }
             NewtonFailure::Evaluation { iteration, message } => {
@@ -111,7 +115,10 @@ where
                     factorization,
                 });
             }
-            return Err(NewtonFailure::SingularJacobian { iteration });
+            return Err(NewtonFailure::SingularJacobian {
+                iteration,
+                null_space: crate::continuum::null_space(&jac),
+            });
         };
         factorization = Some(lu);
         let mut lambda = 1.0;
@@ -188,7 +195,13 @@ mod tests {
             &NewtonOptions::default(),
         )
         .unwrap_err();
-        assert_eq!(failure, NewtonFailure::SingularJacobian { iteration: 1 });
+        assert_eq!(
+            failure,
+            NewtonFailure::SingularJacobian {
+                iteration: 1,
+                null_space: vec![vec![1.0]]
+            }
+        );
     }
 
     #[test]

@@ -165,6 +165,7 @@ fn bogdanov_takens_on_the_fold_and_the_hopf_curve() {
                 .find(|(n, _)| n == name)
                 .unwrap_or_else(|| panic!("no {name}"))
                 .1
+                .value
         };
         let (a, b) = (coefficient("a"), coefficient("b"));
         eprintln!(

@@ -621,7 +621,13 @@ fn cusp_fold_curve() {
     assert!(b1.abs() <= 1e-10 && b2.abs() <= 1e-8, "{cp:?}");
     assert!(cp.point.state[0].abs() <= 1e-8, "{cp:?}");
     // The cusp coefficient c = ⅙⟨p, C(q, q, q)⟩ = −1.
-    let c = cp.coefficients.iter().find(|(n, _)| n == "c").expect("c").1;
+    let c = cp
+        .coefficients
+        .iter()
+        .find(|(n, _)| n == "c")
+        .expect("c")
+        .1
+        .value;
     assert!((c + 1.0).abs() <= 1e-8, "c = {c}");
 }
 

@@ -2,7 +2,9 @@
 //! that job files, `reproduce` and the fuzz targets run the same code as the binary.
 
 pub mod assignments;
+pub mod budget;
 pub mod commands;
+pub mod files;
 pub mod output;
 pub mod plot;
 
@@ -93,12 +95,18 @@ pub enum Command {
     Reproduce(commands::reproduce::Args),
 }
 
-/// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), and what
-/// was computed before it (printed to standard output, so that partial results are not lost).
+/// A failure to report: the message, the exit code (2 for bad input, 1 otherwise), the option
+/// at fault (for the locations of job files), and whether the outputs hold what was computed
+/// before it (marked partial), to be kept.
+#[derive(Debug)]
 pub struct Failure {
     pub message: String,
     pub code: u8,
-    pub partial: String,
+    /// The option or argument at fault, as written on the command line (`--set`, `--vary`,
+    /// `MODEL`).
+    pub option: Option<String>,
+    /// The outputs are written and marked partial: commit them.
+    pub partial: bool,
 }
 
 impl Failure {
@@ -107,7 +115,8 @@ impl Failure {
         Failure {
             message: message.to_string(),
             code: 2,
-            partial: String::new(),
+            option: None,
+            partial: false,
         }
     }
 
@@ -116,8 +125,47 @@ impl Failure {
         Failure {
             message: message.to_string(),
             code: 1,
-            partial: String::new(),
+            option: None,
+            partial: false,
         }
+    }
+
+    /// The same failure, blamed on `option`.
+    pub fn at(mut self, option: &str) -> Failure {
+        self.option = Some(option.to_string());
+        self
+    }
+
+    /// The same failure, with the outputs written (marked partial) to be kept.
+    pub fn with_partial_outputs(mut self) -> Failure {
+        self.partial = true;
+        self
+    }
+
+    /// Standard output was closed by its reader (`slosh ... | head`): not an error of ours,
+    /// but nothing more can be shown.
+    pub fn closed_pipe() -> Failure {
+        Failure {
+            message: String::new(),
+            code: 0,
+            option: None,
+            partial: false,
+        }
+    }
+}
+
+/// Where a command writes: its staged files, and standard output.
+pub struct Io<'a> {
+    pub files: &'a mut files::Files,
+    pub stdout: &'a mut dyn std::io::Write,
+}
+
+/// The failure for an error writing standard output.
+pub fn stdout_failure(e: std::io::Error) -> Failure {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Failure::closed_pipe()
+    } else {
+        Failure::runtime(format!("cannot write to standard output: {e}"))
     }
 }
 
@@ -126,22 +174,63 @@ pub fn parse_from(argv: &[String]) -> Result<Cli, clap::Error> {
     Cli::try_parse_from(argv)
 }
 
-/// Runs one command: the text for standard output, or what went wrong.
-pub fn execute(command: Command) -> Result<String, Failure> {
+/// Checks everything about a command that can be known before it runs — names, values,
+/// ranges, output paths (staged into `files`, which the caller then drops) — without
+/// computing.
+pub fn check(command: &Command, files: &mut files::Files) -> Result<(), Failure> {
     match command {
-        Command::Models(args) => commands::models::run(&args),
-        Command::Model(args) => commands::model::run(&args),
-        Command::Eval(args) => commands::eval::run(&args),
-        Command::Continue(args) => commands::continuation::run(&args),
-        Command::Boundary(args) => commands::boundary::run(&args),
-        Command::Simulate(args) => commands::simulate::run(&args),
-        Command::Trim(args) => commands::linear::run_trim(&args),
-        Command::Linearize(args) => commands::linear::run_linearize(&args),
-        Command::Tf(args) => commands::linear::run_tf(&args),
-        Command::Rootlocus(args) => commands::linear::run_rootlocus(&args),
-        Command::Sweep(args) => commands::sweep::run(&args),
-        Command::SweepMerge(args) => commands::sweep::merge(&args),
-        Command::Run(args) => commands::run::run(&args),
-        Command::Reproduce(args) => commands::reproduce::run(&args),
+        Command::Models(_) | Command::Model(_) => Ok(()),
+        Command::Eval(args) => commands::eval::plan(args).map(drop),
+        Command::Continue(args) => commands::continuation::plan(args, files).map(drop),
+        Command::Boundary(args) => commands::boundary::plan(args, files).map(drop),
+        Command::Simulate(args) => commands::simulate::plan(args, files).map(drop),
+        Command::Trim(args) => commands::linear::plan_trim(args, files).map(drop),
+        Command::Linearize(args) => commands::linear::plan_linearize(args, files).map(drop),
+        Command::Tf(args) => commands::linear::plan_tf(args, files).map(drop),
+        Command::Rootlocus(args) => commands::linear::plan_rootlocus(args, files).map(drop),
+        Command::Sweep(args) => commands::sweep::plan(args, files).map(drop),
+        Command::SweepMerge(args) => commands::sweep::plan_merge(args, files).map(drop),
+        Command::Run(args) => commands::run::plan(args).map(drop),
+        Command::Reproduce(_) => Ok(()),
     }
+}
+
+/// Runs one command, writing to `io`. Its staged files are committed by the caller.
+pub fn execute(command: &Command, io: &mut Io) -> Result<(), Failure> {
+    match command {
+        Command::Models(args) => commands::models::run(args, io),
+        Command::Model(args) => commands::model::run(args, io),
+        Command::Eval(args) => commands::eval::run(args, io),
+        Command::Continue(args) => commands::continuation::run(args, io),
+        Command::Boundary(args) => commands::boundary::run(args, io),
+        Command::Simulate(args) => commands::simulate::run(args, io),
+        Command::Trim(args) => commands::linear::run_trim(args, io),
+        Command::Linearize(args) => commands::linear::run_linearize(args, io),
+        Command::Tf(args) => commands::linear::run_tf(args, io),
+        Command::Rootlocus(args) => commands::linear::run_rootlocus(args, io),
+        Command::Sweep(args) => commands::sweep::run(args, io),
+        Command::SweepMerge(args) => commands::sweep::merge(args, io),
+        Command::Run(args) => commands::run::run(args, io),
+        Command::Reproduce(args) => commands::reproduce::run(args, io),
+    }
+}
+
+/// Runs one command with its files committed (also when it failed but kept partial
+/// outputs), returning what it printed: for tests and fuzzing, as the binary would.
+pub fn execute_to_string(command: &Command) -> Result<String, Failure> {
+    let mut files = files::Files::new();
+    let mut printed = Vec::new();
+    let result = execute(
+        command,
+        &mut Io {
+            files: &mut files,
+            stdout: &mut printed,
+        },
+    );
+    match &result {
+        Ok(()) => files.commit()?,
+        Err(f) if f.partial => files.commit()?,
+        Err(_) => {}
+    }
+    result.map(|()| String::from_utf8_lossy(&printed).into_owned())
 }

@@ -63,6 +63,48 @@ pub fn table(rows: &[Vec<String>]) -> String {
     out
 }
 
+/// Writes rows, the header first, as CSV or as aligned columns, without holding them all:
+/// `rows` is called once for CSV, and twice for a table (for the widths, then the text).
+pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
+    out: &mut dyn std::io::Write,
+    format: Format,
+    header: &[String],
+    rows: impl Fn() -> I,
+) -> std::io::Result<()> {
+    if format == Format::Csv {
+        out.write_all(csv(&[header.to_vec()]).as_bytes())?;
+        for row in rows() {
+            out.write_all(csv(&[row]).as_bytes())?;
+        }
+        return Ok(());
+    }
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for row in rows() {
+        for (c, cell) in row.iter().enumerate() {
+            let w = cell.chars().count();
+            match widths.get_mut(c) {
+                Some(width) => *width = (*width).max(w),
+                None => widths.push(w),
+            }
+        }
+    }
+    let line = |row: &[String]| {
+        let cells: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(|(c, s)| format!("{s:<width$}", width = widths[c]))
+            .collect();
+        let mut text = cells.join("  ").trim_end().to_string();
+        text.push('\n');
+        text
+    };
+    out.write_all(line(header).as_bytes())?;
+    for row in rows() {
+        out.write_all(line(&row).as_bytes())?;
+    }
+    Ok(())
+}
+
 /// Renders rows as CSV, quoting cells that need it.
 pub fn csv(rows: &[Vec<String>]) -> String {
     let mut out = String::new();
@@ -90,17 +132,76 @@ pub fn json(value: &serde_json::Value) -> String {
     s
 }
 
-/// The text for standard output, or written to `out` (then nothing is printed).
-pub fn deliver(text: String, out: Option<&std::path::Path>) -> Result<String, crate::Failure> {
-    match out {
-        Some(path) => {
-            std::fs::write(path, &text).map_err(|e| {
-                crate::Failure::input(format!("cannot write {}: {e}", path.display()))
-            })?;
-            Ok(String::new())
+/// Where a command's text goes: its staged `--out` file, or standard output.
+pub enum Destination<'a> {
+    File(crate::files::TargetWriter<'a>),
+    Stdout(&'a mut dyn std::io::Write),
+}
+
+impl Destination<'_> {
+    /// The failure to report for a write error here.
+    pub fn failure(&self, e: std::io::Error) -> crate::Failure {
+        match self {
+            Destination::File(w) => w.failure(e),
+            Destination::Stdout(_) => crate::stdout_failure(e),
         }
-        None => Ok(text),
     }
+
+    /// Writes all of `text`.
+    pub fn text(&mut self, text: &str) -> Result<(), crate::Failure> {
+        std::io::Write::write_all(self, text.as_bytes()).map_err(|e| self.failure(e))
+    }
+}
+
+impl std::io::Write for Destination<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Destination::File(w) => w.write(bytes),
+            Destination::Stdout(w) => w.write(bytes),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Destination::File(w) => w.flush(),
+            Destination::Stdout(w) => w.flush(),
+        }
+    }
+}
+
+impl crate::Io<'_> {
+    /// The destination of the text: the staged file `out`, or standard output.
+    pub fn destination(&mut self, out: Option<crate::files::FileId>) -> Destination<'_> {
+        match out {
+            Some(id) => Destination::File(self.files.writer(id)),
+            None => Destination::Stdout(&mut *self.stdout),
+        }
+    }
+
+    /// Writes `text` to the staged file `out`, or to standard output.
+    pub fn emit(
+        &mut self,
+        out: Option<crate::files::FileId>,
+        text: &str,
+    ) -> Result<(), crate::Failure> {
+        self.destination(out).text(text)
+    }
+}
+
+/// Stages `--out FILE` if given.
+pub fn stage_out(
+    files: &mut crate::files::Files,
+    out: &Option<std::path::PathBuf>,
+) -> Result<Option<crate::files::FileId>, crate::Failure> {
+    out.as_ref()
+        .map(|path| files.stage(path, "--out"))
+        .transpose()
+}
+
+/// The line that marks an incomplete result at the end of CSV and table output (a comment
+/// for CSV readers: `pandas.read_csv(..., comment="#")`).
+pub fn partial_line(reason: &str) -> String {
+    format!("# partial: {}\n", reason.replace('\n', " "))
 }
 
 /// Rows as CSV, or as aligned columns for any other format.

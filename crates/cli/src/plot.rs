@@ -1,14 +1,15 @@
 //! Figures as SVG or PNG (plotters, pure Rust): line plots with markers and notes, and heat maps.
 //!
-//! A command builds a [`Figure`] or a [`HeatMap`] from its results and [`save`]s it; the file
-//! name's extension chooses the format.
+//! A command builds a [`Figure`] or a [`HeatMap`] from its results and [`render`]s it into
+//! its staged files; the file name's extension chooses the format.
 
 use crate::Failure;
+use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// A line plot: curves (solid or dashed), labelled markers and free-standing notes.
+/// A line plot: curves (solid, dashed or dotted), labelled markers and free-standing notes.
 #[derive(Default)]
 pub struct Figure {
     pub title: String,
@@ -24,7 +25,7 @@ pub struct Figure {
 /// runs of a branch), and only the first labelled one enters the legend.
 pub struct Curve {
     pub points: Vec<(f64, f64)>,
-    pub dashed: bool,
+    pub line: Line,
     pub colour: usize,
     pub label: Option<String>,
 }
@@ -34,6 +35,26 @@ pub struct Marker {
     pub at: (f64, f64),
     pub label: String,
     pub shape: Shape,
+}
+
+/// How a curve is drawn: on branches, solid where stable, dashed where unstable and dotted
+/// where neutral (eigenvalues on the imaginary axis).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Line {
+    Solid,
+    Dashed,
+    Dotted,
+}
+
+impl Line {
+    /// The line of a run of points of this stability.
+    pub fn of(stability: bifurcation::Stability) -> Line {
+        match stability {
+            bifurcation::Stability::Stable => Line::Solid,
+            bifurcation::Stability::Unstable => Line::Dashed,
+            bifurcation::Stability::Neutral => Line::Dotted,
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -81,29 +102,71 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-/// Writes `plot` to `path`: SVG for `.svg`, PNG for `.png`.
-pub fn save(plot: &Plot, path: &Path) -> Result<(), Failure> {
-    register_font();
+/// The file formats of figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFormat {
+    Svg,
+    Png,
+}
+
+/// The format a figure's file name asks for: `.svg` or `.png`, or an error naming it.
+pub fn image_format(path: &Path) -> Result<ImageFormat, Failure> {
     let extension = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let result = match extension.as_deref() {
-        Some("svg") => draw(SVGBackend::new(path, SIZE).into_drawing_area(), plot),
-        Some("png") => draw(BitMapBackend::new(path, SIZE).into_drawing_area(), plot),
-        _ => {
-            return Err(Failure::input(format!(
-                "--plot {}: the file name must end in .svg or .png",
-                path.display()
-            )));
-        }
-    };
-    result.map_err(|e| Failure::runtime(format!("cannot draw {}: {e}", path.display())))
+    match extension.as_deref() {
+        Some("svg") => Ok(ImageFormat::Svg),
+        Some("png") => Ok(ImageFormat::Png),
+        _ => Err(Failure::input(format!(
+            "--plot {}: the file name must end in .svg or .png",
+            path.display()
+        ))
+        .at("--plot")),
+    }
 }
 
-/// Writes `plot` to every path of `paths`.
-pub fn save_all(plot: &Plot, paths: &[std::path::PathBuf]) -> Result<(), Failure> {
-    paths.iter().try_for_each(|path| save(plot, path))
+/// `plot` as the bytes of an SVG or PNG file.
+pub fn render(plot: &Plot, format: ImageFormat) -> Result<Vec<u8>, String> {
+    register_font();
+    match format {
+        ImageFormat::Svg => {
+            let mut text = String::new();
+            draw(
+                SVGBackend::with_string(&mut text, SIZE).into_drawing_area(),
+                plot,
+            )?;
+            Ok(text.into_bytes())
+        }
+        ImageFormat::Png => {
+            let (width, height) = SIZE;
+            let mut pixels = vec![0u8; width as usize * height as usize * 3];
+            draw(
+                BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area(),
+                plot,
+            )?;
+            let mut bytes = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut bytes)
+                .write_image(&pixels, width, height, image::ColorType::Rgb8)
+                .map_err(|e| e.to_string())?;
+            Ok(bytes)
+        }
+    }
+}
+
+/// Draws `plot` into each staged figure file.
+pub fn save_all(
+    plot: &Plot,
+    files: &mut crate::files::Files,
+    staged: &[(crate::files::FileId, ImageFormat)],
+) -> Result<(), Failure> {
+    for &(id, format) in staged {
+        let bytes = render(plot, format).map_err(|e| {
+            Failure::runtime(format!("cannot draw {}: {e}", files.target(id).display()))
+        })?;
+        files.write(id, &bytes)?;
+    }
+    Ok(())
 }
 
 /// The text of a figure must not depend on the fonts of the machine: the project ships one.
@@ -188,10 +251,10 @@ fn draw_lines<DB: DrawingBackend>(
             .iter()
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite());
-        let drawn = if curve.dashed {
-            chart.draw_series(DashedLineSeries::new(points, 8, 5, style))?
-        } else {
-            chart.draw_series(LineSeries::new(points, style))?
+        let drawn = match curve.line {
+            Line::Dashed => chart.draw_series(DashedLineSeries::new(points, 8, 5, style))?,
+            Line::Dotted => chart.draw_series(DashedLineSeries::new(points, 2, 4, style))?,
+            Line::Solid => chart.draw_series(LineSeries::new(points, style))?,
         };
         if let Some(label) = &curve.label
             && in_legend.insert(curve.colour)
@@ -406,17 +469,19 @@ pub fn widest_state<'a>(ny: usize, states: impl Iterator<Item = &'a [f64]> + Clo
         .unwrap_or(0)
 }
 
-/// Splits a sequence of points into runs of equal `stable` flag, as solid (stable) and dashed
-/// (unstable) curves; neighbouring runs share their end point so the line is unbroken.
+/// Splits a sequence of points into runs of equal stability, as solid (stable), dashed
+/// (unstable) and dotted (neutral) curves; neighbouring runs share their end point so the
+/// line is unbroken.
 pub fn stability_runs(
-    points: &[((f64, f64), bool)],
+    points: &[((f64, f64), bifurcation::Stability)],
     colour: usize,
     label: Option<String>,
 ) -> Vec<Curve> {
     let mut curves: Vec<Curve> = Vec::new();
-    for (k, &(p, stable)) in points.iter().enumerate() {
+    for (k, &(p, stability)) in points.iter().enumerate() {
+        let line = Line::of(stability);
         match curves.last_mut() {
-            Some(c) if c.dashed != stable => c.points.push(p),
+            Some(c) if c.line == line => c.points.push(p),
             _ => {
                 let mut start = Vec::new();
                 if k > 0 {
@@ -425,7 +490,7 @@ pub fn stability_runs(
                 start.push(p);
                 curves.push(Curve {
                     points: start,
-                    dashed: !stable,
+                    line,
                     colour,
                     label: label.clone(),
                 });
@@ -452,16 +517,26 @@ mod tests {
 
     #[test]
     fn stability_runs_share_their_ends() {
+        use bifurcation::Stability::{Neutral, Stable, Unstable};
         let points = [
-            ((0.0, 0.0), true),
-            ((1.0, 0.0), true),
-            ((2.0, 0.0), false),
-            ((3.0, 0.0), false),
-            ((4.0, 0.0), true),
+            ((0.0, 0.0), Stable),
+            ((1.0, 0.0), Stable),
+            ((2.0, 0.0), Unstable),
+            ((3.0, 0.0), Unstable),
+            ((4.0, 0.0), Stable),
+            ((5.0, 0.0), Neutral),
         ];
         let runs = stability_runs(&points, 0, None);
-        let shape: Vec<(bool, usize)> = runs.iter().map(|c| (c.dashed, c.points.len())).collect();
-        assert_eq!(shape, vec![(false, 2), (true, 3), (false, 2)]);
+        let shape: Vec<(Line, usize)> = runs.iter().map(|c| (c.line, c.points.len())).collect();
+        assert_eq!(
+            shape,
+            vec![
+                (Line::Solid, 2),
+                (Line::Dashed, 3),
+                (Line::Solid, 2),
+                (Line::Dotted, 2)
+            ]
+        );
         assert_eq!(runs[1].points[0], (1.0, 0.0));
     }
 }

@@ -318,7 +318,9 @@ fn boundary_traces_the_papers_stability_boundaries_on_s_equal_zero() {
                 .map(|e| e[0].as_f64().unwrap().hypot(e[1].as_f64().unwrap()))
                 .fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-8, "no zero eigenvalue: {pt}");
-            assert_eq!(pt["stable"], true, "{pt}");
+            // A zero eigenvalue and the rest stable: neutral, never stable.
+            assert_eq!(pt["stability"], "neutral", "{pt}");
+            assert_eq!(pt["unstable"], 0, "{pt}");
             let q = &pt["params"];
             let (eps, beta, kbar, lambda) = (
                 q["eps"].as_f64().unwrap(),
@@ -688,11 +690,16 @@ fn sweep_shards_merge_into_the_whole_sweep() {
     };
     assert!(shapes(&whole_svg).matches("<rect").count() > 17);
     assert_eq!(shapes(&merged_svg), shapes(&whole_svg));
-    assert_eq!(merged.lines().count(), 1 + 23 * 17);
+    // The provenance lines, the columns, the rows and the trailer.
+    assert_eq!(merged.lines().count(), 8 + 1 + 23 * 17 + 1);
+    assert_eq!(
+        merged.lines().filter(|l| !l.starts_with('#')).count(),
+        1 + 23 * 17
+    );
     fails_with(
         &["sweep-merge", &parts[0], &parts[2]],
         2,
-        "index 130 is missing",
+        "slice 1/3 is missing",
     );
     fails_with(
         &["sweep", "slosh_vehicle", "--grid", "eps=0:1.2:10"],
@@ -799,7 +806,7 @@ fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
             "1e-3",
         ],
         2,
-        "more than 1e8",
+        "of memory, more than half",
     );
     fails_with(
         &[

@@ -273,7 +273,7 @@ fn a_malformed_job_is_reported_at_its_line_and_column() {
     let e = job_error(&format!("{header}fromm = 0.1\n"));
     assert!(e.contains("job.toml:8:1"), "{e}");
     assert!(
-        e.contains("unexpected argument 'fromm'") && e.contains("'from'"),
+        e.contains("has no option `fromm`") && e.contains("did you mean `from`"),
         "{e}"
     );
     // A value the option cannot take.
@@ -315,10 +315,10 @@ fn a_malformed_job_is_reported_at_its_line_and_column() {
     );
     let e = job_error("[[study]]\ncommand = \"trim\"\n");
     assert!(e.contains("names no model"), "{e}");
-    // A parameter outside its range: the study is named where it is written.
+    // A parameter outside its range: reported at the key that sets it.
     let e = job_error(&format!("{header}set = {{ eps = 1.5 }}\n"));
     assert!(
-        e.contains("job.toml:3:") && e.contains("study `continue-1`") && e.contains("eps"),
+        e.contains("job.toml:8:1") && e.contains("study `continue-1`") && e.contains("eps"),
         "{e}"
     );
 }

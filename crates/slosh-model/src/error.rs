@@ -9,6 +9,8 @@ pub enum EvalError {
     SingularMass,
     /// The result contains NaN or infinity.
     NonFinite,
+    /// No eigenvalues could be computed (both solvers failed, or the matrix is not finite).
+    Eigenvalues(String),
     /// A vector has the wrong length.
     Dimension {
         what: &'static str,
@@ -27,6 +29,7 @@ impl fmt::Display for EvalError {
             EvalError::NonFinite => {
                 write!(f, "the equations evaluate to NaN or infinity at this point")
             }
+            EvalError::Eigenvalues(message) => write!(f, "no eigenvalues: {message}"),
             EvalError::Dimension {
                 what,
                 expected,

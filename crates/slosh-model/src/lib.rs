@@ -5,6 +5,7 @@
 //! parameterization) and `NAME.VARIANT` for the others. [`models`] lists them all and
 //! [`find`] looks one up by name; dropping a new spec in `models/` adds it with no Rust edit.
 
+pub mod continuum;
 pub mod error;
 pub mod field;
 pub mod linear;

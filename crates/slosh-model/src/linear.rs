@@ -9,7 +9,13 @@
 
 use crate::EvalError;
 use crate::model::Model;
+use bifurcation::{Classification, eigenvalues};
 use nalgebra::{Complex, DMatrix};
+
+/// The eigenvalues of a matrix, or the model-level error that says they could not be had.
+pub(crate) fn spectrum(a: &DMatrix<f64>) -> Result<bifurcation::Spectrum, EvalError> {
+    eigenvalues(a).map_err(|e| EvalError::Eigenvalues(e.to_string()))
+}
 
 /// δẏ = A δy + B δp at a point, over a subset of the model's states.
 #[derive(Debug, Clone)]
@@ -68,16 +74,28 @@ impl StateSpace {
     }
 
     /// The eigenvalues of A: the poles of every transfer function before cancellations.
-    pub fn poles(&self) -> Vec<Complex<f64>> {
-        self.a.complex_eigenvalues().iter().copied().collect()
+    pub fn poles(&self) -> Result<Vec<Complex<f64>>, EvalError> {
+        Ok(spectrum(&self.a)?.eigenvalues)
+    }
+
+    /// The stability that the eigenvalues of A give (one rule for every command:
+    /// [`bifurcation::stability`]).
+    pub fn stability(&self) -> Result<Classification, EvalError> {
+        Ok(spectrum(&self.a)?.classify())
     }
 
     /// G(s) = δy_output(s)/δp_input(s) for the parameter `input` and the model state `output`
-    /// (which must be kept); D monic of degree n, N of degree < n.
-    pub fn transfer_function(&self, input: usize, output: usize) -> Option<TransferFunction> {
-        let row = self.row(output)?;
+    /// (None if it is not kept); D monic of degree n, N of degree < n.
+    pub fn transfer_function(
+        &self,
+        input: usize,
+        output: usize,
+    ) -> Result<Option<TransferFunction>, EvalError> {
+        let Some(row) = self.row(output) else {
+            return Ok(None);
+        };
         let n = self.a.nrows();
-        let denominator = characteristic_polynomial(&self.a);
+        let denominator = characteristic_polynomial(&self.a)?;
         // The Markov parameters m_j = cᵀA^{j−1}b give N exactly where it is structurally
         // zero (the relative degree): N(s) = Σ_k (Σ_{i<k} a_i m_{k−i}) s^{n−k}.
         let mut markov = Vec::with_capacity(n);
@@ -89,20 +107,19 @@ impl StateSpace {
         let numerator: Vec<f64> = (1..=n)
             .map(|k| (0..k).map(|i| denominator[i] * markov[k - 1 - i]).sum())
             .collect();
-        Some(TransferFunction {
+        Ok(Some(TransferFunction {
             numerator: trim_leading(numerator),
             denominator,
-        })
+        }))
     }
 }
 
 /// det(sI − A), from the highest power down (leading 1): the product of (s − λᵢ) over the
 /// eigenvalues, in complex arithmetic (the imaginary parts cancel between conjugates).
 /// The Faddeev–LeVerrier recursion lost up to 1e-9 of the coefficients here.
-pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Vec<f64> {
-    let eigenvalues: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Result<Vec<f64>, EvalError> {
     let mut coefficients = vec![Complex::new(1.0, 0.0)];
-    for lambda in eigenvalues {
+    for lambda in spectrum(a)?.eigenvalues {
         let mut next = coefficients.clone();
         next.push(Complex::new(0.0, 0.0));
         for (k, c) in coefficients.iter().enumerate() {
@@ -110,7 +127,7 @@ pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Vec<f64> {
         }
         coefficients = next;
     }
-    coefficients.iter().map(|c| c.re).collect()
+    Ok(coefficients.iter().map(|c| c.re).collect())
 }
 
 fn trim_leading(mut p: Vec<f64>) -> Vec<f64> {
@@ -135,11 +152,11 @@ impl TransferFunction {
         polynomial_value(&self.numerator, s) / polynomial_value(&self.denominator, s)
     }
 
-    pub fn poles(&self) -> Vec<Complex<f64>> {
+    pub fn poles(&self) -> Result<Vec<Complex<f64>>, EvalError> {
         roots(&self.denominator)
     }
 
-    pub fn zeros(&self) -> Vec<Complex<f64>> {
+    pub fn zeros(&self) -> Result<Vec<Complex<f64>>, EvalError> {
         roots(&self.numerator)
     }
 }
@@ -150,11 +167,11 @@ pub fn polynomial_value(p: &[f64], s: Complex<f64>) -> Complex<f64> {
 }
 
 /// The roots of a polynomial (highest power first), as the eigenvalues of its companion matrix.
-pub fn roots(p: &[f64]) -> Vec<Complex<f64>> {
+pub fn roots(p: &[f64]) -> Result<Vec<Complex<f64>>, EvalError> {
     let p = trim_leading(p.to_vec());
     let n = p.len() - 1;
     if n == 0 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let mut companion = DMatrix::zeros(n, n);
     for j in 0..n {
@@ -163,7 +180,7 @@ pub fn roots(p: &[f64]) -> Vec<Complex<f64>> {
     for i in 1..n {
         companion[(i, i - 1)] = 1.0;
     }
-    companion.complex_eigenvalues().iter().copied().collect()
+    Ok(spectrum(&companion)?.eigenvalues)
 }
 
 /// Poles and zeros of one transfer function as one parameter varies (Figs. 6–7 of the paper).
@@ -206,10 +223,11 @@ pub fn root_locus(
             .map_err(crate::TrimError::Evaluation)?
             .reduced()
             .transfer_function(input, output)
+            .map_err(crate::TrimError::Evaluation)?
             .ok_or_else(|| {
                 crate::TrimError::Invalid("the output state is decoupled from the rest".into())
             })?;
-        let poles = g.poles();
+        let poles = g.poles().map_err(crate::TrimError::Evaluation)?;
         let largest = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
         Ok((g, poles, largest))
     };
@@ -235,7 +253,9 @@ pub fn root_locus(
             }
         }
         locus.poles.push(poles);
-        locus.zeros.push(g.zeros());
+        locus
+            .zeros
+            .push(g.zeros().map_err(crate::TrimError::Evaluation)?);
         previous = Some((value, largest, y.clone()));
     }
     Ok(locus)

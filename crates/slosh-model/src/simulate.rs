@@ -5,7 +5,9 @@
 //! output, event location by Brent's method); `docs/simulation.md` says why this solver and not
 //! the crate's DOP853, whose dense output is wrong. Outputs come at the solver's steps, at a
 //! fixed spacing, or at requested times; a run can stop when a state reaches a bound in
-//! absolute value; a state or derivative that stops being finite is an error that says when.
+//! absolute value. A run that fails on the way (the equations stop being finite, the solver
+//! gives up) keeps the trajectory up to the failure and says why in terms of the problem — in
+//! particular when the problem looks stiff for an explicit method.
 
 use crate::model::Model;
 use bifurcation::roots;
@@ -58,6 +60,15 @@ pub enum SimulationEnd {
     Finished,
     /// State `state` reached `bound` in absolute value at `time` (the last output).
     Stopped { state: usize, bound: f64, time: f64 },
+    /// It could not go on after `time`: the trajectory holds the outputs up to there.
+    Failed { time: f64, reason: String },
+}
+
+impl SimulationEnd {
+    /// Whether the run covered the whole time span (or stopped at a bound it was asked to).
+    pub fn is_complete(&self) -> bool {
+        !matches!(self, SimulationEnd::Failed { .. })
+    }
 }
 
 /// A computed time response.
@@ -73,19 +84,17 @@ pub struct Trajectory {
     pub evaluations: usize,
 }
 
-/// Why a simulation could not be done.
+/// Why a simulation could not start.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SimulationError {
     /// Bad options or a state of the wrong length: what and why.
     Invalid(String),
-    /// The equations stopped being finite (or the mass matrix became singular) at `time`.
+    /// The equations are not finite (or the mass matrix is singular) at the start.
     NonFinite {
         time: f64,
         state: Vec<f64>,
         message: String,
     },
-    /// The solver gave up (step size too small, step limit) at `time`.
-    Solver { time: f64, message: String },
 }
 
 impl fmt::Display for SimulationError {
@@ -97,9 +106,6 @@ impl fmt::Display for SimulationError {
                 state,
                 message,
             } => write!(f, "at t = {time}: {message} (state {state:?})"),
-            SimulationError::Solver { time, message } => {
-                write!(f, "the integration stopped at t = {time}: {message}")
-            }
         }
     }
 }
@@ -162,6 +168,28 @@ impl<Y: StateVector> ODE<f64, Y> for Rhs<'_> {
     }
 }
 
+/// The outputs recorded so far, and the last accepted step (for a failure report). They live
+/// outside the solver, so that a run the solver abandons keeps them.
+#[derive(Default)]
+struct Samples {
+    times: Vec<f64>,
+    states: Vec<Vec<f64>>,
+    last_step: Option<(f64, Vec<f64>)>,
+    /// Accepted steps so far.
+    steps: usize,
+}
+
+impl Samples {
+    fn push(&mut self, t: f64, y: &[f64]) {
+        // An output at a time already recorded (the solver's first call is at t = 0 twice).
+        if self.times.last() == Some(&t) {
+            return;
+        }
+        self.times.push(t);
+        self.states.push(y.to_vec());
+    }
+}
+
 /// Records the outputs and stops at the first bound reached. The crate's own event solout
 /// ends its root search early (|g| ≈ 5e-4 left at a located event here), so the event is
 /// located by Illinois regula falsi on the step's interpolant, to rounding in t.
@@ -171,43 +199,39 @@ struct Recorder<'a> {
     bounds: &'a [(usize, f64)],
     /// The next output: its index k (t = k·dt) or its position in the list of times.
     next: usize,
+    samples: &'a RefCell<Samples>,
     /// Where the run stopped at a bound (read after the solver has consumed the recorder).
     stop: &'a RefCell<Option<SimulationEnd>>,
 }
 
-impl Recorder<'_> {
-    /// min over the bounds of bound − |yᵢ|, which falls through zero at the first bound reached.
-    fn margin(&self, y: &[f64]) -> f64 {
-        self.bounds
-            .iter()
-            .map(|&(i, bound)| bound - y[i].abs())
-            .fold(f64::INFINITY, f64::min)
-    }
+/// min over the bounds of bound − |yᵢ|, which falls through zero at the first bound reached.
+fn margin(bounds: &[(usize, f64)], y: &[f64]) -> f64 {
+    bounds
+        .iter()
+        .map(|&(i, bound)| bound - y[i].abs())
+        .fold(f64::INFINITY, f64::min)
+}
 
+impl Recorder<'_> {
     /// The output times in (from, to], and t = 0 when `from` is the start.
-    fn outputs_until<Y: StateVector>(
-        &mut self,
-        from: f64,
-        to: f64,
-        solution: &mut Solution<f64, Y>,
-        y: &mut dyn FnMut(f64) -> Y,
-    ) {
+    fn outputs_until(&mut self, from: f64, to: f64, y: &mut dyn FnMut(f64) -> Vec<f64>) {
+        let mut samples = self.samples.borrow_mut();
         match self.output {
             Output::Steps => {
-                if from == 0.0 && solution.t.is_empty() {
-                    solution.push(0.0, y(0.0));
+                if from == 0.0 && samples.times.is_empty() {
+                    samples.push(0.0, &y(0.0));
                 }
-                solution.push(to, y(to));
+                samples.push(to, &y(to));
             }
             Output::Every(dt) => loop {
                 // k·dt, and t_end itself for the last output.
                 let t = (self.next as f64 * dt).min(self.t_end);
                 let last = self.t_end - t <= 1e-12 * dt;
                 let t = if last { self.t_end } else { t };
-                if t > to || (self.next > 0 && solution.t.last() == Some(&t)) {
+                if t > to || (self.next > 0 && samples.times.last() == Some(&t)) {
                     break;
                 }
-                solution.push(t, y(t));
+                samples.push(t, &y(t));
                 self.next += 1;
                 if last {
                     break;
@@ -218,7 +242,7 @@ impl Recorder<'_> {
                     if t > to {
                         break;
                     }
-                    solution.push(t, y(t));
+                    samples.push(t, &y(t));
                     self.next += 1;
                 }
             }
@@ -234,38 +258,45 @@ impl<Y: StateVector> Solout<f64, Y> for Recorder<'_> {
         y_curr: &Y,
         y_prev: &Y,
         interpolator: &mut I,
-        solution: &mut Solution<f64, Y>,
+        _solution: &mut Solution<f64, Y>,
     ) -> ControlFlag<f64, Y>
     where
         I: Interpolation<f64, Y> + ?Sized,
     {
-        let (g_prev, g_curr) = (self.margin(y_prev.values()), self.margin(y_curr.values()));
+        let (g_prev, g_curr) = (
+            margin(self.bounds, y_prev.values()),
+            margin(self.bounds, y_curr.values()),
+        );
         let event = (g_prev > 0.0 && g_curr <= 0.0).then(|| {
             let tolerance = 4.0 * f64::EPSILON * t_curr.abs().max(1.0);
             roots::illinois((t_prev, g_prev), (t_curr, g_curr), tolerance, |t| {
                 let y = interpolator.interpolate(t).ok()?;
-                Some((self.margin(y.values()), (t, y)))
+                Some((margin(self.bounds, y.values()), (t, y)))
             })
             .unwrap_or((t_curr, y_curr.clone()))
         });
         let until = event.as_ref().map_or(t_curr, |(t, _)| *t);
         let mut at = |t: f64| {
             if t == t_curr {
-                y_curr.clone()
+                y_curr.values().to_vec()
             } else if t == t_prev {
-                y_prev.clone()
+                y_prev.values().to_vec()
             } else {
                 interpolator
                     .interpolate(t)
-                    .unwrap_or_else(|_| Y::from_slice(&vec![f64::NAN; y_curr.values().len()]))
+                    .map(|y| y.values().to_vec())
+                    .unwrap_or_else(|_| vec![f64::NAN; y_curr.values().len()])
             }
         };
-        self.outputs_until(t_prev, until, solution, &mut at);
+        self.outputs_until(t_prev, until, &mut at);
+        if y_curr.values().iter().all(|v| v.is_finite()) {
+            let mut samples = self.samples.borrow_mut();
+            samples.last_step = Some((t_curr, y_curr.values().to_vec()));
+            samples.steps += 1;
+        }
         match event {
             Some((time, y)) => {
-                if solution.t.last() != Some(&time) {
-                    solution.push(time, y.clone());
-                }
+                self.samples.borrow_mut().push(time, y.values());
                 let (state, bound) = self
                     .bounds
                     .iter()
@@ -286,13 +317,17 @@ impl<Y: StateVector> Solout<f64, Y> for Recorder<'_> {
 /// The most outputs of `Output::Every` (each a state vector in memory).
 const MAX_OUTPUTS: f64 = 1e8;
 
-fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), SimulationError> {
+/// Why `options` cannot be used for a model with `ny` states, if they cannot.
+pub fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), SimulationError> {
     let invalid = |m: String| Err(SimulationError::Invalid(m));
     if !(options.t_end.is_finite() && options.t_end > 0.0) {
         return invalid(format!(
             "the end time must be positive and finite, not {}",
             options.t_end
         ));
+    }
+    if options.max_steps == 0 {
+        return invalid("the step limit must be at least 1".into());
     }
     for (name, value) in [("rtol", options.rtol), ("atol", options.atol)] {
         if !(value.is_finite() && value > 0.0) {
@@ -336,7 +371,9 @@ fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), Simulatio
     Ok(())
 }
 
-/// Simulates `model` at `parameters` from the state `y0` at t = 0.
+/// Simulates `model` at `parameters` from the state `y0` at t = 0. An error only for bad
+/// options or a start where the equations are not finite; a run that fails on the way ends
+/// as [`SimulationEnd::Failed`] with the outputs up to the failure.
 pub fn simulate(
     model: &dyn Model,
     parameters: &[f64],
@@ -365,6 +402,25 @@ pub fn simulate(
             state: y0.to_vec(),
             message: e.to_string(),
         })?;
+    // A bound already reached at the start stops the run there.
+    if let Some(&(state, bound)) = options
+        .stop_when
+        .iter()
+        .find(|&&(i, bound)| y0[i].abs() >= bound)
+    {
+        return Ok(Trajectory {
+            times: vec![0.0],
+            states: vec![y0.to_vec()],
+            end: SimulationEnd::Stopped {
+                state,
+                bound,
+                time: 0.0,
+            },
+            steps: 0,
+            rejected: 0,
+            evaluations: 1,
+        });
+    }
     // Fixed-size states for the usual sizes; the solver is compiled once per size listed.
     macro_rules! integrate_with {
         ($($n:literal)*) => {
@@ -374,20 +430,18 @@ pub fn simulate(
             }
         };
     }
-    integrate_with!(2 4 6 8 10 12)
+    Ok(integrate_with!(2 4 6 8 10 12))
 }
 
-fn integrate<Y: StateVector>(
-    rhs: &Rhs,
-    y0: &[f64],
-    options: &SimulationOptions,
-) -> Result<Trajectory, SimulationError> {
+fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions) -> Trajectory {
     let stop = RefCell::new(None);
+    let samples = RefCell::new(Samples::default());
     let recorder = Recorder {
         output: &options.output,
         t_end: options.t_end,
         bounds: &options.stop_when,
         next: 0,
+        samples: &samples,
         stop: &stop,
     };
     let method = ExplicitRungeKutta::rkv988e()
@@ -399,45 +453,108 @@ fn integrate<Y: StateVector>(
         .method(method)
         .solve();
     let failure = rhs.failure.borrow().clone();
-    let solution = match result {
-        Ok(solution) => solution,
-        Err(e) => {
-            return Err(match failure {
-                Some((time, state, message)) => SimulationError::NonFinite {
-                    time,
-                    state,
-                    message,
-                },
-                None => {
-                    let (time, message) = solver_failure(&e);
-                    SimulationError::Solver { time, message }
-                }
-            });
+    let mut samples = samples.into_inner();
+    let (steps, rejected, evaluations) = match &result {
+        Ok(solution) => (
+            solution.steps.accepted,
+            solution.steps.rejected,
+            solution.evals.function,
+        ),
+        Err(_) => (samples.steps, 0, 0),
+    };
+    // Outputs interpolated past the last good step are not part of the answer.
+    let finite = samples
+        .states
+        .iter()
+        .position(|y| y.iter().any(|v| !v.is_finite()));
+    if let Some(k) = finite {
+        samples.times.truncate(k);
+        samples.states.truncate(k);
+    }
+    let end = match (result, finite) {
+        (Ok(_), None) => stop.into_inner().unwrap_or(SimulationEnd::Finished),
+        (outcome, _) => {
+            let time = samples
+                .last_step
+                .as_ref()
+                .map_or(0.0, |(t, _)| *t)
+                .max(samples.times.last().copied().unwrap_or(0.0));
+            let reason = failure_reason(rhs, &samples, outcome.err().as_ref(), failure, options);
+            SimulationEnd::Failed { time, reason }
         }
     };
-    let states: Vec<Vec<f64>> = solution.y.iter().map(|y| y.values().to_vec()).collect();
-    if let Some((t, y)) = solution
-        .t
-        .iter()
-        .zip(&states)
-        .find(|(_, y)| y.iter().any(|v| !v.is_finite()))
-    {
-        let message = failure.map_or("the state is not finite".to_string(), |f| f.2);
-        return Err(SimulationError::NonFinite {
-            time: *t,
-            state: y.clone(),
-            message,
-        });
-    }
-    let end = stop.into_inner().unwrap_or(SimulationEnd::Finished);
-    Ok(Trajectory {
-        times: solution.t,
-        states,
+    Trajectory {
+        times: samples.times,
+        states: samples.states,
         end,
-        steps: solution.steps.accepted,
-        rejected: solution.steps.rejected,
-        evaluations: solution.evals.function,
-    })
+        steps,
+        rejected,
+        evaluations,
+    }
+}
+
+/// Why the run failed, in terms of the problem. Where the equations are finite at the last
+/// good step but the explicit method could not go on, the fastest mode there says whether the
+/// problem is stiff: an explicit method needs steps below about 3/|λ|.
+fn failure_reason<Y: StateVector>(
+    rhs: &Rhs,
+    samples: &Samples,
+    error: Option<&differential_equations::error::Error<f64, Y>>,
+    failure: Option<(f64, Vec<f64>, String)>,
+    options: &SimulationOptions,
+) -> String {
+    let solver = error.map(solver_failure);
+    let Some((t_last, y_last)) = samples.last_step.clone() else {
+        return match (solver, failure) {
+            (Some((_, m)), _) => format!("the solver could not take a first step: {m}"),
+            (None, Some((t, _, m))) => format!("at t = {t}: {m}"),
+            (None, None) => "the state stopped being finite".into(),
+        };
+    };
+    let n = y_last.len();
+    let mut f = vec![0.0; n];
+    let mut jy = nalgebra::DMatrix::zeros(n, n);
+    let finite_there = rhs
+        .model
+        .jacobians(&y_last, rhs.parameters, &mut f, &mut jy, None)
+        .is_ok();
+    let fastest = crate::linear::spectrum(&jy)
+        .ok()
+        .map(|s| s.eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max));
+    let what = match (&solver, &failure) {
+        (Some((_, m)), _) => m.clone(),
+        (None, Some((_, _, m))) => format!("the solution stopped being finite ({m})"),
+        (None, None) => "the solution stopped being finite".into(),
+    };
+    // Steps held near the stability limit of the method by a fast mode, over a span that
+    // mode does not need to be resolved on, are the mark of stiffness.
+    let average_step = t_last / samples.steps.max(1) as f64;
+    let stiff = match fastest {
+        Some(lambda)
+            if finite_there && lambda * average_step >= 0.5 && lambda * t_last >= 100.0 =>
+        {
+            format!(
+                ": the problem looks stiff — the explicit method took {} steps of {average_step:.1e} s \
+             on average to reach t = {t_last}, where the fastest mode has |λ| = {lambda:.3e} 1/s \
+             and forces steps below about {:.1e} s (raise --max-steps, shorten --t-end, or \
+             remove the fast mode from the model)",
+                samples.steps,
+                3.0 / lambda
+            )
+        }
+        _ if !finite_there => format!(
+            ": the equations themselves stop being finite near t = {t_last} (a singularity of \
+             the model)"
+        ),
+        _ => String::new(),
+    };
+    let steps = match error {
+        Some(differential_equations::error::Error::MaxSteps { .. }) => {
+            format!(" after {} steps", options.max_steps)
+        }
+        _ => String::new(),
+    };
+    format!("the explicit method (Verner 9(8)) stopped at t = {t_last}{steps}: {what}{stiff}")
 }
 
 /// When and why the solver gave up.
@@ -448,14 +565,20 @@ fn solver_failure<Y: StateVector>(
     match e {
         Error::MaxSteps { t, .. } => (
             *t,
-            "the step limit was reached (raise it, or loosen the tolerances)".into(),
+            "the step limit was reached (raise --max-steps, or loosen the tolerances)".into(),
         ),
         Error::StepSize { t, .. } => (
             *t,
             "the step size became too small (a singularity, or a very stiff response)".into(),
         ),
         Error::Stiffness { t, .. } => (*t, "the problem became stiff".into()),
-        Error::BadInput { msg } => (0.0, msg.clone()),
+        Error::BadInput { msg } => (
+            0.0,
+            format!(
+                "{msg} (the equations' scales are extreme at the start: the solver could not \
+                 choose a first step)"
+            ),
+        ),
         other => (f64::NAN, format!("{other:?}")),
     }
 }

@@ -6,6 +6,7 @@
 //! merged, equal the whole sweep exactly.
 
 use crate::model::Model;
+use bifurcation::Classification;
 use rayon::prelude::*;
 
 /// One axis of a grid: a parameter from `from` to `to` in `points` values (both ends included).
@@ -18,11 +19,16 @@ pub struct Axis {
 }
 
 impl Axis {
+    /// The k-th value. As a weighted mean of the ends it cannot overflow (`to − from` can:
+    /// from −1e308 to 1e308), and it stays between them.
     pub fn value(&self, k: usize) -> f64 {
-        if self.points == 1 {
+        if self.points == 1 || k == 0 {
             self.from
+        } else if k + 1 == self.points {
+            self.to
         } else {
-            self.from + (self.to - self.from) * k as f64 / (self.points - 1) as f64
+            let t = k as f64 / (self.points - 1) as f64;
+            self.from * (1.0 - t) + self.to * t
         }
     }
 }
@@ -36,8 +42,9 @@ pub struct SweepPoint {
     pub values: Vec<f64>,
     /// The steady state, if Newton's method found one from the guess.
     pub state: Option<Vec<f64>>,
-    /// Eigenvalues with positive real part, and the largest real part (NaN without a state).
-    pub unstable: usize,
+    /// The stability of the steady state (None without one, or without eigenvalues).
+    pub classification: Option<Classification>,
+    /// The largest real part of the eigenvalues (NaN without them).
     pub largest_real_part: f64,
 }
 
@@ -46,13 +53,15 @@ pub fn grid_size(axes: &[Axis]) -> usize {
     axes.iter().fold(1usize, |n, a| n.saturating_mul(a.points))
 }
 
-/// The indices of shard `shard` of `shards` (contiguous, as even as possible).
+/// The indices of shard `shard` of `shards` (contiguous, as even as possible), computed in
+/// 128 bits: `size × shard` overflows 64 for grids of 10¹² points in 10⁸ shards.
 pub fn shard_range(size: usize, shard: usize, shards: usize) -> std::ops::Range<usize> {
-    (size * shard / shards)..(size * (shard + 1) / shards)
+    let at = |k: usize| (size as u128 * k as u128 / shards.max(1) as u128) as usize;
+    at(shard)..at(shard + 1)
 }
 
 /// The grid's parameter values at a flat index, the first axis varying slowest.
-fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
+pub fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
     let mut values = vec![0.0; axes.len()];
     for (k, axis) in axes.iter().enumerate().rev() {
         values[k] = axis.value(index % axis.points);
@@ -62,32 +71,32 @@ fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
 }
 
 /// The steady state found from `guess` at `parameters` (None if Newton's method fails), its
-/// number of eigenvalues with positive real part and the largest real part (NaN without one).
+/// stability and the largest real part of its eigenvalues (NaN without them).
 pub fn stability(
     model: &dyn Model,
     parameters: &[f64],
     guess: &[f64],
-) -> (Option<Vec<f64>>, usize, f64) {
+) -> (Option<Vec<f64>>, Option<Classification>, f64) {
     let state = crate::steady_state(model, parameters, guess)
         .ok()
         .map(|(y, _)| y);
-    let eigenvalues = state.as_ref().and_then(|y| {
+    let spectrum = state.as_ref().and_then(|y| {
         let n = y.len();
         let (mut f, mut jy) = (vec![0.0; n], nalgebra::DMatrix::zeros(n, n));
         model.jacobians(y, parameters, &mut f, &mut jy, None).ok()?;
-        Some(jy.complex_eigenvalues())
+        crate::linear::spectrum(&jy).ok()
     });
-    let (unstable, largest_real_part) = match &eigenvalues {
-        Some(e) => {
-            let scale = 1.0 + e.iter().fold(0.0f64, |m, z| m.max(z.norm()));
-            (
-                e.iter().filter(|z| z.re > 1e-9 * scale).count(),
-                e.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
-            )
+    match spectrum {
+        Some(s) => {
+            let largest = s
+                .eigenvalues
+                .iter()
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            (state, Some(s.classify()), largest)
         }
-        None => (0, f64::NAN),
-    };
-    (state, unstable, largest_real_part)
+        None => (state, None, f64::NAN),
+    }
 }
 
 /// The stability map of `model` over the points `range` of the grid `axes` (all of them for
@@ -100,35 +109,62 @@ pub fn sweep(
     guess: &[f64],
     range: std::ops::Range<usize>,
 ) -> Vec<SweepPoint> {
-    sweep_with(model, parameters, axes, guess, range, &|| {})
+    let mut points = Vec::with_capacity(range.len());
+    let _ = sweep_in_chunks::<()>(
+        model,
+        parameters,
+        axes,
+        guess,
+        range,
+        &|| {},
+        &mut |chunk| {
+            points.extend(chunk);
+            Ok(())
+        },
+    );
+    points
 }
 
-/// Like `sweep`; `done` is called (from any thread) after each point, for progress reports.
-pub fn sweep_with(
+/// The points computed (in parallel) and handed over at a time: memory stays bounded
+/// whatever the grid's size.
+pub const CHUNK: usize = 1 << 14;
+
+/// Like `sweep`, but hands the points to `sink` in order, [`CHUNK`] at a time, so that a
+/// caller can write them out as they come; `done` is called (from any thread) after each
+/// point, for progress reports. Stops at the first error of `sink`.
+pub fn sweep_in_chunks<E>(
     model: &dyn Model,
     parameters: &[f64],
     axes: &[Axis],
     guess: &[f64],
     range: std::ops::Range<usize>,
     done: &(dyn Fn() + Sync),
-) -> Vec<SweepPoint> {
-    range
-        .into_par_iter()
-        .map(|index| {
-            let values = values_at(axes, index);
-            let mut p = parameters.to_vec();
-            for (axis, v) in axes.iter().zip(&values) {
-                p[axis.parameter] = *v;
-            }
-            let (state, unstable, largest_real_part) = stability(model, &p, guess);
-            done();
-            SweepPoint {
-                index,
-                values,
-                state,
-                unstable,
-                largest_real_part,
-            }
-        })
-        .collect()
+    sink: &mut dyn FnMut(Vec<SweepPoint>) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut start = range.start;
+    while start < range.end {
+        let end = start.saturating_add(CHUNK).min(range.end);
+        let chunk: Vec<SweepPoint> = (start..end)
+            .into_par_iter()
+            .map(|index| {
+                let values = values_at(axes, index);
+                let mut p = parameters.to_vec();
+                for (axis, v) in axes.iter().zip(&values) {
+                    p[axis.parameter] = *v;
+                }
+                let (state, classification, largest_real_part) = stability(model, &p, guess);
+                done();
+                SweepPoint {
+                    index,
+                    values,
+                    state,
+                    classification,
+                    largest_real_part,
+                }
+            })
+            .collect();
+        sink(chunk)?;
+        start = end;
+    }
+    Ok(())
 }

@@ -34,6 +34,9 @@ pub enum TrimError {
     Invalid(String),
     /// Newton's method failed from the guess.
     NoConvergence(NewtonFailure),
+    /// The Jacobian is singular because the steady states form a continuum: what is free,
+    /// and what to change ([`crate::continuum::advice`]).
+    NotIsolated(String),
     Evaluation(EvalError),
 }
 
@@ -44,6 +47,12 @@ impl fmt::Display for TrimError {
             TrimError::NoConvergence(e) => write!(
                 f,
                 "no steady state near the guess: {e} (try another --guess, or smaller inputs)"
+            ),
+            TrimError::NotIsolated(advice) => write!(
+                f,
+                "no steady state found: Newton's method met a singular Jacobian, so the steady \
+                 states near the guess are not isolated: {advice} (if the spec is as meant, try \
+                 another --guess)"
             ),
             TrimError::Evaluation(e) => write!(f, "at the steady state: {e}"),
         }
@@ -97,7 +106,12 @@ pub fn steady_state(
         DVector::from_column_slice(guess),
         &options,
     )
-    .map_err(TrimError::NoConvergence)?;
+    .map_err(|e| match e {
+        NewtonFailure::SingularJacobian { null_space, .. } => {
+            TrimError::NotIsolated(crate::continuum::advice(model.info(), &null_space))
+        }
+        other => TrimError::NoConvergence(other),
+    })?;
     Ok((result.solution.as_slice().to_vec(), result.iterations))
 }
 

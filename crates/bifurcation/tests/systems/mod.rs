@@ -151,6 +151,10 @@ impl VectorField for Fold {
         jp[(0, 0)] = 1.0;
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -265,6 +269,10 @@ impl VectorField for Pitchfork {
         jp[(0, 0)] = x[0];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -394,6 +402,10 @@ impl VectorField for HopfNormalForm {
         jp[(1, 2)] = r2 * v;
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -553,6 +565,10 @@ impl VectorField for Lorenz {
         jp[(2, 2)] = -x[2];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -682,6 +698,10 @@ impl VectorField for Brusselator {
         jp[(1, 1)] = x[0];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -829,6 +849,10 @@ impl VectorField for BogdanovTakens {
         jp[(1, 1)] = x[0];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -944,6 +968,10 @@ impl VectorField for Cusp {
         jp[(0, 1)] = x[0];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -1043,6 +1071,10 @@ impl VectorField for ZeroHopf {
         jp[(2, 1)] = x[2];
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -1162,6 +1194,10 @@ impl VectorField for Bautin {
         }
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],
@@ -1276,6 +1312,10 @@ impl VectorField for DoubleHopf {
         }
         Ok(())
     }
+    fn exact_higher_derivatives(&self) -> bool {
+        true
+    }
+
     fn hessian_product(
         &self,
         x: &[f64],

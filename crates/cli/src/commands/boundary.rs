@@ -1,16 +1,18 @@
 //! `slosh boundary MODEL --vary P1,P2`: stability boundaries in two parameters.
 
-use crate::Failure;
+use crate::files::{FileId, Files};
 use crate::output::{self, Format};
 use crate::plot::{self, Curve, Figure, Marker, Plot, Shape};
+use crate::{Failure, Io};
 use bifurcation::{
     ContinuationOptions, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint,
-    CurveSpecialPoint, EquilibriumContinuation, SpecialKind,
+    CurveSpecialPoint, EquilibriumContinuation, SpecialKind, StartError,
 };
 use serde_json::{Map, Value, json};
 use slosh_model::{ModelField, ModelInfo};
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Model name (see `slosh models`).
     name: String,
@@ -24,16 +26,29 @@ pub struct Args {
     #[arg(long, value_name = "NAME=V1,V2,...")]
     family: Option<String>,
     /// The box of a varied parameter, `--range beta=0:4` (default: its allowed range, which
-    /// must then be finite).
+    /// must then be finite). Negative bounds work as written: `--range beta=-1:2`.
     #[arg(long, value_name = "NAME=LO:HI")]
     range: Vec<String>,
     /// Which special point of the sweep in P1 the boundary starts from: `lp` (fold), `bp`
     /// (branch point) or `hb` (Hopf); default: the first one found.
     #[arg(long, value_enum)]
     kind: Option<StartKind>,
-    /// Largest arclength step along the boundary (default: 1/100 of the box diagonal).
-    #[arg(long)]
-    max_step: Option<f64>,
+    /// The guess of the equilibrium `name=value,...` that the sweep in P1 starts from (default:
+    /// the zero state); a guess on another branch finds its folds.
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    guess: Vec<String>,
+    /// Start from a special point of a previous `slosh continue ... --format json` (or a job
+    /// study's JSON result) instead of a sweep in P1: the first of the kind --kind asks for.
+    #[arg(long, value_name = "FILE.json")]
+    from_special: Option<std::path::PathBuf>,
+    /// Which special point of --from-special, counting from 1 in its `special_points` list.
+    #[arg(long, value_name = "N", requires = "from_special")]
+    special_index: Option<usize>,
+    /// Trace the boundary towards increasing P2 (`up`), decreasing P2 (`down`), or `both`.
+    #[arg(long, value_enum, default_value_t = Direction::Both)]
+    direction: Direction,
+    #[command(flatten)]
+    steps: super::Steps,
     #[command(flatten)]
     plot: super::PlotArgs,
     /// Output format.
@@ -62,12 +77,41 @@ impl StartKind {
     }
 }
 
+/// Where along P2 the boundary is traced from its start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Direction {
+    Up,
+    Down,
+    Both,
+}
+
 /// One traced boundary: its family value, kind, points and codimension-two points.
 struct Traced {
     family: Option<(String, f64)>,
     kind: CurveKind,
     points: Vec<CurvePoint>,
     special_points: Vec<CurveSpecialPoint>,
+}
+
+/// The special point a curve starts from, read from an earlier run's JSON.
+struct GivenStart {
+    kind: SpecialKind,
+    parameters: Vec<f64>,
+    state: Vec<f64>,
+}
+
+/// A checked `boundary`.
+pub struct Plan {
+    model: &'static dyn slosh_model::Model,
+    indices: [usize; 2],
+    base: Vec<f64>,
+    bounds: [(f64, f64); 2],
+    families: Vec<Option<(String, f64, usize)>>,
+    guess: Vec<f64>,
+    given: Option<GivenStart>,
+    steps: super::steps::Resolved,
+    figures: super::Figures,
+    out: Option<FileId>,
 }
 
 pub fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
@@ -93,24 +137,122 @@ pub fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
     Ok((name.trim().to_string(), lo, hi))
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+/// The special point of a `continue` JSON result that `args` asks for.
+fn given_start(
+    info: &ModelInfo,
+    path: &std::path::Path,
+    index: Option<usize>,
+    kind: Option<StartKind>,
+) -> Result<GivenStart, Failure> {
+    let fail = |m: String| {
+        Failure::input(format!("--from-special {}: {m}", path.display())).at("--from-special")
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    let value: Value = serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
+    if let Some(model) = value.get("model").and_then(Value::as_str)
+        && model != info.name
+    {
+        return Err(fail(format!(
+            "its special points are of the model `{model}`, not `{}`",
+            info.name
+        )));
+    }
+    let specials = value
+        .get("special_points")
+        .and_then(Value::as_array)
+        .ok_or_else(|| {
+            fail("no `special_points` list (a `slosh continue --format json` result)".into())
+        })?;
+    let is_start = |s: &&Value| {
+        let k = s.get("kind").and_then(Value::as_str).unwrap_or("");
+        match kind {
+            Some(kind) => k == kind.special().to_string(),
+            None => matches!(k, "LP" | "BP" | "HB"),
+        }
+    };
+    let chosen = match index {
+        Some(0) => return Err(fail("--special-index counts from 1".into())),
+        Some(n) => specials
+            .get(n - 1)
+            .ok_or_else(|| fail(format!("it has {} special points, not {n}", specials.len())))?,
+        None => specials.iter().find(is_start).ok_or_else(|| {
+            fail("it has no fold, branch or Hopf point of the kind asked for".into())
+        })?,
+    };
+    let kind = match chosen.get("kind").and_then(Value::as_str) {
+        Some("LP") => SpecialKind::LP,
+        Some("BP") => SpecialKind::BP,
+        Some("HB") => SpecialKind::HB,
+        other => {
+            return Err(fail(format!(
+                "special point {} is {}, not a fold, branch or Hopf point",
+                index.unwrap_or(1),
+                other.unwrap_or("of no kind")
+            )));
+        }
+    };
+    let numbers = |key: &str, names: &[&str]| -> Result<Vec<f64>, Failure> {
+        let map = chosen
+            .get(key)
+            .and_then(Value::as_object)
+            .ok_or_else(|| fail(format!("the special point has no `{key}`")))?;
+        names
+            .iter()
+            .map(|n| {
+                map.get(*n)
+                    .and_then(Value::as_f64)
+                    .ok_or_else(|| fail(format!("the special point's `{key}` has no number `{n}`")))
+            })
+            .collect()
+    };
+    Ok(GivenStart {
+        kind,
+        parameters: numbers("params", &info.parameter_names())?,
+        state: numbers("state", info.state_names)?,
+    })
+}
+
+pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
+    let vary = |m: String| Failure::input(m).at("--vary");
     let names: Vec<&str> = args.vary.split(',').map(str::trim).collect();
     let [first, second] = names.as_slice() else {
-        return Err(Failure::input(format!(
+        return Err(vary(format!(
             "--vary `{}`: give two parameters, e.g. --vary eps,beta",
             args.vary
         )));
     };
     let indices = [
-        info.parameter_index(first).map_err(Failure::input)?,
-        info.parameter_index(second).map_err(Failure::input)?,
+        info.parameter_index(first)
+            .map_err(|e| vary(e.to_string()))?,
+        info.parameter_index(second)
+            .map_err(|e| vary(e.to_string()))?,
     ];
     if indices[0] == indices[1] {
-        return Err(Failure::input("--vary: the two parameters must differ"));
+        return Err(vary("--vary: the two parameters must differ".into()));
     }
-    let base = super::parameters(model, &args.parameters)?;
+    let given = args
+        .from_special
+        .as_ref()
+        .map(|path| given_start(info, path, args.special_index, args.kind))
+        .transpose()?;
+    let mut base = super::parameters(model, &args.parameters)?;
+    if let Some(g) = &given {
+        // The earlier run's parameters, with this run's --set on top.
+        base = g.parameters.clone();
+        for (k, value) in args.parameters.overrides(info)? {
+            base[k] = value;
+        }
+        info.check_parameters(&base)
+            .map_err(|e| Failure::input(format!("--from-special: {e}")).at("--from-special"))?;
+        if args.family.is_some() {
+            return Err(Failure::input(
+                "--family starts one boundary per value from a sweep; --from-special gives one start",
+            )
+            .at("--family"));
+        }
+    }
     let mut bounds = [(0.0, 0.0); 2];
     for (j, &i) in indices.iter().enumerate() {
         let p = &info.parameters[i];
@@ -127,18 +269,21 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             inset(p.max, p.max_inclusive, -1.0),
         );
     }
+    let range = |m: String| Failure::input(m).at("--range");
     for text in &args.range {
-        let (name, lo, hi) = parse_range(text).map_err(Failure::input)?;
-        let i = info.parameter_index(&name).map_err(Failure::input)?;
+        let (name, lo, hi) = parse_range(text).map_err(range)?;
+        let i = info
+            .parameter_index(&name)
+            .map_err(|e| range(e.to_string()))?;
         let Some(j) = indices.iter().position(|&k| k == i) else {
-            return Err(Failure::input(format!(
+            return Err(range(format!(
                 "--range {name}: `{name}` is not one of the varied parameters {}",
                 args.vary
             )));
         };
         for x in [lo, hi] {
             if !info.parameters[i].allows(x) {
-                return Err(Failure::input(format!(
+                return Err(range(format!(
                     "--range {text}: {x} is outside the allowed range {} of `{name}`",
                     info.parameters[i].range()
                 )));
@@ -148,7 +293,7 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     }
     for (j, &i) in indices.iter().enumerate() {
         if !bounds[j].0.is_finite() || !bounds[j].1.is_finite() {
-            return Err(Failure::input(format!(
+            return Err(range(format!(
                 "`{}` has an unbounded range {}: give --range {}=LO:HI",
                 info.parameters[i].name,
                 info.parameters[i].range(),
@@ -156,10 +301,22 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             )));
         }
     }
+    if let Some(g) = &given {
+        for (j, &i) in indices.iter().enumerate() {
+            let x = g.parameters[i];
+            if x < bounds[j].0 || x > bounds[j].1 {
+                return Err(Failure::input(format!(
+                    "--from-special: its {} = {x} is outside the box [{}, {}]",
+                    info.parameters[i].name, bounds[j].0, bounds[j].1
+                ))
+                .at("--from-special"));
+            }
+        }
+    }
     let families: Vec<Option<(String, f64, usize)>> = match &args.family {
         None => vec![None],
         Some(text) => {
-            let f = super::family(info, text)?;
+            let f = super::family(info, text, &indices)?;
             f.values
                 .iter()
                 .map(|&v| Some((f.name.clone(), v, f.index)))
@@ -168,95 +325,220 @@ pub fn run(args: &Args) -> Result<String, Failure> {
     };
     let diagonal =
         ((bounds[0].1 - bounds[0].0).powi(2) + (bounds[1].1 - bounds[1].0).powi(2)).sqrt();
-    let max_step = args.max_step.unwrap_or(diagonal / 100.0);
+    let steps = args.steps.resolve(diagonal / 100.0, info.ny())?;
+    let guess = super::state(info, "--guess", &args.guess)?;
+    Ok(Plan {
+        model,
+        indices,
+        base,
+        bounds,
+        families,
+        guess,
+        given,
+        steps,
+        figures: args.plot.stage(files)?,
+        out: output::stage_out(files, &args.out)?,
+    })
+}
+
+/// The special point the sweep in the first parameter finds, at the current value of the
+/// second (moved into the box, where it lies outside).
+fn search(
+    plan: &Plan,
+    field: &ModelField,
+    p: &mut [f64],
+    kind: Option<StartKind>,
+    label: &str,
+) -> Result<bifurcation::SpecialPoint, Failure> {
+    let info = plan.model.info();
+    let [i1, i2] = plan.indices;
+    let [b1, b2] = plan.bounds;
+    if p[i2] < b2.0 || p[i2] > b2.1 {
+        let middle = 0.5 * (b2.0 + b2.1);
+        if !crate::quiet() {
+            eprintln!(
+                "note: {} = {} is outside its box [{}, {}]; the boundary is searched at {} = {middle}",
+                info.parameters[i2].name, p[i2], b2.0, b2.1, info.parameters[i2].name
+            );
+        }
+        p[i2] = middle;
+    }
+    p[i1] = b1.0;
+    let span = b1.1 - b1.0;
+    let branch = EquilibriumContinuation {
+        field,
+        parameters: p.to_vec(),
+        index: i1,
+    }
+    .run(
+        &plan.guess,
+        &ContinuationOptions {
+            min: b1.0,
+            max: b1.1,
+            initial_step: span / 250.0,
+            min_step: span * 1e-12,
+            max_step: span / 50.0,
+            max_points: 20_000,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| {
+        Failure::runtime(format!(
+            "cannot start{label}: {}",
+            super::continuation::start_failure(info, &e)
+        ))
+    })?;
+    let wanted = |k: SpecialKind| match kind {
+        Some(kind) => kind.special() == k,
+        None => matches!(k, SpecialKind::LP | SpecialKind::BP | SpecialKind::HB),
+    };
+    if let Some(special) = branch.special_points.iter().find(|s| wanted(s.kind)) {
+        return Ok(special.clone());
+    }
+    let what = match kind {
+        Some(StartKind::Lp) => "fold",
+        Some(StartKind::Bp) => "branch point",
+        Some(StartKind::Hb) => "Hopf point",
+        None => "fold, branch point or Hopf point",
+    };
+    let stopped = match &branch.termination {
+        bifurcation::Termination::Bound(_) => String::new(),
+        other => format!(" (the sweep stopped early: {other:?})"),
+    };
+    Err(Failure::runtime(format!(
+        "no {what}{label} for {} in [{}, {}] at {}={} on the branch through the guess{stopped}: \
+         no stability boundary of that kind crosses there (a --guess on another branch, or \
+         --from-special, starts elsewhere)",
+        info.parameters[i1].name, b1.0, b1.1, info.parameters[i2].name, p[i2]
+    )))
+}
+
+pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
+    let plan = plan(args, io.files)?;
+    let model = plan.model;
+    let info = model.info();
+    let indices = plan.indices;
+    let names = indices.map(|i| info.parameters[i].name);
     let field = ModelField::new(model);
     let mut traced = Vec::new();
-    for family in families {
-        let mut p = base.clone();
-        if let Some((_, value, i)) = &family {
+    let mut shortfalls = Vec::new();
+    for family in &plan.families {
+        let mut p = plan.base.clone();
+        if let Some((_, value, i)) = family {
             p[*i] = *value;
         }
         let label = family
             .as_ref()
             .map_or(String::new(), |(n, v, _)| format!(" at {n}={v}"));
-        // Find the boundary by varying the first parameter across its box.
-        p[indices[0]] = bounds[0].0;
-        let branch = EquilibriumContinuation {
-            field: &field,
-            parameters: p.clone(),
-            index: indices[0],
-        }
-        .run(
-            &vec![0.0; info.ny()],
-            &ContinuationOptions {
-                min: bounds[0].0,
-                max: bounds[0].1,
-                max_step: (bounds[0].1 - bounds[0].0) / 50.0,
-                ..Default::default()
-            },
-        )
-        .map_err(|e| Failure::runtime(format!("cannot start{label}: {e}")))?;
-        let wanted = |kind: SpecialKind| match args.kind {
-            Some(k) => k.special() == kind,
-            None => matches!(kind, SpecialKind::LP | SpecialKind::BP | SpecialKind::HB),
+        let (kind, state) = match &plan.given {
+            Some(g) => (g.kind, g.state.clone()),
+            None => {
+                let special = search(&plan, &field, &mut p, args.kind, &label)?;
+                p[indices[0]] = special.point.parameter;
+                (special.kind, special.point.state)
+            }
         };
-        let Some(special) = branch.special_points.iter().find(|s| wanted(s.kind)) else {
-            let what = match args.kind {
-                Some(StartKind::Lp) => "fold",
-                Some(StartKind::Bp) => "branch point",
-                Some(StartKind::Hb) => "Hopf point",
-                None => "fold, branch point or Hopf point",
-            };
-            return Err(Failure::runtime(format!(
-                "no {what}{label} for {first} in [{}, {}] at {second}={}: no stability boundary crosses there",
-                bounds[0].0, bounds[0].1, p[indices[1]]
-            )));
-        };
-        let kind = match special.kind {
+        let kind = match kind {
             SpecialKind::BP => CurveKind::BranchPoint,
             SpecialKind::HB => CurveKind::Hopf,
             _ => CurveKind::Fold,
         };
-        p[indices[0]] = special.point.parameter;
         let curve = CurveContinuation {
             field: &field,
             parameters: p.clone(),
             indices,
             kind,
         };
+        let directions: &[f64] = match args.direction {
+            Direction::Both => &[-1.0, 1.0],
+            Direction::Up => &[1.0],
+            Direction::Down => &[-1.0],
+        };
         let mut halves = Vec::new();
         let mut special_points = Vec::new();
-        for direction in [-1.0, 1.0] {
+        for &direction in directions {
             let options = CurveOptions {
-                initial_step: direction * max_step * 0.2,
-                max_step,
-                bounds,
+                initial_step: direction * plan.steps.first,
+                min_step: plan.steps.min,
+                max_step: plan.steps.max,
+                max_points: plan.steps.max_points,
+                bounds: plan.bounds,
                 ..Default::default()
             };
-            let c = curve
-                .run(&special.point.state, &options)
-                .map_err(|e| Failure::runtime(format!("cannot trace the boundary{label}: {e}")))?;
-            if let CurveEnd::Failed(reason) = &c.end {
-                return Err(Failure::runtime(format!(
-                    "the boundary{label} could not be traced to the edge of the box: {reason}"
-                )));
+            let c = curve.run(&state, &options).map_err(|e| {
+                let hint = match e {
+                    StartError::SymmetryBroken { .. } => format!(
+                        " (--kind lp, with a --guess on a folding branch at {} ≠ its symmetric \
+                         value, or --from-special with a fold point LP of `slosh continue ... \
+                         --format json`)",
+                        names[1]
+                    ),
+                    _ => String::new(),
+                };
+                Failure::runtime(format!(
+                    "cannot trace the boundary{label}: {}{hint}",
+                    super::continuation::start_failure(info, &e)
+                ))
+            })?;
+            let at = |c: &bifurcation::Curve| {
+                c.points.last().map_or(String::new(), |q| {
+                    format!(
+                        " at ({}, {}) = ({}, {})",
+                        names[0], names[1], q.parameters[0], q.parameters[1]
+                    )
+                })
+            };
+            let towards = if direction > 0.0 { "up" } else { "down" };
+            match &c.end {
+                CurveEnd::PointLimit => shortfalls.push(format!(
+                    "the boundary{label} ({towards}) stopped at the point limit ({} points){}, \
+                     before the edge of the box: raise --max-points or --max-step",
+                    plan.steps.max_points,
+                    at(&c)
+                )),
+                CurveEnd::Failed(reason) => shortfalls.push(format!(
+                    "the boundary{label} ({towards}) could not be traced to the edge of the box: \
+                     {reason}"
+                )),
+                CurveEnd::Boundary | CurveEnd::BogdanovTakens => {}
             }
             special_points.extend(c.special_points);
-            halves.push(c.points);
+            halves.push((direction, c.points));
         }
-        let mut points: Vec<CurvePoint> = halves[0].iter().rev().cloned().collect();
-        points.extend(halves[1].iter().skip(1).cloned());
+        let mut points: Vec<CurvePoint> = Vec::new();
+        for (direction, half) in halves {
+            if direction < 0.0 {
+                points.extend(half.into_iter().rev());
+            } else {
+                // The start is already there when the other half came first.
+                let skip = usize::from(!points.is_empty());
+                points.extend(half.into_iter().skip(skip));
+            }
+        }
         traced.push(Traced {
-            family: family.map(|(n, v, _)| (n, v)),
+            family: family.as_ref().map(|(n, v, _)| (n.clone(), *v)),
             kind,
             points,
             special_points,
         });
     }
-    args.plot
-        .draw(|| figure(model, &base, indices, bounds, &traced))?;
-    let text = render(info, &base, indices, &traced, args.format);
-    output::deliver(text, args.out.as_deref())
+    super::draw(io.files, &plan.figures, || {
+        figure(model, &plan.base, indices, plan.bounds, &traced)
+    })?;
+    let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
+    let text = render(
+        info,
+        &plan.base,
+        indices,
+        &traced,
+        args.format,
+        partial.as_deref(),
+    );
+    io.emit(plan.out, &text)?;
+    match partial {
+        None => Ok(()),
+        Some(reason) => Err(Failure::runtime(reason).with_partial_outputs()),
+    }
 }
 
 /// The boundaries in the plane of the two parameters, one colour per family, with their
@@ -289,7 +571,7 @@ fn figure(
                 .iter()
                 .map(|p| (p.parameters[0], p.parameters[1]))
                 .collect(),
-            dashed: false,
+            line: plot::Line::Solid,
             colour: k,
             label: family_label(t).or_else(|| Some(t.kind.label().to_string())),
         });
@@ -324,8 +606,8 @@ fn figure(
                     .points
                     .first()
                     .map_or(vec![0.0; info.ny()], |q| q.state.clone());
-                let (state, unstable, _) = slosh_model::sweep::stability(model, &p, &guess);
-                state.map(|_| unstable)
+                let (_, classification, _) = slosh_model::sweep::stability(model, &p, &guess);
+                classification.map(|c| c.unstable)
             })
             .collect();
         let Some(Some(unstable)) = verdicts.first().copied() else {
@@ -350,6 +632,7 @@ fn render(
     indices: [usize; 2],
     traced: &[Traced],
     format: Format,
+    partial: Option<&str>,
 ) -> String {
     let names = [
         info.parameters[indices[0]].name,
@@ -388,8 +671,9 @@ fn render(
                 let mut value = json!({
                     "params": params,
                     "state": state,
-                    "stable": pt.stable,
+                    "stability": pt.stability,
                     "unstable": pt.unstable,
+                    "neutral": pt.neutral,
                     "eigenvalues": eigenvalues,
                 });
                 if let Some(omega) = pt.frequency {
@@ -420,15 +704,25 @@ fn render(
                         let coefficients: Map<String, Value> = s
                             .coefficients
                             .iter()
-                            .map(|(n, v)| (n.clone(), json!(v)))
+                            .map(|(n, v)| (n.clone(), json!(v.value)))
+                            .collect();
+                        let errors: Map<String, Value> = s
+                            .coefficients
+                            .iter()
+                            .map(|(n, v)| (n.clone(), json!(v.error)))
                             .collect();
                         // The single normal-form coefficient where there is one (as `continue`
                         // reports it), and all of them by name.
                         value["coefficient"] = match s.coefficients.as_slice() {
-                            [(_, c)] => json!(c),
+                            [(_, c)] => json!(c.value),
+                            _ => Value::Null,
+                        };
+                        value["coefficient_error"] = match s.coefficients.as_slice() {
+                            [(_, c)] => json!(c.error),
                             _ => Value::Null,
                         };
                         value["coefficients"] = Value::Object(coefficients);
+                        value["coefficient_errors"] = Value::Object(errors);
                         value
                     })
                 })
@@ -438,6 +732,8 @@ fn render(
                 "vary": names,
                 "curves": curves,
                 "special_points": special_points,
+                "complete": partial.is_none(),
+                "stopped": partial,
             }))
         }
         Format::Csv | Format::Table => {
@@ -446,7 +742,7 @@ fn render(
                 "kind".into(),
                 names[0].into(),
                 names[1].into(),
-                "stable".into(),
+                "stability".into(),
                 "note".into(),
             ]];
             for t in traced {
@@ -457,7 +753,7 @@ fn render(
                         kind,
                         output::number(pt.parameters[0]),
                         output::number(pt.parameters[1]),
-                        if pt.stable { "yes" } else { "no" }.into(),
+                        pt.stability.to_string(),
                         note,
                     ]);
                 };
@@ -471,7 +767,13 @@ fn render(
                     let note = s
                         .coefficients
                         .iter()
-                        .map(|(n, v)| format!("{n}={}", output::number(*v)))
+                        .map(|(n, v)| {
+                            format!(
+                                "{n}={}±{}",
+                                output::number(v.value),
+                                output::number(v.error)
+                            )
+                        })
                         .collect::<Vec<_>>()
                         .join(" ");
                     add(&s.point, s.kind.to_string(), note);
@@ -482,7 +784,11 @@ fn render(
                 ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
                 rows.extend(ranked.into_iter().map(|(_, row)| row));
             }
-            output::rows(&rows, format)
+            let mut text = output::rows(&rows, format);
+            if let Some(reason) = partial {
+                text.push_str(&output::partial_line(reason));
+            }
+            text
         }
     }
 }

@@ -1,16 +1,18 @@
 //! `slosh continue MODEL --vary P`: a branch of equilibria in one parameter.
 
-use crate::Failure;
+use crate::files::{FileId, Files};
 use crate::output::{self, Format};
 use crate::plot::{self, Figure, Marker, Plot, Shape};
+use crate::{Failure, Io};
 use bifurcation::{
-    Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
-    Termination,
+    Branch, ContinuationOptions, EquilibriumContinuation, NewtonFailure, Point, SpecialKind,
+    SpecialPoint, StartError, Termination,
 };
 use serde_json::{Map, Value, json};
 use slosh_model::{ModelField, ModelInfo};
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Model name (see `slosh models`).
     name: String,
@@ -26,20 +28,13 @@ pub struct Args {
     #[command(flatten)]
     parameters: super::ParameterArgs,
     /// Initial guess of the equilibrium `name=value,...` (unlisted states are 0).
-    #[arg(long, value_name = "NAME=VALUE,...")]
-    state: Vec<String>,
+    #[arg(long, visible_alias = "state", value_name = "NAME=VALUE,...")]
+    guess: Vec<String>,
     /// At the first branch point, switch to the branch that crosses and follow it too.
     #[arg(long)]
     switch: bool,
-    /// Initial arclength step.
-    #[arg(long, default_value_t = 0.01)]
-    step: f64,
-    /// Largest arclength step.
-    #[arg(long, default_value_t = 0.02)]
-    max_step: f64,
-    /// Most points per branch.
-    #[arg(long, default_value_t = 2000)]
-    max_points: usize,
+    #[command(flatten)]
+    steps: super::Steps,
     /// The state on the vertical axis of the plot (default: the one that varies most).
     #[arg(long, value_name = "STATE")]
     plot_state: Option<String>,
@@ -53,44 +48,129 @@ pub struct Args {
     out: Option<std::path::PathBuf>,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+/// A checked `continue`: everything known before the continuation runs.
+pub struct Plan {
+    model: &'static dyn slosh_model::Model,
+    index: usize,
+    parameters: Vec<f64>,
+    guess: Vec<f64>,
+    options: ContinuationOptions,
+    plotted: Option<usize>,
+    figures: super::Figures,
+    out: Option<FileId>,
+}
+
+pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
-    let index = info.parameter_index(&args.vary).map_err(Failure::input)?;
-    let mut p = super::parameters(model, &args.parameters)?;
+    let index = info
+        .parameter_index(&args.vary)
+        .map_err(|e| Failure::input(e).at("--vary"))?;
+    let mut parameters = super::parameters(model, &args.parameters)?;
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {
             return Err(Failure::input(format!(
                 "{what} {value}: parameter `{}` must lie in {}",
                 args.vary,
                 info.parameters[index].range()
-            )));
+            ))
+            .at(what));
         }
     }
     if args.from == args.to {
-        return Err(Failure::input(
-            "--from and --to are equal: nothing to continue",
-        ));
+        return Err(Failure::input("--from and --to are equal: nothing to continue").at("--from"));
     }
-    p[index] = args.from;
-    let y0 = super::state(info, "--state", &args.state)?;
-    let field = ModelField::new(model);
-    let continuation = EquilibriumContinuation {
-        field: &field,
-        parameters: p.clone(),
-        index,
-    };
+    parameters[index] = args.from;
+    let guess = super::state(info, "--guess", &args.guess)?;
+    let span = (args.to - args.from).abs();
+    let steps = args.steps.resolve(span / 50.0, info.ny())?;
     let direction = (args.to - args.from).signum();
     let options = ContinuationOptions {
-        initial_step: direction * args.step,
-        max_step: args.max_step,
+        initial_step: direction * steps.first,
+        min_step: steps.min,
+        max_step: steps.max,
         min: args.from.min(args.to),
         max: args.from.max(args.to),
-        max_points: args.max_points,
+        max_points: steps.max_points,
         ..Default::default()
     };
-    let first = continuation.run(&y0, &options).map_err(|e| {
-        Failure::runtime(format!("cannot start at {}={}: {e}", args.vary, args.from))
+    options
+        .check()
+        .map_err(|m| Failure::input(format!("the steps: {m}")).at("--step"))?;
+    let plotted = match &args.plot_state {
+        Some(name) => Some(
+            info.state_index(name)
+                .map_err(|e| Failure::input(e).at("--plot-state"))?,
+        ),
+        None => None,
+    };
+    Ok(Plan {
+        model,
+        index,
+        parameters,
+        guess,
+        options,
+        plotted,
+        figures: args.plot.stage(files)?,
+        out: output::stage_out(files, &args.out)?,
+    })
+}
+
+/// Why a start failed, in the model's terms where the equilibria are not isolated.
+pub fn start_failure(info: &ModelInfo, e: &StartError) -> String {
+    match e {
+        StartError::NotIsolated { null_space, .. }
+        | StartError::NoEquilibrium(NewtonFailure::SingularJacobian { null_space, .. }) => {
+            format!("{e}: {}", slosh_model::continuum::advice(info, null_space))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// Why a branch stopped before its bound, if it did.
+fn shortfall(
+    name: &str,
+    k: usize,
+    branch: &Branch,
+    options: &ContinuationOptions,
+) -> Option<String> {
+    match &branch.termination {
+        Termination::Bound(_) => None,
+        Termination::PointLimit => {
+            let last = branch.points.last().map_or(f64::NAN, |p| p.parameter);
+            Some(format!(
+                "branch {k} stopped at the point limit ({} points) at {name}={last}, before the \
+                 bound: raise --max-points or --max-step",
+                options.max_points
+            ))
+        }
+        Termination::Failed {
+            parameter,
+            reason,
+            suggestion,
+            ..
+        } => Some(format!(
+            "continuation of branch {k} stopped at {name}={parameter}: {reason}; {suggestion}"
+        )),
+    }
+}
+
+pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
+    let plan = plan(args, io.files)?;
+    let info = plan.model.info();
+    let field = ModelField::new(plan.model);
+    let continuation = EquilibriumContinuation {
+        field: &field,
+        parameters: plan.parameters.clone(),
+        index: plan.index,
+    };
+    let first = continuation.run(&plan.guess, &plan.options).map_err(|e| {
+        Failure::runtime(format!(
+            "cannot start at {}={}: {}",
+            args.vary,
+            args.from,
+            start_failure(info, &e)
+        ))
     })?;
     let mut branches = vec![first];
     if args.switch {
@@ -99,65 +179,56 @@ pub fn run(args: &Args) -> Result<String, Failure> {
             .iter()
             .find(|s| s.kind == SpecialKind::BP)
             .cloned();
-        match bp {
-            Some(bp) => {
-                let switched = continuation
-                    .switch_branch(
-                        &bp,
-                        &ContinuationOptions {
-                            initial_step: args.step,
-                            ..options
-                        },
-                        &mut |_| {},
-                    )
-                    .map_err(|e| {
-                        Failure::runtime(format!(
-                            "cannot switch branches at {}={}: {e}",
-                            args.vary, bp.point.parameter
-                        ))
-                    })?;
-                branches.push(switched);
-            }
-            None => {
-                return Err(Failure::runtime(
-                    "--switch: the branch has no branch point (BP) in the range",
-                ));
-            }
-        }
+        let Some(bp) = bp else {
+            return Err(Failure::runtime(
+                "--switch: the branch has no branch point (BP) in the range",
+            ));
+        };
+        let switched = continuation
+            .switch_branch(
+                &bp,
+                &ContinuationOptions {
+                    initial_step: plan.options.initial_step.abs(),
+                    ..plan.options
+                },
+                &mut |_| {},
+            )
+            .map_err(|e| {
+                Failure::runtime(format!(
+                    "cannot switch branches at {}={}: {}",
+                    args.vary,
+                    bp.point.parameter,
+                    start_failure(info, &e)
+                ))
+            })?;
+        branches.push(switched);
     }
-    let plotted = match &args.plot_state {
-        Some(name) => Some(info.state_index(name).map_err(Failure::input)?),
-        None => None,
-    };
-    args.plot
-        .draw(|| diagram(info, index, plotted, &branches))?;
-    let text = render(info, &p, index, &branches, args.format);
-    let text = output::deliver(text, args.out.as_deref())?;
-    // A run that could not go on is an error, even though its points are shown.
-    for (k, b) in branches.iter().enumerate() {
-        if let Termination::Failed {
-            parameter,
-            reason,
-            suggestion,
-            ..
-        } = &b.termination
-        {
-            return Err(Failure {
-                message: format!(
-                    "continuation of branch {} stopped at {}={parameter}: {reason}; {suggestion}",
-                    k + 1,
-                    args.vary
-                ),
-                code: 1,
-                partial: text,
-            });
-        }
+    let shortfalls: Vec<String> = branches
+        .iter()
+        .enumerate()
+        .filter_map(|(k, b)| shortfall(&args.vary, k + 1, b, &plan.options))
+        .collect();
+    super::draw(io.files, &plan.figures, || {
+        diagram(info, plan.index, plan.plotted, &branches)
+    })?;
+    let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
+    let text = render(
+        info,
+        &plan.parameters,
+        plan.index,
+        &branches,
+        args.format,
+        partial.as_deref(),
+    );
+    io.emit(plan.out, &text)?;
+    match partial {
+        None => Ok(()),
+        Some(reason) => Err(Failure::runtime(reason).with_partial_outputs()),
     }
-    Ok(text)
 }
 
 /// The bifurcation diagram: one state against the parameter, stable solid, unstable dashed,
-/// special points labelled.
+/// neutral dotted, special points labelled.
 fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Branch]) -> Plot {
     let state = state.unwrap_or_else(|| {
         let states = branches
@@ -167,16 +238,19 @@ fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Bra
     });
     let parameter = &info.parameters[index];
     let mut figure = Figure {
-        title: format!("{}: equilibria (solid stable, dashed unstable)", info.name),
+        title: format!(
+            "{}: equilibria (solid stable, dashed unstable, dotted neutral)",
+            info.name
+        ),
         x_label: plot::axis_label(parameter.name, parameter.unit),
         y_label: plot::symbol(info.state_names[state]),
         ..Default::default()
     };
     for (k, b) in branches.iter().enumerate() {
-        let points: Vec<((f64, f64), bool)> = b
+        let points: Vec<((f64, f64), bifurcation::Stability)> = b
             .points
             .iter()
-            .map(|p| ((p.parameter, p.state[state]), p.stable))
+            .map(|p| ((p.parameter, p.state[state]), p.stability))
             .collect();
         let label = format!("branch {}", k + 1);
         figure
@@ -222,7 +296,9 @@ fn point_json(info: &ModelInfo, p: &[f64], index: usize, point: &Point) -> Value
         "params": params_map(info, p, index, point.parameter),
         "state": state_map(info, &point.state),
         "stable": point.stable,
+        "stability": point.stability,
         "unstable": point.unstable,
+        "neutral": point.neutral,
         "eigenvalues": point.eigenvalues.iter().map(|(re, im)| json!([re, im])).collect::<Vec<_>>(),
     })
 }
@@ -240,10 +316,33 @@ fn special_json(
         "params": params_map(info, p, index, s.point.parameter),
         "state": state_map(info, &s.point.state),
         "stable": s.point.stable,
+        "stability": s.point.stability,
         "coefficient": s.coefficient,
+        "coefficient_error": s.coefficient_error,
         "criticality": s.criticality,
+        "note": s.note,
         "eigenvalues": s.point.eigenvalues.iter().map(|(re, im)| json!([re, im])).collect::<Vec<_>>(),
     })
+}
+
+/// How a branch ended, for JSON: `{"kind": "bound", "at": 0.6}`, `{"kind": "point_limit"}`,
+/// `{"kind": "failed", "parameter": ..., "reason": ...}`.
+fn termination_json(t: &Termination) -> Value {
+    match t {
+        Termination::Bound(at) => json!({ "kind": "bound", "at": at }),
+        Termination::PointLimit => json!({ "kind": "point_limit" }),
+        Termination::Failed {
+            parameter,
+            reason,
+            suggestion,
+            ..
+        } => json!({
+            "kind": "failed",
+            "parameter": parameter,
+            "reason": reason,
+            "suggestion": suggestion,
+        }),
+    }
 }
 
 fn render(
@@ -252,6 +351,7 @@ fn render(
     index: usize,
     branches: &[Branch],
     format: Format,
+    partial: Option<&str>,
 ) -> String {
     let name = info.parameters[index].name;
     match format {
@@ -275,7 +375,9 @@ fn render(
                 "vary": name,
                 "points": points,
                 "special_points": special,
-                "termination": branches.iter().map(|b| format!("{:?}", b.termination)).collect::<Vec<_>>(),
+                "termination": branches.iter().map(|b| termination_json(&b.termination)).collect::<Vec<_>>(),
+                "complete": partial.is_none(),
+                "stopped": partial,
             }))
         }
         Format::Csv | Format::Table => {
@@ -283,10 +385,11 @@ fn render(
                 let mut h = vec!["branch".to_string(), "label".into(), name.to_string()];
                 h.extend(info.state_names.iter().map(|s| s.to_string()));
                 h.extend([
-                    "stable".into(),
+                    "stability".into(),
                     "unstable".into(),
                     "max Re(eig)".into(),
                     "coefficient".into(),
+                    "error".into(),
                 ]);
                 h
             }];
@@ -307,7 +410,7 @@ fn render(
                         output::number(pt.parameter),
                     ];
                     row.extend(pt.state.iter().map(|x| output::number(*x)));
-                    row.push(if pt.stable { "yes" } else { "no" }.into());
+                    row.push(pt.stability.to_string());
                     row.push(pt.unstable.to_string());
                     row.push(
                         pt.eigenvalues
@@ -319,11 +422,20 @@ fn render(
                             .and_then(|s| s.coefficient)
                             .map_or(String::new(), output::number),
                     );
+                    row.push(
+                        special
+                            .and_then(|s| s.coefficient_error)
+                            .map_or(String::new(), output::number),
+                    );
                     rows.push(row);
                 }
             }
             if format == Format::Csv {
-                output::csv(&rows)
+                let mut out = output::csv(&rows);
+                if let Some(reason) = partial {
+                    out.push_str(&output::partial_line(reason));
+                }
+                out
             } else {
                 let mut out = output::table(&rows);
                 for (k, b) in branches.iter().enumerate() {
@@ -333,19 +445,24 @@ fn render(
                         .filter(|s| s.kind != SpecialKind::EP)
                     {
                         out.push_str(&format!(
-                            "branch {}: {} at {name} = {}{}{}\n",
+                            "branch {}: {} at {name} = {}{}{}{}\n",
                             k + 1,
                             s.kind,
                             output::number(s.point.parameter),
                             s.coefficient.map_or(String::new(), |c| format!(
-                                ", coefficient {}",
-                                output::number(c)
+                                ", coefficient {} ± {}",
+                                output::number(c),
+                                output::number(s.coefficient_error.unwrap_or(f64::NAN))
                             )),
                             s.criticality
                                 .as_ref()
                                 .map_or(String::new(), |c| format!(" ({c})")),
+                            s.note.as_ref().map_or(String::new(), |n| format!(": {n}")),
                         ));
                     }
+                }
+                if let Some(reason) = partial {
+                    out.push_str(&output::partial_line(reason));
                 }
                 out
             }

@@ -1,15 +1,18 @@
 //! `slosh trim`, `slosh linearize`, `slosh tf` and `slosh rootlocus`: steady states and the
 //! linear models around them.
 
-use crate::Failure;
+use crate::files::{FileId, Files};
 use crate::output::{self, Format};
 use crate::plot::{self, Curve, Figure, Marker, Plot, Shape};
+use crate::{Failure, Io};
+use bifurcation::Classification;
 use nalgebra::Complex;
 use serde_json::{Value, json};
 use slosh_model::{Model, Trim, linearize, root_locus, trim};
 
 /// The options every command here shares: the model, its parameters, the steady-state guess.
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Point {
     /// Model name (see `slosh models`).
     name: String,
@@ -71,6 +74,7 @@ pub struct TfArgs {
 }
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct RootLocusArgs {
     #[command(flatten)]
     point: Point,
@@ -95,23 +99,84 @@ pub struct RootLocusArgs {
     plot: super::PlotArgs,
 }
 
-struct Setup {
+/// A checked point: the model, its parameters, the guess, and the staged output.
+pub struct PointPlan {
     model: &'static dyn Model,
     parameters: Vec<f64>,
-    trim: Trim,
+    guess: Vec<f64>,
+    out: Option<FileId>,
 }
 
-fn setup(point: &Point) -> Result<Setup, Failure> {
+fn plan_point(point: &Point, files: &mut Files) -> Result<PointPlan, Failure> {
     let model = super::find_model(&point.name)?;
-    let info = model.info();
     let parameters = super::parameters(model, &point.parameters)?;
-    let guess = super::state(info, "--guess", &point.guess)?;
-    let trim = trim(model, &parameters, &guess).map_err(Failure::runtime)?;
-    Ok(Setup {
+    let guess = super::state(model.info(), "--guess", &point.guess)?;
+    Ok(PointPlan {
         model,
         parameters,
-        trim,
+        guess,
+        out: output::stage_out(files, &point.out)?,
     })
+}
+
+/// The steady state of a checked point, with its eigenvalues and stability (of the full
+/// linearization: states a reduced model drops count too).
+struct Steady {
+    trim: Trim,
+    eigenvalues: Vec<Complex<f64>>,
+    classification: Classification,
+}
+
+fn steady(plan: &PointPlan) -> Result<Steady, Failure> {
+    let trim = trim(plan.model, &plan.parameters, &plan.guess).map_err(Failure::runtime)?;
+    let full = linearize(plan.model, &plan.parameters, &trim.state).map_err(Failure::runtime)?;
+    let mut eigenvalues = full.poles().map_err(Failure::runtime)?;
+    eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    let classification = full.stability().map_err(Failure::runtime)?;
+    Ok(Steady {
+        trim,
+        eigenvalues,
+        classification,
+    })
+}
+
+/// The stability of a steady state in words: `unstable (1 eigenvalue with Re λ > 0)`.
+fn stability_text(c: &Classification) -> String {
+    let plural = |n: usize| if n == 1 { "eigenvalue" } else { "eigenvalues" };
+    match c.stability {
+        bifurcation::Stability::Stable => "stable (every eigenvalue with Re λ < 0)".into(),
+        bifurcation::Stability::Neutral => format!(
+            "neutral ({} {} on the imaginary axis, none right of it)",
+            c.neutral,
+            plural(c.neutral)
+        ),
+        bifurcation::Stability::Unstable => format!(
+            "unstable ({} {} with Re λ > 0)",
+            c.unstable,
+            plural(c.unstable)
+        ),
+    }
+}
+
+/// The eigenvalues and the stability as JSON fields.
+fn stability_json(s: &Steady, value: &mut Value) {
+    value["eigenvalues"] = json!(complex_json(&s.eigenvalues));
+    value["stability"] = json!(s.classification.stability);
+    value["unstable"] = json!(s.classification.unstable);
+    value["neutral"] = json!(s.classification.neutral);
+}
+
+/// The eigenvalues and the stability as lines under a table.
+fn stability_lines(s: &Steady) -> String {
+    format!(
+        "eigenvalues: {}\nstability: {}\n",
+        s.eigenvalues
+            .iter()
+            .map(output::complex)
+            .collect::<Vec<_>>()
+            .join(", "),
+        stability_text(&s.classification)
+    )
 }
 
 /// The parameters named by `--inputs`, all of them when none is named.
@@ -121,7 +186,10 @@ fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<
     }
     names
         .iter()
-        .map(|n| info.parameter_index(n.trim()).map_err(Failure::input))
+        .map(|n| {
+            info.parameter_index(n.trim())
+                .map_err(|e| Failure::input(e).at("--inputs"))
+        })
         .collect()
 }
 
@@ -129,22 +197,31 @@ fn complex_json(z: &[Complex<f64>]) -> Vec<Value> {
     z.iter().map(|z| json!([z.re, z.im])).collect()
 }
 
-pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
-    let s = setup(&args.point)?;
-    let info = s.model.info();
-    let derived = s
+pub fn plan_trim(args: &TrimArgs, files: &mut Files) -> Result<PointPlan, Failure> {
+    plan_point(&args.point, files)
+}
+
+pub fn run_trim(args: &TrimArgs, io: &mut Io) -> Result<(), Failure> {
+    let plan = plan_trim(args, io.files)?;
+    let s = steady(&plan)?;
+    let info = plan.model.info();
+    let derived = plan
         .model
-        .derived_parameters(&s.parameters)
+        .derived_parameters(&plan.parameters)
         .map_err(Failure::runtime)?;
     let text = match args.point.format {
-        Format::Json => output::json(&json!({
-            "model": info.name,
-            "state": info.state_names.iter().zip(&s.trim.state).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-            "derived": info.derived.iter().zip(&derived).map(|(d, v)| (d.name.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-            "stiffness_coordinates": s.trim.coordinates.iter().map(|&i| info.coordinates[i].name).collect::<Vec<_>>(),
-            "stiffness": s.trim.stiffness.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
-            "stiffness_determinant": s.trim.stiffness_determinant,
-        })),
+        Format::Json => {
+            let mut value = json!({
+                "model": info.name,
+                "state": info.state_names.iter().zip(&s.trim.state).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                "derived": info.derived.iter().zip(&derived).map(|(d, v)| (d.name.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                "stiffness_coordinates": s.trim.coordinates.iter().map(|&i| info.coordinates[i].name).collect::<Vec<_>>(),
+                "stiffness": s.trim.stiffness.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "stiffness_determinant": s.trim.stiffness_determinant,
+            });
+            stability_json(&s, &mut value);
+            output::json(&value)
+        }
         format => {
             let mut rows = vec![vec!["quantity".to_string(), "value".into()]];
             for (n, v) in info.state_names.iter().zip(&s.trim.state) {
@@ -157,34 +234,62 @@ pub fn run_trim(args: &TrimArgs) -> Result<String, Failure> {
                 "det K (static stiffness)".into(),
                 output::number(s.trim.stiffness_determinant),
             ]);
-            output::rows(&rows, format)
+            rows.push(vec![
+                "stability".into(),
+                s.classification.stability.to_string(),
+            ]);
+            let mut text = output::rows(&rows, format);
+            if format == Format::Table {
+                text.push_str(&stability_lines(&s));
+            }
+            text
         }
     };
-    output::deliver(text, args.point.out.as_deref())
+    io.emit(plan.out, &text)
 }
 
-pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
-    let s = setup(&args.point)?;
-    let info = s.model.info();
+pub fn plan_linearize(
+    args: &LinearizeArgs,
+    files: &mut Files,
+) -> Result<(PointPlan, super::Figures), Failure> {
+    let plan = plan_point(&args.point, files)?;
+    input_indices(plan.model.info(), &args.inputs)?;
+    Ok((plan, args.plot.stage(files)?))
+}
+
+pub fn run_linearize(args: &LinearizeArgs, io: &mut Io) -> Result<(), Failure> {
+    let (plan, figures) = plan_linearize(args, io.files)?;
+    let s = steady(&plan)?;
+    let info = plan.model.info();
     if args.second_order {
-        return second_order_text(args, &s);
+        let text = second_order_text(args, &plan, &s)?;
+        return io.emit(plan.out, &text);
     }
-    let full = linearize(s.model, &s.parameters, &s.trim.state).map_err(Failure::runtime)?;
+    let full = linearize(plan.model, &plan.parameters, &s.trim.state).map_err(Failure::runtime)?;
     let ss = if args.full { full } else { full.reduced() };
     let inputs = input_indices(info, &args.inputs)?;
     let states: Vec<&str> = ss.states.iter().map(|&i| info.state_names[i]).collect();
-    args.plot
-        .draw(|| complex_plane(format!("{}: eigenvalues of A", info.name), &ss.poles(), &[]))?;
+    super::draw(io.files, &figures, || {
+        complex_plane(
+            format!("{}: eigenvalues of A", info.name),
+            &s.eigenvalues,
+            &[],
+        )
+    })?;
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
     let text = match args.point.format {
-        Format::Json => output::json(&json!({
-            "model": info.name,
-            "steady_state": s.trim.state,
-            "states": states,
-            "inputs": input_names,
-            "A": ss.a.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
-            "B": (0..ss.b.nrows()).map(|i| inputs.iter().map(|&j| ss.b[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        })),
+        Format::Json => {
+            let mut value = json!({
+                "model": info.name,
+                "steady_state": s.trim.state,
+                "states": states,
+                "inputs": input_names,
+                "A": ss.a.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "B": (0..ss.b.nrows()).map(|i| inputs.iter().map(|&j| ss.b[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            });
+            stability_json(&s, &mut value);
+            output::json(&value)
+        }
         format => {
             let mut rows = vec![
                 std::iter::once("d/dt".to_string())
@@ -200,37 +305,83 @@ pub fn run_linearize(args: &LinearizeArgs) -> Result<String, Failure> {
                         .collect(),
                 );
             }
-            output::rows(&rows, format)
+            let mut text = output::rows(&rows, format);
+            if format == Format::Table {
+                text.push_str(&stability_lines(&s));
+            }
+            text
         }
     };
-    output::deliver(text, args.point.out.as_deref())
+    io.emit(plan.out, &text)
 }
 
-pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
+/// The range of leading coefficients that keeps every coefficient of `g`, scaled, a normal
+/// finite number (outside it the polynomials overflow or lose digits to subnormals).
+fn leading_range(g: &slosh_model::TransferFunction) -> (f64, f64) {
+    let magnitudes = g
+        .numerator
+        .iter()
+        .chain(&g.denominator)
+        .map(|c| c.abs())
+        .filter(|&c| c > 0.0);
+    let (small, large) = magnitudes.fold((f64::INFINITY, 0.0f64), |(s, l), c| (s.min(c), l.max(c)));
+    (f64::MIN_POSITIVE / small, f64::MAX / large)
+}
+
+pub fn plan_tf(
+    args: &TfArgs,
+    files: &mut Files,
+) -> Result<(PointPlan, usize, usize, super::Figures), Failure> {
     if !(args.leading.is_finite() && args.leading != 0.0) {
         return Err(Failure::input(format!(
             "--leading {}: give a finite, non-zero coefficient",
             args.leading
-        )));
+        ))
+        .at("--leading"));
     }
-    let s = setup(&args.point)?;
-    let info = s.model.info();
-    let input = info.parameter_index(&args.input).map_err(Failure::input)?;
-    let output_state = info.state_index(&args.output).map_err(Failure::input)?;
-    let ss = linearize(s.model, &s.parameters, &s.trim.state)
+    let plan = plan_point(&args.point, files)?;
+    let info = plan.model.info();
+    let input = info
+        .parameter_index(&args.input)
+        .map_err(|e| Failure::input(e).at("--input"))?;
+    let output_state = info
+        .state_index(&args.output)
+        .map_err(|e| Failure::input(e).at("--output"))?;
+    Ok((plan, input, output_state, args.plot.stage(files)?))
+}
+
+pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
+    let (plan, input, output_state, figures) = plan_tf(args, io.files)?;
+    let s = steady(&plan)?;
+    let info = plan.model.info();
+    let ss = linearize(plan.model, &plan.parameters, &s.trim.state)
         .map_err(Failure::runtime)?
         .reduced();
-    let g = ss
+    let monic = ss
         .transfer_function(input, output_state)
+        .map_err(Failure::runtime)?
         .ok_or_else(|| {
             Failure::runtime(format!(
                 "`{}` is decoupled from the rest of the linearized model",
                 args.output
             ))
-        })?
-        .scaled(args.leading);
-    let (poles, zeros) = (g.poles(), g.zeros());
-    args.plot.draw(|| {
+        })?;
+    // Poles and zeros do not depend on the scale: from the monic form, whatever --leading is.
+    let (poles, zeros) = (
+        monic.poles().map_err(Failure::runtime)?,
+        monic.zeros().map_err(Failure::runtime)?,
+    );
+    let (low, high) = leading_range(&monic);
+    if !(args.leading.abs() >= low && args.leading.abs() <= high) {
+        return Err(Failure::input(format!(
+            "--leading {}: the scaled coefficients would overflow or lose their digits to \
+             subnormal numbers; give a magnitude between {low:.3e} and {high:.3e}",
+            args.leading
+        ))
+        .at("--leading"));
+    }
+    let g = monic.scaled(args.leading);
+    super::draw(io.files, &figures, || {
         let title = format!(
             "{}: {}/{}, poles (dots) and zeros (rings)",
             info.name,
@@ -280,49 +431,96 @@ pub fn run_tf(args: &TfArgs) -> Result<String, Failure> {
             text
         }
     };
-    output::deliver(text, args.point.out.as_deref())
+    io.emit(plan.out, &text)
 }
 
-pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
+/// A checked `rootlocus`.
+pub struct LocusPlan {
+    model: &'static dyn Model,
+    parameters: Vec<f64>,
+    index: usize,
+    values: Vec<f64>,
+    input: usize,
+    output: usize,
+    guess: Vec<f64>,
+    figures: super::Figures,
+    out: Option<FileId>,
+}
+
+pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPlan, Failure> {
     let model = super::find_model(&args.point.name)?;
     let info = model.info();
     let parameters = super::parameters(model, &args.point.parameters)?;
-    let index = info.parameter_index(&args.vary).map_err(Failure::input)?;
+    let index = info
+        .parameter_index(&args.vary)
+        .map_err(|e| Failure::input(e).at("--vary"))?;
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {
             return Err(Failure::input(format!(
                 "{what} {value}: parameter `{}` must lie in {}",
                 args.vary,
                 info.parameters[index].range()
-            )));
+            ))
+            .at(what));
         }
     }
     if args.points < 2 || args.from >= args.to {
-        return Err(Failure::input("give --from < --to and at least 2 --points"));
+        return Err(Failure::input("give --from < --to and at least 2 --points").at("--points"));
     }
     if args.points > 1_000_000 {
         return Err(Failure::input(format!(
             "--points {}: at most 1000000 values (the locus keeps every root of each)",
             args.points
-        )));
+        ))
+        .at("--points"));
     }
-    let input = info.parameter_index(&args.input).map_err(Failure::input)?;
-    let output_state = info.state_index(&args.output).map_err(Failure::input)?;
+    crate::budget::check(
+        args.points as f64 * (200.0 + 64.0 * info.ny() as f64),
+        args.points as f64,
+        "values",
+        "--points",
+    )?;
+    let input = info
+        .parameter_index(&args.input)
+        .map_err(|e| Failure::input(e).at("--input"))?;
+    let output_state = info
+        .state_index(&args.output)
+        .map_err(|e| Failure::input(e).at("--output"))?;
     let guess = super::state(info, "--guess", &args.point.guess)?;
     let values: Vec<f64> = (0..args.points)
-        .map(|k| args.from + (args.to - args.from) * k as f64 / (args.points - 1) as f64)
+        .map(|k| {
+            let t = k as f64 / (args.points - 1) as f64;
+            args.from * (1.0 - t) + args.to * t
+        })
         .collect();
-    let locus = root_locus(
+    Ok(LocusPlan {
         model,
-        &parameters,
+        parameters,
         index,
-        &values,
-        (input, output_state),
-        &guess,
+        values,
+        input,
+        output: output_state,
+        guess,
+        figures: args.plot.stage(files)?,
+        out: output::stage_out(files, &args.point.out)?,
+    })
+}
+
+pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
+    let plan = plan_rootlocus(args, io.files)?;
+    let info = plan.model.info();
+    let locus = root_locus(
+        plan.model,
+        &plan.parameters,
+        plan.index,
+        &plan.values,
+        (plan.input, plan.output),
+        &plan.guess,
     )
     .map_err(Failure::runtime)?;
-    args.plot
-        .draw(|| locus_figure(info, index, &args.input, &args.output, &locus))?;
+    super::draw(io.files, &plan.figures, || {
+        locus_figure(info, plan.index, &args.input, &args.output, &locus)
+    })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -356,7 +554,7 @@ pub fn run_rootlocus(args: &RootLocusArgs) -> Result<String, Failure> {
             text
         }
     };
-    output::deliver(text, args.point.out.as_deref())
+    io.emit(plan.out, &text)
 }
 
 /// Points of the complex plane: dots, and rings for `rings`.
@@ -421,7 +619,11 @@ fn locus_figure(
             }
             figure.curves.push(Curve {
                 points: branch,
-                dashed,
+                line: if dashed {
+                    plot::Line::Dashed
+                } else {
+                    plot::Line::Solid
+                },
                 colour,
                 label: Some(label.into()),
             });
@@ -474,9 +676,13 @@ fn root_branches(roots: &[Vec<Complex<f64>>]) -> Vec<Vec<(f64, f64)>> {
     done
 }
 
-fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure> {
-    let info = s.model.info();
-    let so = slosh_model::second_order(s.model, &s.parameters, &s.trim.state)
+fn second_order_text(
+    args: &LinearizeArgs,
+    plan: &PointPlan,
+    s: &Steady,
+) -> Result<String, Failure> {
+    let info = plan.model.info();
+    let so = slosh_model::second_order(plan.model, &plan.parameters, &s.trim.state)
         .map_err(Failure::runtime)?;
     let inputs = input_indices(info, &args.inputs)?;
     let coordinates: Vec<&str> = info.coordinates.iter().map(|c| c.name).collect();
@@ -497,6 +703,8 @@ fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure>
             "damping": rows_of(&so.damping),
             "stiffness": rows_of(&so.stiffness),
             "input": rows_of(&b),
+            "eigenvalues": complex_json(&s.eigenvalues),
+            "stability": s.classification.stability,
         })),
         format => {
             let mut rows = vec![
@@ -519,8 +727,12 @@ fn second_order_text(args: &LinearizeArgs, s: &Setup) -> Result<String, Failure>
                         .collect(),
                 );
             }
-            output::rows(&rows, format)
+            let mut text = output::rows(&rows, format);
+            if format == Format::Table {
+                text.push_str(&stability_lines(s));
+            }
+            text
         }
     };
-    output::deliver(text, args.point.out.as_deref())
+    Ok(text)
 }

@@ -9,10 +9,13 @@ pub mod models;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;
+pub mod steps;
 pub mod sweep;
 
 use crate::Failure;
 use slosh_model::Model;
+
+pub use steps::Steps;
 
 /// Figures of a command's result.
 #[derive(clap::Args)]
@@ -22,19 +25,37 @@ pub struct PlotArgs {
     pub plot: Vec<std::path::PathBuf>,
 }
 
+/// Figure files staged for writing, with their formats.
+pub type Figures = Vec<(crate::files::FileId, crate::plot::ImageFormat)>;
+
 impl PlotArgs {
-    /// Draws the figure `make` builds, only if a file was asked for.
-    pub fn draw(&self, make: impl FnOnce() -> crate::plot::Plot) -> Result<(), Failure> {
-        if self.plot.is_empty() {
-            return Ok(());
-        }
-        crate::plot::save_all(&make(), &self.plot)
+    /// Stages the figure files: their extensions and folders are checked before any work.
+    pub fn stage(&self, files: &mut crate::files::Files) -> Result<Figures, Failure> {
+        self.plot
+            .iter()
+            .map(|path| {
+                let format = crate::plot::image_format(path)?;
+                Ok((files.stage(path, "--plot")?, format))
+            })
+            .collect()
     }
+}
+
+/// Draws the figure `make` builds into the staged files, only if there are any.
+pub fn draw(
+    files: &mut crate::files::Files,
+    figures: &Figures,
+    make: impl FnOnce() -> crate::plot::Plot,
+) -> Result<(), Failure> {
+    if figures.is_empty() {
+        return Ok(());
+    }
+    crate::plot::save_all(&make(), files, figures)
 }
 
 /// The model of this name, or an input error naming the closest ones.
 pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
-    slosh_model::find(name).map_err(Failure::input)
+    slosh_model::find(name).map_err(|e| Failure::input(e).at("MODEL"))
 }
 
 /// The parameters of a model on the command line.
@@ -50,6 +71,23 @@ pub struct ParameterArgs {
     dimensional: Vec<String>,
 }
 
+impl ParameterArgs {
+    /// The `--set` assignments alone, as (parameter index, value), each name checked.
+    pub fn overrides(&self, info: &slosh_model::ModelInfo) -> Result<Vec<(usize, f64)>, Failure> {
+        let set = |e: String| Failure::input(e).at("--set");
+        crate::assignments::parse("--set", &self.set)
+            .map_err(set)?
+            .into_iter()
+            .map(|(name, value)| {
+                let index = info
+                    .parameter_index(&name)
+                    .map_err(|e| set(e.to_string()))?;
+                Ok((index, value))
+            })
+            .collect()
+    }
+}
+
 /// The parameter vector: the model's defaults (or the converted `--dimensional` input) with
 /// `--set` overrides, every value checked against its range.
 pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, Failure> {
@@ -58,22 +96,29 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
     if !args.dimensional.is_empty() {
         let base = find_model(info.base)?;
         let mut d = base.info().defaults();
-        let given = crate::assignments::parse("--dimensional", &args.dimensional)
-            .map_err(Failure::input)?;
+        let dimensional = |e: String| Failure::input(e).at("--dimensional");
+        let given =
+            crate::assignments::parse("--dimensional", &args.dimensional).map_err(dimensional)?;
         for (name, value) in &given {
-            let index = base.info().parameter_index(name).map_err(Failure::input)?;
+            let index = base
+                .info()
+                .parameter_index(name)
+                .map_err(|e| dimensional(e.to_string()))?;
             d[index] = *value;
         }
         // A base parameter the conversion does not read would be dropped silently.
         if let Some(reference) = model.parameters_from_base(&d).and_then(Result::ok) {
             for (name, _) in &given {
-                let index = base.info().parameter_index(name).map_err(Failure::input)?;
+                let index = base
+                    .info()
+                    .parameter_index(name)
+                    .map_err(|e| dimensional(e.to_string()))?;
                 let mut moved = d.clone();
                 moved[index] = d[index] * 1.5 + 1.0;
                 if model.parameters_from_base(&moved).and_then(Result::ok)
                     == Some(reference.clone())
                 {
-                    return Err(Failure::input(format!(
+                    return Err(dimensional(format!(
                         "--dimensional {name}: `{}` does not depend on `{name}` (it is fixed or \
                          derived there); use the model `{}` to vary it",
                         info.name, info.base
@@ -83,30 +128,30 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
         }
         base.info()
             .check_parameters(&d)
-            .map_err(|e| Failure::input(format!("--dimensional: {e}")))?;
+            .map_err(|e| dimensional(format!("--dimensional: {e}")))?;
         p = match model.parameters_from_base(&d) {
             None if model.info().name == info.base => d,
             None => {
-                return Err(Failure::input(format!(
+                return Err(dimensional(format!(
                     "--dimensional: the spec of `{}` gives no [from_base] conversion from `{}`",
                     info.name, info.base
                 )));
             }
             Some(converted) => converted.map_err(|e| {
-                Failure::input(format!("--dimensional: the converted parameters: {e}"))
+                dimensional(format!("--dimensional: the converted parameters: {e}"))
             })?,
         };
         info.check_parameters(&p).map_err(|e| {
-            Failure::input(format!(
+            dimensional(format!(
                 "--dimensional gives parameters outside their ranges: {e}"
             ))
         })?;
     }
-    for (name, value) in crate::assignments::parse("--set", &args.set).map_err(Failure::input)? {
-        let index = info.parameter_index(&name).map_err(Failure::input)?;
+    for (index, value) in args.overrides(info)? {
         p[index] = value;
     }
-    info.check_parameters(&p).map_err(Failure::input)?;
+    info.check_parameters(&p)
+        .map_err(|e| Failure::input(e).at("--set"))?;
     Ok(p)
 }
 
@@ -117,21 +162,36 @@ pub struct Family {
     pub values: Vec<f64>,
 }
 
-/// Parses `--family NAME=V1,V2,...`, each value checked against the parameter's range.
-pub fn family(info: &slosh_model::ModelInfo, text: &str) -> Result<Family, Failure> {
+/// Parses `--family NAME=V1,V2,...`, each value checked against the parameter's range; the
+/// parameter must not be one of `varied` (a family over a varied parameter would label
+/// identical runs with different values).
+pub fn family(
+    info: &slosh_model::ModelInfo,
+    text: &str,
+    varied: &[usize],
+) -> Result<Family, Failure> {
+    let fail = |m: String| Failure::input(m).at("--family");
     let (name, list) = text
         .split_once('=')
-        .ok_or_else(|| Failure::input(format!("--family `{text}`: expected NAME=V1,V2,...")))?;
+        .ok_or_else(|| fail(format!("--family `{text}`: expected NAME=V1,V2,...")))?;
     let name = name.trim();
-    let index = info.parameter_index(name).map_err(Failure::input)?;
+    let index = info
+        .parameter_index(name)
+        .map_err(|e| fail(e.to_string()))?;
+    if varied.contains(&index) {
+        return Err(fail(format!(
+            "--family {name}: `{name}` is varied by the run itself; a family holds another \
+             parameter at each of its values"
+        )));
+    }
     let mut values = Vec::new();
     for v in list.split(',') {
         let x: f64 = v
             .trim()
             .parse()
-            .map_err(|_| Failure::input(format!("--family {name}: `{v}` is not a number")))?;
+            .map_err(|_| fail(format!("--family {name}: `{v}` is not a number")))?;
         if !info.parameters[index].allows(x) {
-            return Err(Failure::input(format!(
+            return Err(fail(format!(
                 "--family: {name}={x} is outside its allowed range {}",
                 info.parameters[index].range()
             )));
@@ -151,9 +211,10 @@ pub fn state(
     option: &str,
     items: &[String],
 ) -> Result<Vec<f64>, Failure> {
+    let fail = |m: String| Failure::input(m).at(option);
     let mut y = vec![0.0; info.ny()];
-    for (name, value) in crate::assignments::parse(option, items).map_err(Failure::input)? {
-        y[info.state_index(&name).map_err(Failure::input)?] = value;
+    for (name, value) in crate::assignments::parse(option, items).map_err(fail)? {
+        y[info.state_index(&name).map_err(|e| fail(e.to_string()))?] = value;
     }
     Ok(y)
 }

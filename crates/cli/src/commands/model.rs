@@ -20,7 +20,12 @@ pub struct Args {
     format: Format,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+pub fn run(args: &Args, io: &mut crate::Io) -> Result<(), Failure> {
+    let text = text(args)?;
+    io.emit(None, &text)
+}
+
+fn text(args: &Args) -> Result<String, Failure> {
     let info = super::find_model(&args.name)?.info();
     if args.equations {
         return Ok(format!(

@@ -11,7 +11,12 @@ pub struct Args {
     format: Format,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+pub fn run(args: &Args, io: &mut crate::Io) -> Result<(), Failure> {
+    let text = text(args)?;
+    io.emit(None, &text)
+}
+
+fn text(args: &Args) -> Result<String, Failure> {
     let models = slosh_model::models();
     match args.format {
         Format::Json => {

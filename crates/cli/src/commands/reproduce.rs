@@ -2,9 +2,9 @@
 //! data come from the job `examples/paper.toml`; the report puts the numbers that the paper
 //! states beside ours, each with an independent check (a closed form or the printed formula).
 
-use crate::Failure;
 use crate::output::{self, number};
 use crate::plot;
+use crate::{Failure, Io};
 use bifurcation::{ContinuationOptions, EquilibriumContinuation, SpecialKind};
 use slosh_model::paper::{self, Parameters};
 use slosh_model::{
@@ -26,17 +26,36 @@ pub struct Args {
     out: PathBuf,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+/// Runs the paper's job and writes the report. Every file is staged and committed only when
+/// all of them are done: a failure part way leaves the folder as it was, never a mix of new
+/// and stale results.
+pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
     let start = std::time::Instant::now();
     let studies = super::run::parse("examples/paper.toml", PAPER_JOB, &args.out)?;
-    super::run::run_studies(studies, &args.out)?;
-    let report = Report::compute(&args.out)?;
+    super::run::check_all(&studies, &args.out)?;
+    // The studies print nothing (every one has an `out`); the summary is the output.
+    super::run::run_studies(
+        &studies,
+        &args.out,
+        &mut Io {
+            files: &mut *io.files,
+            stdout: &mut std::io::sink(),
+        },
+        false,
+    )?;
+    let mut read = |path: &Path| -> Result<String, Failure> {
+        let bytes = io.files.read_staged(path).ok_or_else(|| {
+            Failure::runtime(format!("{} was not written by the job", path.display()))
+        })?;
+        String::from_utf8(bytes)
+            .map_err(|_| Failure::runtime(format!("{} is not UTF-8", path.display())))
+    };
+    let report = Report::compute(&args.out, &mut read)?;
     let markdown = report.markdown();
-    let html = report.html(&args.out)?;
+    let html = report.html(&args.out, &mut read)?;
     for (name, text) in [("report.md", &markdown), ("report.html", &html)] {
-        let path = args.out.join(name);
-        std::fs::write(&path, text)
-            .map_err(|e| Failure::input(format!("cannot write {}: {e}", path.display())))?;
+        let id = io.files.stage(&args.out.join(name), "--out")?;
+        io.files.write(id, text.as_bytes())?;
     }
     let mut summary = String::new();
     for line in &report.summary {
@@ -49,8 +68,11 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         args.out.display(),
         start.elapsed().as_secs_f64()
     );
-    Ok(summary)
+    io.emit(None, &summary)
 }
+
+/// Reads an output of the job (staged, not yet in place).
+type Reader<'a> = dyn FnMut(&Path) -> Result<String, Failure> + 'a;
 
 /// A report: sections of text, tables and figures, written as Markdown and as HTML.
 struct Report {
@@ -74,9 +96,8 @@ struct Csv {
 }
 
 impl Csv {
-    fn read(path: &Path) -> Result<Csv, Failure> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Failure::runtime(format!("cannot read {}: {e}", path.display())))?;
+    fn read(path: &Path, read: &mut Reader) -> Result<Csv, Failure> {
+        let text = read(path)?;
         let mut lines = text
             .lines()
             .map(|l| l.split(',').map(str::to_string).collect());
@@ -111,7 +132,7 @@ fn yes(ok: bool) -> String {
 }
 
 impl Report {
-    fn compute(dir: &Path) -> Result<Report, Failure> {
+    fn compute(dir: &Path, read: &mut Reader) -> Result<Report, Failure> {
         let model = super::find_model(MODEL)?;
         let info = model.info();
         let index = |name: &str| info.parameter_index(name).map_err(Failure::runtime);
@@ -200,7 +221,8 @@ impl Report {
             let poles = linearize(model, &p, &vec![0.0; info.ny()])
                 .map_err(Failure::runtime)?
                 .reduced()
-                .poles();
+                .poles()
+                .map_err(Failure::runtime)?;
             let s = paper::stability_factor(&Parameters { eps: value, ..b });
             let stable = poles.iter().all(|z| z.re < 0.0);
             table.push(vec![
@@ -255,7 +277,7 @@ impl Report {
                 "eps",
             ),
         ] {
-            let csv = Csv::read(&dir.join(format!("{name}.csv")))?;
+            let csv = Csv::read(&dir.join(format!("{name}.csv")), read)?;
             let (cf, cx, cy) = (csv.column("family")?, csv.column(x)?, csv.column(y)?);
             let mut table = vec![vec![
                 "curve".into(),
@@ -361,6 +383,11 @@ impl Report {
                 },
             )
             .map_err(Failure::runtime)?;
+            if let slosh_model::SimulationEnd::Failed { reason, .. } = &run.end {
+                return Err(Failure::runtime(format!(
+                    "the Fig. 5 run at ε = {value}: {reason}"
+                )));
+            }
             let theta = info.state_index("theta").map_err(Failure::runtime)?;
             let last = run.states.last().map_or(f64::NAN, |y| y[theta]);
             let tumbled = paper::tumbled_pitch(value, b.kbar, b.lambda, b.beta);
@@ -400,6 +427,7 @@ impl Report {
             let i = info.parameter_index(input).map_err(Failure::runtime)?;
             let o = info.state_index(output).map_err(Failure::runtime)?;
             ss.transfer_function(i, o)
+                .map_err(Failure::runtime)?
                 .map(|g| g.scaled(b.rho * b.rho))
                 .ok_or_else(|| Failure::runtime(format!("{output} is decoupled from {input}")))
         };
@@ -541,7 +569,7 @@ impl Report {
     }
 
     /// The same report as one HTML file, the SVG figures inline.
-    fn html(&self, dir: &Path) -> Result<String, Failure> {
+    fn html(&self, dir: &Path, read: &mut Reader) -> Result<String, Failure> {
         let escape = |s: &str| {
             s.replace('&', "&amp;")
                 .replace('<', "&lt;")
@@ -584,10 +612,7 @@ impl Report {
                 out.push_str("</table>\n");
             }
             for figure in &s.figures {
-                let path = dir.join(figure);
-                let svg = std::fs::read_to_string(&path).map_err(|e| {
-                    Failure::runtime(format!("cannot read {}: {e}", path.display()))
-                })?;
+                let svg = read(&dir.join(figure))?;
                 let _ = writeln!(out, "<figure>{svg}</figure>");
             }
         }

@@ -4,8 +4,10 @@
 //! A study is turned into the command line it stands for and parsed by the same parser as
 //! the command line, so a job accepts exactly what the commands accept and nothing drifts.
 
-use crate::Failure;
+use crate::{Failure, Io};
+use clap::CommandFactory;
 use lagrange_derive::error::SourceMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
@@ -42,31 +44,133 @@ pub struct Study {
     pub command: String,
     pub at: String,
     pub cli: crate::Cli,
+    /// Where each option was written (`--set`, `--out`, `MODEL`, ...), for messages.
+    locations: Vec<(String, String)>,
+    /// The files it writes: the path, its key and where that was written.
+    outputs: Vec<(PathBuf, String, String)>,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+impl Study {
+    /// A failure of this study, located at the key that caused it (the study's header when no
+    /// key is to blame).
+    fn locate(&self, mut failure: Failure) -> Failure {
+        let at = failure
+            .option
+            .as_ref()
+            .and_then(|option| self.locations.iter().find(|(o, _)| o == option))
+            .map_or(self.at.as_str(), |(_, at)| at.as_str());
+        failure.message = format!("{at}: study `{}`: {}", self.name, failure.message);
+        failure
+    }
+}
+
+/// Reads, parses and checks a job file: every study, before any runs.
+pub fn plan(args: &Args) -> Result<Vec<Study>, Failure> {
     let text = std::fs::read_to_string(&args.job)
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.job.display())))?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
     let studies = parse(&args.job.display().to_string(), &text, &dir)?;
-    run_studies(studies, &dir)
+    check_all(&studies, &dir)?;
+    refuse_overwriting(&studies, &args.job)?;
+    Ok(studies)
 }
 
-/// Runs parsed studies in order; the text of those without an `out` file is returned, each
-/// under a `# name` line.
-pub fn run_studies(studies: Vec<Study>, dir: &Path) -> Result<String, Failure> {
+pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
+    let studies = plan(args)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
+    run_studies(&studies, &dir, io, true)
+}
+
+/// A job must not write over its own file.
+fn refuse_overwriting(studies: &[Study], job: &Path) -> Result<(), Failure> {
+    let Ok(job) = job.canonicalize() else {
+        return Ok(());
+    };
+    for study in studies {
+        for (target, key, at) in &study.outputs {
+            let same = target
+                .parent()
+                .map(|p| {
+                    if p.as_os_str().is_empty() {
+                        Path::new(".")
+                    } else {
+                        p
+                    }
+                })
+                .and_then(|p| p.canonicalize().ok())
+                .zip(target.file_name())
+                .is_some_and(|(folder, name)| folder.join(name) == job);
+            if same {
+                return Err(Failure::input(format!(
+                    "{at}: study `{}`: `{key}` would write over the job file itself",
+                    study.name
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks every study as its command would before computing (names, values, ranges, output
+/// folders), so that a mistake in the last study stops the job before the first runs.
+pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
-    let mut printed = String::new();
+    for study in studies {
+        // Staged only to check that they can be written; dropped, they are removed.
+        let mut scratch = crate::files::Files::new();
+        crate::check(&study.cli.command, &mut scratch).map_err(|f| study.locate(f))?;
+    }
+    Ok(())
+}
+
+/// Standard output of a study: its `# name` line first, written only if the study prints.
+struct Titled<'a> {
+    inner: &'a mut dyn Write,
+    title: Option<String>,
+}
+
+impl Write for Titled<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        if let Some(title) = self.title.take() {
+            self.inner.write_all(title.as_bytes())?;
+        }
+        self.inner.write(bytes)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// Runs checked studies in order, each one's printed text under a `# name` line as soon as it
+/// is done. With `commit_each`, each study's files are in place when it ends (a later failure
+/// leaves them); otherwise they stay staged in `io.files` for the caller to commit together.
+pub fn run_studies(
+    studies: &[Study],
+    dir: &Path,
+    io: &mut Io,
+    commit_each: bool,
+) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
     for study in studies {
         let start = std::time::Instant::now();
-        let text = crate::execute(study.cli.command).map_err(|mut f| {
-            f.message = format!("{}: study `{}`: {}", study.at, study.name, f.message);
-            f
-        })?;
-        if !text.is_empty() {
-            printed.push_str(&format!("# {}\n{text}", study.name));
+        let mut stdout = Titled {
+            inner: &mut *io.stdout,
+            title: Some(format!("# {}\n", study.name)),
+        };
+        let result = crate::execute(
+            &study.cli.command,
+            &mut Io {
+                files: &mut *io.files,
+                stdout: &mut stdout,
+            },
+        );
+        if commit_each && (result.is_ok() || result.as_ref().is_err_and(|f| f.partial)) {
+            io.files.commit()?;
         }
+        result.map_err(|f| study.locate(f))?;
         if !crate::quiet() {
             eprintln!(
                 "{}: {} done in {:.3} s",
@@ -76,7 +180,99 @@ pub fn run_studies(studies: Vec<Study>, dir: &Path) -> Result<String, Failure> {
             );
         }
     }
-    Ok(printed)
+    Ok(())
+}
+
+/// The keys of a study that slosh itself, not the command, takes.
+const NOT_STUDY_KEYS: [(&str, &str); 3] = [
+    (
+        "help",
+        "`help` is not an option of a study (see `slosh COMMAND --help`)",
+    ),
+    (
+        "version",
+        "`version` is not an option of a study (see `slosh --version`)",
+    ),
+    (
+        "quiet",
+        "`quiet` is an option of slosh itself, not of a study: run `slosh --quiet run JOB`",
+    ),
+];
+
+/// Why `key = value` is not an option of the study's command, if it is not: an unknown name
+/// (with the nearest ones), a switch given a value, or an option given true/false.
+fn key_problem(command: &str, key: &str, value: &DeValue) -> Option<String> {
+    if let Some((_, why)) = NOT_STUDY_KEYS.iter().find(|(k, _)| *k == key) {
+        return Some(why.to_string());
+    }
+    let well_formed = key.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+        && key
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+    if !well_formed {
+        return Some(format!(
+            "`{key}` is not an option name: options are written as in `--t-end`, without the \
+             dashes and with `_` for `-` (`t_end`)"
+        ));
+    }
+    let cli = crate::Cli::command();
+    let sub = cli.find_subcommand(command)?;
+    let flag = key.replace('_', "-");
+    let options: Vec<&clap::Arg> = sub
+        .get_arguments()
+        .filter(|a| a.get_long().is_some())
+        .collect();
+    let Some(arg) = options.iter().find(|a| a.get_long() == Some(flag.as_str())) else {
+        let known: Vec<String> = options
+            .iter()
+            .filter_map(|a| a.get_long())
+            .filter(|l| !["help", "quiet"].contains(l))
+            .map(|l| l.replace('-', "_"))
+            .collect();
+        let known_refs: Vec<&str> = known.iter().map(String::as_str).collect();
+        let near = slosh_model::closest_names(key, &known_refs);
+        return Some(match near.as_slice() {
+            [] => format!(
+                "`{command}` has no option `{key}`; it has {}",
+                known.join(", ")
+            ),
+            near => format!(
+                "`{command}` has no option `{key}`; did you mean {}?",
+                near.iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(" or ")
+            ),
+        });
+    };
+    let is_bool = matches!(value, DeValue::Boolean(_));
+    let takes_value = arg.get_action().takes_values();
+    if !takes_value && !is_bool {
+        return Some(format!("`{key}` is a switch: write `{key} = true`"));
+    }
+    if takes_value && is_bool {
+        return Some(format!("`{key}` takes a value, not true or false"));
+    }
+    None
+}
+
+/// Where an `out` or `plot` path of a study may point: inside the job's folder.
+fn confined(key: &str, path: &str) -> Result<(), String> {
+    let p = Path::new(path);
+    if p.is_absolute() || p.has_root() {
+        return Err(format!(
+            "`{key} = \"{path}\"` is an absolute path: a job writes only inside its --out folder; \
+             give a path relative to it"
+        ));
+    }
+    if p.components()
+        .any(|c| matches!(c, std::path::Component::ParentDir))
+    {
+        return Err(format!(
+            "`{key} = \"{path}\"` leaves the --out folder (`..`): a job writes only inside it"
+        ));
+    }
+    Ok(())
 }
 
 /// The studies of a job file: `file` names it in messages; `out` and `plot` paths are taken
@@ -91,16 +287,20 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
         let span = e.span().unwrap_or(0..0);
         fail(span, format!("not valid TOML: {}", e.message()))
     })?;
-    let mut model: Option<String> = None;
+    let mut model: Option<(String, std::ops::Range<usize>)> = None;
     let mut shared_set: Vec<(String, String)> = Vec::new();
+    let mut shared_set_at: Option<std::ops::Range<usize>> = None;
     let mut study_tables = Vec::new();
     for (key, value) in root.get_ref() {
         match key.get_ref().as_ref() {
-            "model" => model = Some(string(value, "model", &fail)?),
+            "model" => model = Some((string(value, "model", &fail)?, key.span())),
             "description" => {
                 string(value, "description", &fail)?;
             }
-            "set" => shared_set = assignments(value, "set", &fail)?,
+            "set" => {
+                shared_set = assignments(value, "set", &fail)?;
+                shared_set_at = Some(key.span());
+            }
             "study" => match value.get_ref() {
                 DeValue::Array(items) => {
                     for item in items {
@@ -136,7 +336,8 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             "the job has no studies: add a [[study]] table with a `command`".into(),
         ));
     }
-    let mut studies = Vec::new();
+    let mut studies: Vec<Study> = Vec::new();
+    let mut written: Vec<(PathBuf, String, String)> = Vec::new();
     for (k, (span, table)) in study_tables.into_iter().enumerate() {
         let find = |name: &str| table.iter().find(|(key, _)| key.get_ref().as_ref() == name);
         let Some((_, command)) = find("command") else {
@@ -151,10 +352,15 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
         };
         let command_name = string(command, "command", &fail)?;
         if !STUDIES.contains(&command_name.as_str()) {
+            let near = slosh_model::closest_names(&command_name, &STUDIES);
+            let hint = match near.first() {
+                Some(n) => format!("; did you mean `{n}`?"),
+                None => String::new(),
+            };
             return Err(fail(
                 command.span(),
                 format!(
-                    "`{command_name}` is not a study; one of {}",
+                    "`{command_name}` is not a study{hint} (one of {})",
                     STUDIES.join(", ")
                 ),
             ));
@@ -163,25 +369,45 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             Some((_, v)) => string(v, "name", &fail)?,
             None => format!("{command_name}-{}", k + 1),
         };
-        let model = match find("model") {
-            Some((_, v)) => string(v, "model", &fail)?,
-            None => model.clone().ok_or_else(|| {
-                fail(
-                    span.clone(),
-                    format!("study `{name}` names no model: give `model` here or at the top"),
-                )
-            })?,
+        let mut locations: Vec<(String, String)> = Vec::new();
+        let model_name = match find("model") {
+            Some((key, v)) => {
+                locations.push(("MODEL".into(), at(key.span())));
+                string(v, "model", &fail)?
+            }
+            None => {
+                let (m, key_span) = model.clone().ok_or_else(|| {
+                    fail(
+                        span.clone(),
+                        format!("study `{name}` names no model: give `model` here or at the top"),
+                    )
+                })?;
+                locations.push(("MODEL".into(), at(key_span)));
+                m
+            }
         };
-        let mut argv = vec!["slosh".to_string(), command_name.clone(), model];
+        let mut argv = vec!["slosh".to_string(), command_name.clone(), model_name];
         let mut set = shared_set.clone();
+        if let Some(s) = &shared_set_at {
+            locations.push(("--set".into(), at(s.clone())));
+        }
         let mut options: Vec<(String, std::ops::Range<usize>)> = Vec::new();
+        let mut outputs = Vec::new();
         for (key, value) in table {
             let key_name = key.get_ref().as_ref();
             if OWN_KEYS.contains(&key_name) {
                 continue;
             }
+            if let Some(problem) = key_problem(&command_name, key_name, value.get_ref()) {
+                return Err(fail(
+                    key.span(),
+                    format!("study `{name}` ({command_name}): {problem}"),
+                ));
+            }
             let flag = format!("--{}", key_name.replace('_', "-"));
             options.push((flag.clone(), key.span()));
+            locations.retain(|(o, _)| *o != flag);
+            locations.push((flag.clone(), at(key.span())));
             if key_name == "set" {
                 for (n, v) in assignments(value, "set", &fail)? {
                     set.retain(|(m, _)| *m != n);
@@ -196,11 +422,26 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                     OptionValue::Flag(false) => {}
                     OptionValue::Text(t) => {
                         argv.push(flag.clone());
-                        argv.push(if is_path {
-                            dir.join(t).display().to_string()
+                        if is_path {
+                            confined(key_name, &t).map_err(|m| fail(key.span(), m))?;
+                            let target = dir.join(&t);
+                            if let Some((_, other, other_at)) =
+                                written.iter().find(|(p, _, _)| *p == target)
+                            {
+                                return Err(fail(
+                                    key.span(),
+                                    format!(
+                                        "study `{name}` writes `{t}`, which study `{other}` \
+                                         ({other_at}) writes too"
+                                    ),
+                                ));
+                            }
+                            written.push((target.clone(), name.clone(), at(key.span())));
+                            outputs.push((target.clone(), key_name.to_string(), at(key.span())));
+                            argv.push(target.display().to_string());
                         } else {
-                            t
-                        });
+                            argv.push(t);
+                        }
                     }
                 }
             }
@@ -234,6 +475,8 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             command: command_name,
             at: at(span),
             cli,
+            locations,
+            outputs,
         });
     }
     Ok(studies)
@@ -249,7 +492,6 @@ fn clap_message(e: &clap::Error) -> String {
         .map(|l| l.strip_prefix("error: ").unwrap_or(l))
         .collect::<Vec<_>>()
         .join("; ")
-        .replace("'--", "'")
 }
 
 enum OptionValue {

@@ -1,12 +1,14 @@
 //! `slosh simulate MODEL`: a time response from an initial state.
 
-use crate::Failure;
+use crate::files::{FileId, Files};
 use crate::output::{self, Format};
 use crate::plot::{self, Curve, Figure, Plot};
+use crate::{Failure, Io};
 use serde_json::{Map, Value, json};
 use slosh_model::{Output, SimulationEnd, SimulationOptions, simulate};
 
 #[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Model name (see `slosh models`).
     name: String,
@@ -21,7 +23,8 @@ pub struct Args {
     /// Output spacing (default: the solver's steps).
     #[arg(long)]
     every: Option<f64>,
-    /// Stop when a state reaches a bound in absolute value: `theta=1.5,...`.
+    /// Stop when a state reaches a bound in absolute value: `theta=1.5,...` (at t = 0 if it
+    /// starts beyond it).
     #[arg(long, value_name = "NAME=BOUND,...")]
     stop_when: Vec<String>,
     /// Relative error tolerance per step.
@@ -30,6 +33,10 @@ pub struct Args {
     /// Absolute error tolerance per step.
     #[arg(long, default_value_t = 1e-12)]
     atol: f64,
+    /// The solver gives up after this many steps (the run then ends, its outputs kept and
+    /// marked partial, with the reason).
+    #[arg(long, default_value_t = 1_000_000)]
+    max_steps: usize,
     /// One run per value of a parameter: `--family eps=0.1,0.3` (a first column names it).
     #[arg(long, value_name = "NAME=V1,V2,...")]
     family: Option<String>,
@@ -46,16 +53,39 @@ pub struct Args {
     out: Option<std::path::PathBuf>,
 }
 
-pub fn run(args: &Args) -> Result<String, Failure> {
+/// A checked `simulate`.
+pub struct Plan {
+    model: &'static dyn slosh_model::Model,
+    parameters: Vec<f64>,
+    y0: Vec<f64>,
+    options: SimulationOptions,
+    family: Option<super::Family>,
+    plotted: Option<Vec<usize>>,
+    figures: super::Figures,
+    out: Option<FileId>,
+}
+
+/// Memory per output of a run with `ny` states: the time and state kept for the output, with
+/// the vector's own overhead.
+fn bytes_per_output(ny: usize) -> f64 {
+    96.0 + 12.0 * ny as f64
+}
+
+pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
-    let p = super::parameters(model, &args.parameters)?;
+    let parameters = super::parameters(model, &args.parameters)?;
     let y0 = super::state(info, "--init", &args.init)?;
+    let stop = |m: String| Failure::input(m).at("--stop-when");
     let mut stop_when = Vec::new();
-    for (name, bound) in
-        crate::assignments::parse("--stop-when", &args.stop_when).map_err(Failure::input)?
-    {
-        stop_when.push((info.state_index(&name).map_err(Failure::input)?, bound));
+    for (name, bound) in crate::assignments::parse("--stop-when", &args.stop_when).map_err(stop)? {
+        stop_when.push((
+            info.state_index(&name).map_err(|e| stop(e.to_string()))?,
+            bound,
+        ));
+    }
+    if args.max_steps == 0 {
+        return Err(Failure::input("--max-steps 0: give at least one step").at("--max-steps"));
     }
     let options = SimulationOptions {
         t_end: args.t_end,
@@ -63,46 +93,132 @@ pub fn run(args: &Args) -> Result<String, Failure> {
         rtol: args.rtol,
         atol: args.atol,
         stop_when,
-        ..Default::default()
+        max_steps: args.max_steps,
     };
-    let family = match &args.family {
-        Some(text) => Some(super::family(info, text)?),
+    let family = args
+        .family
+        .as_ref()
+        .map(|text| super::family(info, text, &[]))
+        .transpose()?;
+    if let Some(f) = &family {
+        for &v in &f.values {
+            let mut p = parameters.clone();
+            p[f.index] = v;
+            info.check_parameters(&p)
+                .map_err(|e| Failure::input(e).at("--family"))?;
+        }
+    }
+    // Every output of every run is kept (for the figure and the JSON); refuse what memory
+    // cannot hold, before integrating.
+    let runs = family.as_ref().map_or(1, |f| f.values.len()) as f64;
+    let (outputs, option) = match &options.output {
+        Output::Every(dt) if dt.is_finite() && *dt > 0.0 && args.t_end.is_finite() => {
+            (args.t_end / dt + 1.0, "--every")
+        }
+        _ => (args.max_steps as f64 + 1.0, "--max-steps"),
+    };
+    crate::budget::check(
+        runs * outputs * bytes_per_output(info.ny()),
+        runs * outputs,
+        "outputs",
+        option,
+    )?;
+    let plotted = match &args.plot_state {
+        Some(list) => Some(
+            list.split(',')
+                .map(|n| {
+                    info.state_index(n.trim())
+                        .map_err(|e| Failure::input(e).at("--plot-state"))
+                })
+                .collect::<Result<_, _>>()?,
+        ),
         None => None,
     };
-    let values: Vec<Option<f64>> = match &family {
+    // The options themselves (end time, tolerances, spacing) are checked by the library.
+    slosh_model::simulate::check_options(&options, info.ny()).map_err(|e| {
+        let text = e.to_string();
+        let option = [
+            ("end time", "--t-end"),
+            ("rtol", "--rtol"),
+            ("atol", "--atol"),
+            ("output", "--every"),
+            ("stopping bound", "--stop-when"),
+            ("step limit", "--max-steps"),
+        ]
+        .iter()
+        .find(|(word, _)| text.contains(word))
+        .map_or("--t-end", |(_, option)| option);
+        Failure::input(text).at(option)
+    })?;
+    Ok(Plan {
+        model,
+        parameters,
+        y0,
+        options,
+        family,
+        plotted,
+        figures: args.plot.stage(files)?,
+        out: output::stage_out(files, &args.out)?,
+    })
+}
+
+pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
+    let plan = plan(args, io.files)?;
+    let info = plan.model.info();
+    let values: Vec<Option<f64>> = match &plan.family {
         Some(f) => f.values.iter().copied().map(Some).collect(),
         None => vec![None],
     };
     let mut runs = Vec::new();
     for value in &values {
-        let mut p = p.clone();
-        if let (Some(f), Some(v)) = (&family, value) {
+        let mut p = plan.parameters.clone();
+        if let (Some(f), Some(v)) = (&plan.family, value) {
             p[f.index] = *v;
-            info.check_parameters(&p).map_err(Failure::input)?;
         }
-        let run = simulate(model, &p, &y0, &options).map_err(|e| match e {
+        let run = simulate(plan.model, &p, &plan.y0, &plan.options).map_err(|e| match e {
             slosh_model::SimulationError::Invalid(m) => Failure::input(m),
             other => Failure::runtime(other),
         })?;
         runs.push((*value, p, run));
     }
-    let plotted: Vec<usize> = match &args.plot_state {
-        Some(list) => list
-            .split(',')
-            .map(|n| info.state_index(n.trim()).map_err(Failure::input))
-            .collect::<Result<_, _>>()?,
-        None => {
-            let states = runs
-                .iter()
-                .flat_map(|(_, _, r)| r.states.iter().map(Vec::as_slice));
-            vec![plot::widest_state(info.ny(), states)]
-        }
-    };
-    let family_name = family.as_ref().map(|f| f.name.as_str());
-    args.plot
-        .draw(|| time_histories(info, family_name, &plotted, &runs))?;
-    let text = render(info, family_name, &runs, args.format);
-    output::deliver(text, args.out.as_deref())
+    let plotted = plan.plotted.clone().unwrap_or_else(|| {
+        let states = runs
+            .iter()
+            .flat_map(|(_, _, r)| r.states.iter().map(Vec::as_slice));
+        vec![plot::widest_state(info.ny(), states)]
+    });
+    let family_name = plan.family.as_ref().map(|f| f.name.as_str());
+    super::draw(io.files, &plan.figures, || {
+        time_histories(info, family_name, &plotted, &runs)
+    })?;
+    let failures: Vec<String> = runs
+        .iter()
+        .filter_map(|(value, _, run)| match &run.end {
+            SimulationEnd::Failed { reason, .. } => Some(match (family_name, value) {
+                (Some(n), Some(v)) => format!("the run at {n}={v}: {reason}"),
+                _ => reason.clone(),
+            }),
+            _ => None,
+        })
+        .collect();
+    let partial = (!failures.is_empty()).then(|| failures.join("; "));
+    let mut destination = io.destination(plan.out);
+    render(
+        &mut destination,
+        info,
+        family_name,
+        &runs,
+        args.format,
+        partial.as_deref(),
+    )
+    .map_err(|e| destination.failure(e))?;
+    match partial {
+        None => Ok(()),
+        Some(reason) => Err(Failure::runtime(format!(
+            "{reason}; the trajectory up to there is written, marked partial"
+        ))
+        .with_partial_outputs()),
+    }
 }
 
 type Run = (Option<f64>, Vec<f64>, slosh_model::Trajectory);
@@ -139,7 +255,7 @@ fn time_histories(
                     .zip(&run.states)
                     .map(|(t, y)| (*t, y[i]))
                     .collect(),
-                dashed: false,
+                line: plot::Line::Solid,
                 colour: k * states.len() + j,
                 label: (!label.is_empty()).then(|| label.join(", ")),
             });
@@ -149,73 +265,112 @@ fn time_histories(
 }
 
 fn stop_reason(info: &slosh_model::ModelInfo, run: &slosh_model::Trajectory) -> Option<String> {
-    match run.end {
+    match &run.end {
         SimulationEnd::Finished => None,
         SimulationEnd::Stopped { state, bound, time } => Some(format!(
             "|{}| reached {bound} at t = {time}",
-            info.state_names[state]
+            info.state_names[*state]
         )),
+        SimulationEnd::Failed { time, reason } => {
+            Some(format!("failed after t = {time}: {reason}"))
+        }
     }
 }
 
-fn render(
-    info: &slosh_model::ModelInfo,
-    family: Option<&str>,
-    runs: &[Run],
+/// One run as JSON.
+#[derive(serde::Serialize)]
+struct RunJson<'a> {
+    params: Map<String, Value>,
+    stopped: Option<String>,
+    /// Per run in a family (a single run's is the document's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    complete: Option<bool>,
+    steps: usize,
+    rejected_steps: usize,
+    evaluations: usize,
+    times: &'a [f64],
+    states: &'a [Vec<f64>],
+}
+
+/// A simulation as JSON: one run's fields at the top, or a family's runs in a list.
+#[derive(serde::Serialize)]
+struct SimulationJson<'a> {
+    model: &'a str,
+    state_names: &'a [&'a str],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    family: Option<&'a str>,
+    complete: bool,
+    /// Why the result is incomplete (the run that failed, and how).
+    partial: Option<&'a str>,
+    #[serde(flatten)]
+    single: Option<RunJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    runs: Option<Vec<RunJson<'a>>>,
+}
+
+/// The text of the runs, written as it is made (a run can have millions of outputs).
+fn render<'a>(
+    out: &mut dyn std::io::Write,
+    info: &'a slosh_model::ModelInfo,
+    family: Option<&'a str>,
+    runs: &'a [Run],
     format: Format,
-) -> String {
+    partial: Option<&'a str>,
+) -> std::io::Result<()> {
     match format {
         Format::Json => {
-            let runs: Vec<Value> = runs
-                .iter()
-                .map(|(_, p, run)| {
-                    let params: Map<String, Value> = info
-                        .parameters
-                        .iter()
-                        .zip(p)
-                        .map(|(pi, v)| (pi.name.to_string(), json!(v)))
-                        .collect();
-                    json!({
-                        "params": params,
-                        "times": run.times,
-                        "states": run.states,
-                        "stopped": stop_reason(info, run),
-                        "steps": run.steps,
-                        "rejected_steps": run.rejected,
-                        "evaluations": run.evaluations,
-                    })
-                })
-                .collect();
-            // One run keeps the flat form; a family lists its runs.
-            let mut value = json!({ "model": info.name, "state_names": info.state_names });
-            match (family, <[Value; 1]>::try_from(runs)) {
-                (None, Ok([run])) => {
-                    if let (Value::Object(target), Value::Object(fields)) = (&mut value, run) {
-                        target.extend(fields);
-                    }
-                }
-                (_, Ok(runs)) => value["runs"] = json!(runs),
-                (_, Err(runs)) => value["runs"] = json!(runs),
-            }
-            if let Some(name) = family {
-                value["family"] = json!(name);
-            }
-            output::json(&value)
+            // Serialized straight from the trajectories, not built as a JSON tree first.
+            let run_json = |(_, p, run): &'a Run| RunJson {
+                params: info
+                    .parameters
+                    .iter()
+                    .zip(p)
+                    .map(|(pi, v)| (pi.name.to_string(), json!(v)))
+                    .collect(),
+                stopped: stop_reason(info, run),
+                complete: Some(run.end.is_complete()),
+                steps: run.steps,
+                rejected_steps: run.rejected,
+                evaluations: run.evaluations,
+                times: &run.times,
+                states: &run.states,
+            };
+            let (single, runs) = match (family, runs) {
+                (None, [run]) => (
+                    Some(RunJson {
+                        complete: None,
+                        ..run_json(run)
+                    }),
+                    None,
+                ),
+                _ => (None, Some(runs.iter().map(run_json).collect())),
+            };
+            let value = SimulationJson {
+                model: info.name,
+                state_names: info.state_names,
+                family,
+                complete: partial.is_none(),
+                partial,
+                single,
+                runs,
+            };
+            serde_json::to_writer_pretty(&mut *out, &value)?;
+            writeln!(out)
         }
         Format::Csv | Format::Table => {
             let mut header: Vec<String> = family.map(str::to_string).into_iter().collect();
             header.push("t".into());
             header.extend(info.state_names.iter().map(|s| s.to_string()));
-            let mut rows = vec![header];
-            for (value, _, run) in runs {
-                for (t, y) in run.times.iter().zip(&run.states) {
-                    let mut row: Vec<String> = value.map(output::number).into_iter().collect();
-                    row.push(output::number(*t));
-                    row.extend(y.iter().map(|v| output::number(*v)));
-                    rows.push(row);
-                }
-            }
-            let mut text = output::rows(&rows, format);
+            output::stream_rows(out, format, &header, || {
+                runs.iter().flat_map(|(value, _, run)| {
+                    run.times.iter().zip(&run.states).map(move |(t, y)| {
+                        let mut row: Vec<String> = value.map(output::number).into_iter().collect();
+                        row.push(output::number(*t));
+                        row.extend(y.iter().map(|v| output::number(*v)));
+                        row
+                    })
+                })
+            })?;
             if format == Format::Table {
                 for (value, _, run) in runs {
                     if let Some(reason) = stop_reason(info, run) {
@@ -223,11 +378,14 @@ fn render(
                             (Some(n), Some(v)) => format!(" ({n}={v})"),
                             _ => String::new(),
                         };
-                        text.push_str(&format!("stopped{which}: {reason}\n"));
+                        writeln!(out, "stopped{which}: {reason}")?;
                     }
                 }
             }
-            text
+            if let Some(reason) = partial {
+                out.write_all(output::partial_line(reason).as_bytes())?;
+            }
+            Ok(())
         }
     }
 }

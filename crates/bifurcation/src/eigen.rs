@@ -1,0 +1,225 @@
+//! Eigenvalues and singular value decompositions that always return.
+//!
+//! nalgebra's Schur iteration has no iteration cap in `complex_eigenvalues` and never returns
+//! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
+//! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
+//! class). Here nalgebra's Schur form is tried with a capped number of iterations, on the
+//! matrix and then on the matrix balanced (a diagonal similarity, which keeps the
+//! eigenvalues), and faer's
+//! eigenvalue solver (itself capped) takes over where nalgebra gives up. Only a failure of
+//! both is an error; every answer is checked against the trace. Every decomposition the crate
+//! uses goes through here.
+
+use nalgebra::{Complex, ComplexField, DMatrix, Dyn, SVD};
+use std::fmt;
+
+/// Why a decomposition failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EigenError(pub String);
+
+impl fmt::Display for EigenError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for EigenError {}
+
+/// The eigenvalues of a real square matrix, and the size of their rounding errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum {
+    /// In no particular order; complex ones come in conjugate pairs.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// The Frobenius norm of the balanced matrix: a backward-stable solver's eigenvalues are
+    /// exact for a matrix within about ε times this of the given one.
+    pub scale: f64,
+}
+
+/// Schur sweeps allowed to nalgebra per row before faer takes over (it needs 2–4 per
+/// eigenvalue when it converges at all).
+const SWEEPS_PER_ROW: usize = 30;
+
+/// The eigenvalues of `a`, balanced first; an error only if both solvers fail or an entry is
+/// not finite.
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
+    let n = a.nrows();
+    if n != a.ncols() {
+        return Err(EigenError(format!(
+            "eigenvalues of a {n}×{} matrix: it is not square",
+            a.ncols()
+        )));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(EigenError(
+            "the matrix has entries that are NaN or infinite".into(),
+        ));
+    }
+    if n == 0 {
+        // nalgebra's Schur form of an empty matrix overflows a subtraction.
+        return Ok(Spectrum {
+            eigenvalues: Vec::new(),
+            scale: 0.0,
+        });
+    }
+    let mut balanced = a.clone();
+    if n > 1 {
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+        // Balancing scales by powers of two; extreme entries could still overflow.
+        if balanced.iter().any(|x| !x.is_finite()) {
+            balanced = a.clone();
+        }
+    }
+    let scale = balanced.norm();
+    let trace = a.trace();
+    // The sum of the eigenvalues is the trace: a cheap check of either solver's answer.
+    let consistent = |values: &[Complex<f64>]| {
+        let sum: Complex<f64> = values.iter().sum();
+        values.len() == n
+            && (sum.re - trace).abs() <= 1e-10 * (scale + trace.abs()) * n as f64
+            && sum.im.abs() <= 1e-10 * scale * n as f64
+    };
+    let schur = |m: &DMatrix<f64>| {
+        nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, SWEEPS_PER_ROW * n)
+            .map(|schur| {
+                schur
+                    .complex_eigenvalues()
+                    .iter()
+                    .copied()
+                    .collect::<Vec<_>>()
+            })
+            .filter(|values| consistent(values))
+    };
+    // The matrix as given first: balancing, which helps the iteration converge, costs
+    // accuracy on the well-scaled matrices of mechanical models (the characteristic
+    // polynomials built from the eigenvalues lose a digit).
+    let eigenvalues = match schur(a).or_else(|| schur(&balanced)) {
+        Some(values) => values,
+        None => {
+            let values = faer_eigenvalues(&balanced)?;
+            if !consistent(&values) {
+                return Err(EigenError(format!(
+                    "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
+                )));
+            }
+            values
+        }
+    };
+    Ok(Spectrum { eigenvalues, scale })
+}
+
+/// The second solver.
+fn faer_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    let values = m.eigenvalues().map_err(|_| {
+        EigenError(format!(
+            "no eigenvalues: neither nalgebra's nor faer's QR iteration converged on this {}×{} \
+             matrix",
+            a.nrows(),
+            a.ncols()
+        ))
+    })?;
+    Ok(values
+        .into_iter()
+        .map(|z| Complex::new(z.re, z.im))
+        .collect())
+}
+
+/// The singular value decomposition of `a` (real or complex), with U and Vᴴ, in a capped
+/// number of iterations.
+pub fn svd<T: ComplexField<RealField = f64>>(
+    a: DMatrix<T>,
+) -> Result<SVD<T, Dyn, Dyn>, EigenError> {
+    let (rows, columns) = a.shape();
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(EigenError(
+            "singular values of a matrix with NaN or infinite entries".into(),
+        ));
+    }
+    // nalgebra's own tolerance, 5ε: with ε itself its SVD of some complex 2×2 matrices is
+    // wrong (‖UΣVᴴ − A‖ = 0.2‖A‖), so the factors are checked as well.
+    let svd = SVD::try_new(
+        a.clone(),
+        true,
+        true,
+        5.0 * f64::EPSILON,
+        SWEEPS_PER_ROW * rows.max(columns).max(1) * 4,
+    )
+    .ok_or_else(|| {
+        EigenError(format!(
+            "the singular value iteration did not converge on this {rows}×{columns} matrix"
+        ))
+    })?;
+    let (Some(u), Some(v_t)) = (&svd.u, &svd.v_t) else {
+        return Err(EigenError("the SVD has no singular vectors".into()));
+    };
+    let sigma = DMatrix::from_fn(u.ncols(), v_t.nrows(), |i, j| {
+        if i == j {
+            T::from_real(svd.singular_values[i])
+        } else {
+            T::zero()
+        }
+    });
+    let error = (u * sigma * v_t - &a).norm();
+    let accurate = error <= 1e-10 * a.norm().max(f64::MIN_POSITIVE);
+    if !accurate {
+        return Err(EigenError(format!(
+            "the singular value decomposition of this {rows}×{columns} matrix is inaccurate \
+             (‖UΣVᴴ − A‖ = {error:.2e})"
+        )));
+    }
+    Ok(svd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_circulatory_matrix_on_which_nalgebra_never_returns() {
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 1.0, 0.0, 0.0, -0.25, 0.0, -0.25, 0.0, 0.0, 0.0, 0.0, 1.0, 1.25, 0.0, -0.75,
+                0.0,
+            ],
+        );
+        let spectrum = eigenvalues(&a).expect("eigenvalues");
+        // λ⁴ + λ² + 1/2 = 0: λ² = (−1 ± i)/2, so λ = ±0.3217971 ± 0.7768870i.
+        for z in &spectrum.eigenvalues {
+            let l2 = z * z;
+            let residual = l2 * l2 + l2 + 0.5;
+            assert!(residual.norm() < 1e-14, "{z}: {residual}");
+            assert!((z.re.abs() - 0.32179712645279).abs() < 1e-12, "{z}");
+        }
+    }
+
+    #[test]
+    fn the_complex_matrix_whose_svd_nalgebra_gets_wrong_at_tolerance_epsilon() {
+        // A − iωI at a Hopf point near a Bogdanov–Takens point: with ε as its tolerance,
+        // nalgebra returns factors with ‖UΣVᴴ − A‖ = 0.23 for this matrix.
+        let omega = 0.05256893361938263;
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -0.002763492781879027, 0.0])
+            .map(|x| Complex::new(x, 0.0))
+            - DMatrix::identity(2, 2) * Complex::new(0.0, omega);
+        let svd = svd(a.clone()).expect("an accurate SVD");
+        let sigma = DMatrix::from_diagonal(&svd.singular_values.map(|s| Complex::new(s, 0.0)));
+        let product = svd.u.unwrap() * sigma * svd.v_t.unwrap();
+        assert!((product - a).norm() < 1e-14);
+    }
+
+    #[test]
+    fn empty_one_by_one_and_non_finite() {
+        assert!(
+            eigenvalues(&DMatrix::zeros(0, 0))
+                .unwrap()
+                .eigenvalues
+                .is_empty()
+        );
+        let one = eigenvalues(&DMatrix::from_element(1, 1, -2.5)).unwrap();
+        assert_eq!(one.eigenvalues, vec![Complex::new(-2.5, 0.0)]);
+        let nan = DMatrix::from_element(2, 2, f64::NAN);
+        assert!(eigenvalues(&nan).unwrap_err().0.contains("NaN"));
+        assert!(eigenvalues(&DMatrix::zeros(2, 3)).is_err());
+    }
+}

@@ -1,0 +1,219 @@
+//! Every file the command line writes goes through here: it is written to a temporary file
+//! beside its target, and renamed over the target only when it is complete. An interrupt, a
+//! full disk or a failed computation never leaves half a file or destroys the old one; two
+//! writers of one target leave one whole file (the last to finish), never a mixture.
+//!
+//! A command *stages* its outputs before it computes anything — which also checks that they
+//! can be written — writes them as it goes, and its caller commits them all at the end (or
+//! drops them, which removes the temporary files).
+
+use crate::Failure;
+use std::fs::File;
+use std::io::{BufWriter, Read, Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The temporary files alive in this process, removed by the interrupt handler.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Distinguishes the temporary files of one process.
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Removes every temporary file still alive (on an interrupt, before the process exits).
+pub fn remove_temporaries() {
+    if let Ok(live) = LIVE.lock() {
+        for path in live.iter() {
+            let _ = std::fs::remove_file(path);
+        }
+    }
+}
+
+fn forget(path: &Path) {
+    if let Ok(mut live) = LIVE.lock() {
+        live.retain(|p| p != path);
+    }
+}
+
+/// One output being written.
+struct Staged {
+    target: PathBuf,
+    temp: PathBuf,
+    file: BufWriter<File>,
+}
+
+/// A handle to a staged output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FileId(usize);
+
+/// The outputs of a command (or of a whole job or `reproduce`), committed together.
+#[derive(Default)]
+pub struct Files {
+    staged: Vec<Option<Staged>>,
+}
+
+impl Files {
+    pub fn new() -> Files {
+        Files::default()
+    }
+
+    /// Creates the temporary file for `target` now, so that a missing or read-only folder, or
+    /// a target that is a folder, is an error before any work is done. `option` names the
+    /// option that gave the path, for the message.
+    pub fn stage(&mut self, target: &Path, option: &str) -> Result<FileId, Failure> {
+        let fail = |why: String| {
+            Failure::input(format!("{option} {}: {why}", target.display())).at(option)
+        };
+        let name = target
+            .file_name()
+            .ok_or_else(|| fail("not a file name".into()))?;
+        if target.is_dir() {
+            return Err(fail("is a folder".into()));
+        }
+        if self.position(target).is_some() {
+            return Err(fail("is written twice by this run".into()));
+        }
+        let folder = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !folder.is_dir() {
+            return Err(fail(format!(
+                "the folder {} does not exist",
+                folder.display()
+            )));
+        }
+        let temp = folder.join(format!(
+            ".{}.{}-{}.tmp",
+            name.to_string_lossy(),
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+            .map_err(|e| fail(format!("cannot be written: {e}")))?;
+        if let Ok(mut live) = LIVE.lock() {
+            live.push(temp.clone());
+        }
+        self.staged.push(Some(Staged {
+            target: target.to_path_buf(),
+            temp,
+            file: BufWriter::new(file),
+        }));
+        Ok(FileId(self.staged.len() - 1))
+    }
+
+    fn position(&self, target: &Path) -> Option<usize> {
+        self.staged
+            .iter()
+            .position(|s| s.as_ref().is_some_and(|s| s.target == target))
+    }
+
+    fn get(&mut self, id: FileId) -> &mut Staged {
+        self.staged[id.0]
+            .as_mut()
+            .expect("a staged file is written only before it is committed")
+    }
+
+    /// Where the output `id` will be.
+    pub fn target(&self, id: FileId) -> &Path {
+        &self.staged[id.0].as_ref().expect("staged").target
+    }
+
+    /// The writer of output `id`; errors name the target.
+    pub fn writer(&mut self, id: FileId) -> TargetWriter<'_> {
+        let staged = self.get(id);
+        TargetWriter {
+            target: &staged.target,
+            file: &mut staged.file,
+        }
+    }
+
+    /// Writes all of `bytes` to output `id`.
+    pub fn write(&mut self, id: FileId, bytes: &[u8]) -> Result<(), Failure> {
+        let mut w = self.writer(id);
+        w.write_all(bytes).map_err(|e| w.failure(e))
+    }
+
+    /// What has been written so far to the output for `target` (staged by this run), for a
+    /// caller that reads its own outputs back before they are committed.
+    pub fn read_staged(&mut self, target: &Path) -> Option<Vec<u8>> {
+        let k = self.position(target)?;
+        let staged = self.staged[k].as_mut()?;
+        staged.file.flush().ok()?;
+        let file = staged.file.get_mut();
+        file.rewind().ok()?;
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).ok()?;
+        file.seek(std::io::SeekFrom::End(0)).ok()?;
+        Some(bytes)
+    }
+
+    /// Completes every staged output: flushed, synced and renamed over its target. Stops at
+    /// the first that fails (those before it are in place).
+    pub fn commit(&mut self) -> Result<(), Failure> {
+        for slot in &mut self.staged {
+            let Some(mut staged) = slot.take() else {
+                continue;
+            };
+            let done = staged
+                .file
+                .flush()
+                .and_then(|_| staged.file.get_ref().sync_all())
+                .and_then(|_| std::fs::rename(&staged.temp, &staged.target));
+            if let Err(e) = done {
+                let _ = std::fs::remove_file(&staged.temp);
+                forget(&staged.temp);
+                return Err(Failure::runtime(format!(
+                    "cannot write {}: {e}",
+                    staged.target.display()
+                )));
+            }
+            forget(&staged.temp);
+        }
+        self.staged.clear();
+        Ok(())
+    }
+
+    /// Whether anything is staged.
+    pub fn is_empty(&self) -> bool {
+        self.staged.iter().all(Option::is_none)
+    }
+}
+
+impl Drop for Files {
+    /// Outputs never committed are removed: the targets keep their old content.
+    fn drop(&mut self) {
+        for staged in self.staged.iter_mut().filter_map(Option::take) {
+            drop(staged.file);
+            let _ = std::fs::remove_file(&staged.temp);
+            forget(&staged.temp);
+        }
+    }
+}
+
+/// A writer into a staged output that knows its target's name for messages.
+pub struct TargetWriter<'a> {
+    target: &'a Path,
+    file: &'a mut BufWriter<File>,
+}
+
+impl TargetWriter<'_> {
+    /// The failure to report for a write error.
+    pub fn failure(&self, e: std::io::Error) -> Failure {
+        Failure::runtime(format!("cannot write {}: {e}", self.target.display()))
+    }
+}
+
+impl Write for TargetWriter<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.file.write(bytes)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}

@@ -1,0 +1,57 @@
+//! What to do when the equilibria of a model are not isolated, in the terms of its spec.
+//!
+//! A singular Jacobian at an equilibrium, away from any bifurcation, means the equilibria form
+//! a continuum along the null directions ([`bifurcation::continuum`]). In a mechanical model
+//! that is a coordinate whose position nothing fixes (no stiffness, and not declared
+//! ignorable) or a velocity that nothing damps (any steady drift is an equilibrium): the two
+//! have different fixes, and the message names the coordinate and its fix.
+
+use crate::model::ModelInfo;
+use bifurcation::continuum::free_states;
+
+/// The free coordinates of a null space, in words, with what to change in the spec.
+pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
+    let layout = info.state_layout();
+    let free = free_states(null_space);
+    let mut positions = Vec::new();
+    let mut velocities = Vec::new();
+    for (coordinate, (position, velocity)) in info.coordinates.iter().zip(&layout) {
+        if position.is_some_and(|k| free.contains(&k)) {
+            positions.push(coordinate.name);
+        }
+        if free.contains(velocity) {
+            velocities.push(coordinate.name);
+        }
+    }
+    let list = |names: &[&str]| {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut parts = Vec::new();
+    if !positions.is_empty() {
+        parts.push(format!(
+            "the position of {} is free: nothing in the equations depends on it — declare it \
+             `ignorable = true` in the spec's [coordinates] (the state then omits it), or give \
+             it a stiffness (a spring term in V)",
+            list(&positions)
+        ));
+    }
+    if !velocities.is_empty() {
+        parts.push(format!(
+            "the velocity of {} is free: any steady motion of it is an equilibrium, because \
+             nothing resists it — give it damping (a force −c·dt(q) in [forces], or a damping \
+             parameter above zero)",
+            list(&velocities)
+        ));
+    }
+    if parts.is_empty() {
+        "the equilibria form a continuum, along a combination of states that no single \
+         coordinate explains (a conserved quantity?)"
+            .into()
+    } else {
+        parts.join("; ")
+    }
+}

@@ -2,8 +2,9 @@
 //!
 //! Each function evaluates a set of root expressions. Nodes of the DAG that are used more
 //! than once become `let` bindings, emitted once in topological (= id) order; the rest are
-//! inlined. Where both the sine and the cosine of one argument are needed they come from one
-//! `sin_cos` call. The text is formatted with `prettyplease` and is the same for the same spec.
+//! inlined, unless a statement would nest too deep (see `MAX_STATEMENT_DEPTH`). Where both
+//! the sine and the cosine of one argument are needed they come from one `sin_cos` call. The
+//! text is formatted with `prettyplease` and is the same for the same spec.
 
 use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId, rational_to_f64};
 use crate::mechanics::Equations;
@@ -168,10 +169,51 @@ struct Body {
     optional: Vec<Stmt>,
 }
 
+/// The deepest syntax one statement may have, as a bound on its depth (see [`Piece`]): below
+/// half of it every subexpression is written inline, past it a part is bound to a `let`
+/// first. It bounds the recursion of `prettyplease`, of rustc and of dropping the syntax
+/// trees, which a long sum (written `a + b + c`, each `+` one level deeper) or a deeply nested
+/// expression would otherwise carry as deep as it is long. The equations of the paper's models
+/// and of the templates up to 16 modes stay below it, and come out as they did without it.
+const MAX_STATEMENT_DEPTH: usize = 256;
+
+/// Rendered syntax with an upper bound on its depth, carried along as it is built: measuring
+/// the syntax tree would be a recursion as deep as the tree.
+struct Piece {
+    expr: Expr,
+    depth: usize,
+}
+
+impl Piece {
+    fn new(expr: Expr, depth: usize) -> Piece {
+        Piece { expr, depth }
+    }
+
+    /// The syntax, parenthesized if it binds weaker than `needed`.
+    fn at_least(self, needed: u8) -> Piece {
+        Piece::new(at_least(self.expr, needed), self.depth + 1)
+    }
+
+    /// `f` applied to the syntax, which it makes `extra` levels deeper at most.
+    fn map(self, extra: usize, f: impl FnOnce(Expr) -> Expr) -> Piece {
+        Piece::new(f(self.expr), self.depth + extra)
+    }
+
+    /// `self op right`.
+    fn binary(self, op: BinOp, right: Piece) -> Piece {
+        let depth = self.depth.max(right.depth) + 1;
+        Piece::new(binary(self.expr, op, right.expr), depth)
+    }
+}
+
 /// Emits the body that evaluates `roots` and stores root k into the place `place(k)`.
 struct BlockWriter<'g> {
     graph: &'g Graph,
     names: HashMap<ExprId, Ident>,
+    /// How many `_t` names have been given.
+    counter: usize,
+    /// `let` statements made while rendering the statement that comes next.
+    pending: Vec<Stmt>,
 }
 
 impl<'g> BlockWriter<'g> {
@@ -188,6 +230,8 @@ impl<'g> BlockWriter<'g> {
         let mut writer = BlockWriter {
             graph,
             names: HashMap::default(),
+            counter: 0,
+            pending: Vec::new(),
         };
         let reachable = graph.reachable(roots);
         let mut uses: HashMap<ExprId, usize> = HashMap::default();
@@ -238,11 +282,6 @@ impl<'g> BlockWriter<'g> {
             }
         }
         let in_pair: FxHashSet<ExprId> = paired.values().flat_map(|&(s, c)| [s, c]).collect();
-        let mut counter = 0usize;
-        let mut fresh = || {
-            counter += 1;
-            format_ident!("_t{}", counter)
-        };
         for &id in &reachable {
             if writer.names.contains_key(&id) {
                 continue;
@@ -251,16 +290,17 @@ impl<'g> BlockWriter<'g> {
                 let Node::Func(_, arg) = graph.node(s) else {
                     unreachable!("paired nodes are sines")
                 };
-                let receiver = at_least(writer.render(*arg), 3);
-                let (ns, nc) = (fresh(), fresh());
+                let receiver = writer.render(*arg).at_least(3);
+                let (ns, nc) = (writer.fresh(), writer.fresh());
                 let pair = Pat::Tuple(syn::PatTuple {
                     attrs: Vec::new(),
                     paren_token: Default::default(),
                     elems: [pattern(&ns), pattern(&nc)].into_iter().collect(),
                 });
+                required.append(&mut writer.pending);
                 required.push(let_statement(
                     pair,
-                    method_call(receiver, "sin_cos", Vec::new()),
+                    method_call(receiver.expr, "sin_cos", Vec::new()),
                 ));
                 writer.names.insert(s, ns);
                 writer.names.insert(c, nc);
@@ -269,87 +309,138 @@ impl<'g> BlockWriter<'g> {
             let is_leaf = matches!(graph.node(id), Node::Const(_) | Node::Symbol(_) | Node::Pi);
             if uses.get(&id).copied().unwrap_or(0) >= 2 && !is_leaf && !in_pair.contains(&id) {
                 let value = writer.render(id);
-                let name = fresh();
-                required.push(let_statement(pattern(&name), value));
+                let name = writer.fresh();
+                required.append(&mut writer.pending);
+                required.push(let_statement(pattern(&name), value.expr));
                 writer.names.insert(id, name);
             }
         }
         let mut optional = Vec::new();
         for (k, &r) in roots.iter().enumerate() {
-            let statement = assign_statement(place(k), writer.render(r));
-            if k < optional_from {
-                required.push(statement);
+            let value = writer.render(r);
+            let statements = if k < optional_from {
+                &mut required
             } else {
-                optional.push(statement);
-            }
+                &mut optional
+            };
+            statements.append(&mut writer.pending);
+            statements.push(assign_statement(place(k), value.expr));
         }
         Body { required, optional }
     }
 
-    fn render(&self, id: ExprId) -> Expr {
+    /// A new name for a `let`: `_t1`, `_t2`, ...
+    fn fresh(&mut self) -> Ident {
+        self.counter += 1;
+        format_ident!("_t{}", self.counter)
+    }
+
+    /// `piece`, or, when it is deeper than half of [`MAX_STATEMENT_DEPTH`], the name of a
+    /// `let` that computes it, so that what is built from it stays below the bound. The
+    /// operations and their order stay the same, except that a coefficient written onto the
+    /// leading factor of a product (`2.0 * x * y`) then multiplies the bound part as a whole.
+    fn shallow(&mut self, piece: Piece) -> Piece {
+        if piece.depth <= MAX_STATEMENT_DEPTH / 2 {
+            return piece;
+        }
+        let name = self.fresh();
+        self.pending.push(let_statement(pattern(&name), piece.expr));
+        Piece::new(path(&name), 1)
+    }
+
+    /// The expression of a node, at most half of [`MAX_STATEMENT_DEPTH`] deep.
+    fn render(&mut self, id: ExprId) -> Piece {
         if let Some(name) = self.names.get(&id) {
-            return path(name);
+            return Piece::new(path(name), 1);
         }
         let g = self.graph;
-        match g.node(id) {
-            Node::Const(c) => constant(c),
-            Node::Symbol(s) => path(&format_ident!("{}", g.symbol_name(*s))),
-            Node::Pi => syn::parse_quote!(::core::f64::consts::PI),
-            Node::Undefined => syn::parse_quote!(f64::NAN),
-            Node::Func(f, a) => {
-                let receiver = at_least(self.render(*a), 3);
-                method_call(receiver, f.name(), Vec::new())
-            }
+        let piece = match g.node(id) {
+            Node::Const(c) => Piece::new(constant(c), 2),
+            Node::Symbol(s) => Piece::new(path(&format_ident!("{}", g.symbol_name(*s))), 1),
+            Node::Pi => Piece::new(syn::parse_quote!(::core::f64::consts::PI), 1),
+            Node::Undefined => Piece::new(syn::parse_quote!(f64::NAN), 1),
+            Node::Func(f, a) => self
+                .render(*a)
+                .at_least(3)
+                .map(1, |receiver| method_call(receiver, f.name(), Vec::new())),
             Node::Pow(a, b) => {
-                let receiver = at_least(self.render(*a), 3);
-                method_call(receiver, "powf", vec![self.render(*b)])
+                let receiver = self.render(*a).at_least(3);
+                let exponent = self.render(*b);
+                let depth = receiver.depth.max(exponent.depth) + 1;
+                Piece::new(
+                    method_call(receiver.expr, "powf", vec![exponent.expr]),
+                    depth,
+                )
             }
             Node::Mul(c, factors) => self.product(c, factors),
-            Node::Add(c, terms) => {
-                let mut sum: Option<Expr> = None;
-                for (w, t) in terms {
-                    let magnitude = w.abs();
-                    let term = at_least(self.render(*t), 2);
-                    let term = if magnitude.is_one() {
-                        term
-                    } else {
-                        scale(literal(&magnitude), term)
-                    };
-                    sum = Some(match sum {
-                        None if w.is_negative() => negate(term),
-                        None => term,
-                        Some(s) if w.is_negative() => {
-                            binary(s, BinOp::Sub(Default::default()), term)
-                        }
-                        Some(s) => binary(s, BinOp::Add(Default::default()), term),
-                    });
-                }
-                let sum = sum.expect("a sum has terms");
-                if c.is_zero() {
-                    sum
-                } else if c.is_negative() {
-                    binary(sum, BinOp::Sub(Default::default()), literal(&c.abs()))
-                } else {
-                    binary(sum, BinOp::Add(Default::default()), literal(&c.abs()))
-                }
-            }
+            Node::Add(c, terms) => self.sum(c, terms),
+        };
+        self.shallow(piece)
+    }
+
+    /// `c + Σ wᵢ·tᵢ`, written left to right.
+    fn sum(&mut self, c: &Rational, terms: &[(Rational, ExprId)]) -> Piece {
+        let mut sum: Option<Piece> = None;
+        for (w, t) in terms {
+            let magnitude = w.abs();
+            let term = self.render(*t).at_least(2);
+            let term = if magnitude.is_one() {
+                term
+            } else {
+                term.map(2, |term| scale(literal(&magnitude), term))
+            };
+            let next = match sum {
+                None if w.is_negative() => term.map(2, negate),
+                None => term,
+                Some(s) if w.is_negative() => s.binary(BinOp::Sub(Default::default()), term),
+                Some(s) => s.binary(BinOp::Add(Default::default()), term),
+            };
+            sum = Some(self.shallow(next));
+        }
+        let sum = sum.expect("a sum has terms");
+        let constant = Piece::new(literal(&c.abs()), 1);
+        if c.is_zero() {
+            sum
+        } else if c.is_negative() {
+            sum.binary(BinOp::Sub(Default::default()), constant)
+        } else {
+            sum.binary(BinOp::Add(Default::default()), constant)
         }
     }
 
-    fn power(&self, base: ExprId, n: i64) -> Expr {
+    fn power(&mut self, base: ExprId, n: i64) -> Piece {
         let b = self.render(base);
         if n == 1 {
             return b;
         }
-        let receiver = at_least(b, 3);
         let n = Expr::Lit(syn::ExprLit {
             attrs: Vec::new(),
             lit: syn::Lit::new(Literal::i32_unsuffixed(n as i32)),
         });
-        method_call(receiver, "powi", vec![n])
+        b.at_least(3)
+            .map(1, |receiver| method_call(receiver, "powi", vec![n]))
     }
 
-    fn product(&self, c: &Rational, factors: &[(ExprId, i64)]) -> Expr {
+    /// `first` times the product of `factors` (each a power), written left to right.
+    fn factors(
+        &mut self,
+        first: Option<Piece>,
+        factors: &[(ExprId, i64)],
+        needed: u8,
+    ) -> Option<Piece> {
+        let mut product = first;
+        for &(b, n) in factors {
+            let factor = self.power(b, n).at_least(needed);
+            let next = match product {
+                None => factor,
+                Some(p) => p.binary(BinOp::Mul(Default::default()), factor),
+            };
+            product = Some(self.shallow(next));
+        }
+        product
+    }
+
+    fn product(&mut self, c: &Rational, factors: &[(ExprId, i64)]) -> Piece {
         let magnitude = c.abs();
         let numerator: Vec<(ExprId, i64)> =
             factors.iter().copied().filter(|(_, n)| *n > 0).collect();
@@ -362,35 +453,23 @@ impl<'g> BlockWriter<'g> {
             // A single factor: `x`, `x.powi(3)` or `-x`.
             let (b, n) = numerator[0];
             let r = self.power(b, n);
-            return if c.is_negative() { negate(r) } else { r };
+            return if c.is_negative() { r.map(2, negate) } else { r };
         }
-        let mut product: Option<Expr> = None;
-        if !magnitude.is_one() || numerator.is_empty() {
-            product = Some(literal(&magnitude));
-        }
-        for (b, n) in numerator {
-            let factor = at_least(self.power(b, n), 2);
-            product = Some(match product {
-                None => factor,
-                Some(p) => binary(p, BinOp::Mul(Default::default()), factor),
-            });
-        }
-        let mut product = product.expect("a product has a factor or a coefficient");
+        let coefficient = (!magnitude.is_one() || numerator.is_empty())
+            .then(|| Piece::new(literal(&magnitude), 1));
+        let mut product = self
+            .factors(coefficient, &numerator, 2)
+            .expect("a product has a factor or a coefficient");
         if !denominator.is_empty() {
             let single = denominator.len() == 1;
-            let mut den: Option<Expr> = None;
-            for (b, n) in denominator {
-                let factor = at_least(self.power(b, n), if single { 3 } else { 2 });
-                den = Some(match den {
-                    None => factor,
-                    Some(d) => binary(d, BinOp::Mul(Default::default()), factor),
-                });
-            }
-            let den = at_least(den.expect("a denominator has factors"), 3);
-            product = binary(product, BinOp::Div(Default::default()), den);
+            let den = self
+                .factors(None, &denominator, if single { 3 } else { 2 })
+                .expect("a denominator has factors")
+                .at_least(3);
+            product = product.binary(BinOp::Div(Default::default()), den);
         }
         if c.is_negative() {
-            negate(product)
+            product.map(2, negate)
         } else {
             product
         }
@@ -985,9 +1064,23 @@ pub fn equations_text(eq: &Equations) -> String {
     out
 }
 
-/// Location of a variant's function file, by convention `<model>.<variant>.rs`.
+/// The folder, in the output folder, of the files generated for each model; the registry
+/// (`models.rs`) is beside it, so that no model's file can be the registry.
+pub const MODELS_FOLDER: &str = "models";
+
+/// The name of the registry file in the output folder.
+pub const REGISTRY_FILE: &str = "models.rs";
+
+/// Where a variant's functions go, relative to the output folder: `models/<model>.rs`, the
+/// model's name as it is (`models/slosh_vehicle.dimensional.rs`). Spec and variant names
+/// contain no `.`, so that distinct models have distinct files.
 pub fn functions_file_name(eq: &Equations) -> String {
-    format!("{}.rs", eq.model_name.replace('.', "__"))
+    format!("{MODELS_FOLDER}/{}.rs", eq.model_name)
+}
+
+/// Where a variant's readable equations go: `models/<model>.equations.txt`.
+pub fn equations_file_name(eq: &Equations) -> String {
+    format!("{MODELS_FOLDER}/{}.equations.txt", eq.model_name)
 }
 
 /// Where a generated model is in the registry (module path).

@@ -58,14 +58,22 @@ impl std::error::Error for SpecError {}
 pub struct SourceMap {
     file: String,
     text: String,
+    /// The byte offset at which each line starts: a location is a search, not a count of the
+    /// lines before it, which made reading a spec of many definitions quadratic.
+    line_starts: Vec<usize>,
 }
 
 impl SourceMap {
     /// A map over `text`, reported as `file`.
     pub fn new(file: impl Into<String>, text: impl Into<String>) -> SourceMap {
+        let text = text.into();
+        let line_starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
         SourceMap {
             file: file.into(),
-            text: text.into(),
+            text,
+            line_starts,
         }
     }
 
@@ -81,11 +89,10 @@ impl SourceMap {
 
     /// The location of a byte offset.
     pub fn location(&self, offset: usize) -> Location {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..floor_char_boundary(&self.text, offset)];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let column = before[line_start..].chars().count() + 1;
+        let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
+        let line = self.line_starts.partition_point(|&start| start <= offset);
+        let line_start = self.line_starts[line - 1];
+        let column = self.text[line_start..offset].chars().count() + 1;
         Location {
             file: self.file.clone(),
             line,

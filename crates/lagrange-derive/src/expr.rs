@@ -11,6 +11,9 @@ use indexmap::IndexSet;
 use rustc_hash::{FxBuildHasher, FxHashMap};
 use std::collections::HashMap;
 
+/// The longest readable rendering of an expression ([`Graph::display`]).
+pub const MAX_DISPLAY_LENGTH: usize = 200_000;
+
 /// Index of a node in a [`Graph`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct ExprId(u32);
@@ -98,11 +101,62 @@ pub enum Node {
     Undefined,
 }
 
+/// Bounds on what a graph may hold. Expressions can grow much faster than the text that
+/// describes them (the product rule turns a product of n factors into n products of n
+/// factors), so a graph refuses to grow past its budget rather than exhaust memory, and
+/// bounds the depth of its nodes so that the recursions over them cannot exhaust the stack.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// The largest [`Graph::size`].
+    pub size: usize,
+    /// The largest depth of a node (a leaf has depth 1).
+    pub depth: usize,
+}
+
+impl Budget {
+    /// The budget of a new graph: a size of two million (the generator then holds about
+    /// 40 MB; the 12-mode template needs 29 000, the 500 nested calls of `tests/limits.rs`
+    /// 890 000) and a depth of 4 000,
+    /// four times what a written expression may have ([`crate::parse::MAX_DEPTH`]), so that
+    /// derivatives have room.
+    pub const DEFAULT: Budget = Budget {
+        size: 2_000_000,
+        depth: 4 * crate::parse::MAX_DEPTH,
+    };
+}
+
+impl Default for Budget {
+    fn default() -> Budget {
+        Budget::DEFAULT
+    }
+}
+
+/// Which bound of its [`Budget`] a graph reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exhaustion {
+    /// [`Graph::size`] passed [`Budget::size`].
+    Size,
+    /// A node deeper than [`Budget::depth`] was made.
+    Depth,
+}
+
 /// The arena of nodes, the symbol table and the derivative cache.
 #[derive(Default, Debug)]
 pub struct Graph {
     /// The nodes; a node's position in the set is its id.
     nodes: IndexSet<Node, FxBuildHasher>,
+    /// The depth of each node, by id.
+    depths: Vec<u32>,
+    /// Σ over the nodes of 1 + their number of operands.
+    size: usize,
+    budget: Budget,
+    /// Set when the budget ran out: from then on no node is created (see `intern`).
+    exhausted: Option<Exhaustion>,
+    /// The origin of each node, by id, and the one new nodes get (see [`Graph::set_origin`]).
+    origins: Vec<u32>,
+    origin: u32,
+    /// The origin of the node that exhausted the budget.
+    exhausted_origin: Option<u32>,
     symbols: Vec<String>,
     symbol_index: HashMap<String, SymbolId>,
     derivatives: FxHashMap<(ExprId, SymbolId), ExprId>,
@@ -120,9 +174,59 @@ pub fn rational_to_f64(r: &Rational) -> f64 {
 }
 
 impl Graph {
-    /// An empty graph.
+    /// An empty graph with the default budget.
     pub fn new() -> Graph {
         Graph::default()
+    }
+
+    /// An empty graph with its own budget.
+    pub fn with_budget(budget: Budget) -> Graph {
+        Graph {
+            budget,
+            ..Graph::default()
+        }
+    }
+
+    /// The measure of the graph its budget bounds: Σ over the nodes of 1 + their number of
+    /// operands (terms, factors, arguments), proportional to the memory it holds.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// The bounds this graph keeps to.
+    pub fn budget(&self) -> Budget {
+        self.budget
+    }
+
+    /// The depth of a node: 1 for a leaf, else 1 + the largest depth of its operands.
+    pub fn depth(&self, id: ExprId) -> usize {
+        self.depths[id.index()] as usize
+    }
+
+    /// Labels the nodes created from now on with `origin` (a caller's number for, say, the
+    /// expression of the spec being parsed); derivatives take the origin of what they
+    /// differentiate. When the budget runs out, [`Graph::exhausted_origin`] tells where the
+    /// growth came from.
+    pub fn set_origin(&mut self, origin: u32) {
+        self.origin = origin;
+    }
+
+    /// The origin of a node (see [`Graph::set_origin`]).
+    pub fn origin(&self, id: ExprId) -> u32 {
+        self.origins[id.index()]
+    }
+
+    /// The origin of the node whose creation exhausted the budget.
+    pub fn exhausted_origin(&self) -> Option<u32> {
+        self.exhausted_origin
+    }
+
+    /// Which bound of the budget ran out, if one did. From then on every operation that would
+    /// create a node gives the undefined value instead, so that a derivation that has grown
+    /// too much finishes quickly; its results are meaningless and the caller reports the
+    /// error.
+    pub fn exhausted(&self) -> Option<Exhaustion> {
+        self.exhausted
     }
 
     /// Number of nodes in the arena.
@@ -169,7 +273,49 @@ impl Graph {
             _ => false,
         };
         self.overflowed |= overflow;
-        ExprId(self.nodes.insert_full(node).0 as u32)
+        if self.exhausted.is_some() {
+            return match self.nodes.get_index_of(&node) {
+                Some(index) => ExprId(index as u32),
+                None => self.undefined_past_budget(),
+            };
+        }
+        let (index, new) = self.nodes.insert_full(node);
+        if new {
+            self.account(index);
+        }
+        ExprId(index as u32)
+    }
+
+    /// Records the depth and size of a new node, and whether the budget has run out.
+    fn account(&mut self, index: usize) {
+        let (deepest, count) = self
+            .operands(ExprId(index as u32))
+            .fold((0, 0), |(deepest, count), child| {
+                (deepest.max(self.depths[child.index()]), count + 1)
+            });
+        let depth = deepest + 1;
+        self.depths.push(depth);
+        self.origins.push(self.origin);
+        self.size += 1 + count;
+        if self.size > self.budget.size {
+            self.exhausted = Some(Exhaustion::Size);
+        } else if depth as usize > self.budget.depth {
+            self.exhausted = Some(Exhaustion::Depth);
+        }
+        if self.exhausted.is_some() {
+            self.exhausted_origin = Some(self.origin);
+        }
+    }
+
+    /// The undefined value, created even past the budget: it is a single node.
+    fn undefined_past_budget(&mut self) -> ExprId {
+        let (index, new) = self.nodes.insert_full(Node::Undefined);
+        if new {
+            self.depths.push(1);
+            self.origins.push(self.origin);
+            self.size += 1;
+        }
+        ExprId(index as u32)
     }
 
     /// Whether an exact coefficient has overflowed 128 bits since the graph was made.
@@ -538,13 +684,27 @@ impl Graph {
 
     /// The ids of the direct children of a node.
     pub fn children(&self, id: ExprId) -> Vec<ExprId> {
-        match self.node(id) {
-            Node::Const(_) | Node::Symbol(_) | Node::Pi | Node::Undefined => Vec::new(),
-            Node::Add(_, terms) => terms.iter().map(|(_, t)| *t).collect(),
-            Node::Mul(_, factors) => factors.iter().map(|(b, _)| *b).collect(),
-            Node::Func(_, a) => vec![*a],
-            Node::Pow(a, b) => vec![*a, *b],
-        }
+        self.operands(id).collect()
+    }
+
+    /// The direct children of a node, without allocating.
+    fn operands(&self, id: ExprId) -> impl Iterator<Item = ExprId> + '_ {
+        let no_terms: &[(Rational, ExprId)] = &[];
+        let no_factors: &[(ExprId, i64)] = &[];
+        let (terms, factors, arguments) = match self.node(id) {
+            Node::Const(_) | Node::Symbol(_) | Node::Pi | Node::Undefined => {
+                (no_terms, no_factors, [None, None])
+            }
+            Node::Add(_, terms) => (terms.as_slice(), no_factors, [None, None]),
+            Node::Mul(_, factors) => (no_terms, factors.as_slice(), [None, None]),
+            Node::Func(_, a) => (no_terms, no_factors, [Some(*a), None]),
+            Node::Pow(a, b) => (no_terms, no_factors, [Some(*a), Some(*b)]),
+        };
+        terms
+            .iter()
+            .map(|(_, t)| *t)
+            .chain(factors.iter().map(|(b, _)| *b))
+            .chain(arguments.into_iter().flatten())
     }
 
     /// Every node reachable from the roots, in increasing id (= topological) order.
@@ -555,7 +715,7 @@ impl Graph {
             if std::mem::replace(&mut seen[id.index()], true) {
                 continue;
             }
-            stack.extend(self.children(id));
+            stack.extend(self.operands(id));
         }
         (0..self.nodes.len())
             .filter(|&i| seen[i])
@@ -592,7 +752,20 @@ impl Graph {
         if let Some(&d) = self.derivatives.get(&(e, s)) {
             return d;
         }
-        let d = match self.node(e).clone() {
+        if self.exhausted.is_some() {
+            // Meaningless now (see `exhausted`): stop rather than walk the rest.
+            return self.undefined_past_budget();
+        }
+        let outer = std::mem::replace(&mut self.origin, self.origins[e.index()]);
+        let d = self.derivative(e, s);
+        self.origin = outer;
+        self.derivatives.insert((e, s), d);
+        d
+    }
+
+    /// ∂e/∂s by the rules of differentiation, through [`Graph::diff`] for the operands.
+    fn derivative(&mut self, e: ExprId, s: SymbolId) -> ExprId {
+        match self.node(e).clone() {
             Node::Const(_) | Node::Pi => self.int(0),
             Node::Undefined => e,
             Node::Symbol(t) => self.int(if t == s { 1 } else { 0 }),
@@ -652,9 +825,7 @@ impl Graph {
                 let inner = self.add(first, second);
                 self.mul(e, inner)
             }
-        };
-        self.derivatives.insert((e, s), d);
-        d
+        }
     }
 
     /// Replaces symbols by expressions everywhere in `e`; `cache` may be shared between calls
@@ -747,16 +918,30 @@ impl Graph {
         roots.iter().map(|r| value[r]).collect()
     }
 
-    /// A readable infix rendering (`m*l^2*phi_ddot + 2*sin(theta)`).
+    /// A readable infix rendering (`m*l^2*phi_ddot + 2*sin(theta)`), cut after
+    /// [`MAX_DISPLAY_LENGTH`] characters: it writes shared subexpressions out each time, so
+    /// it can be exponentially longer than the graph (`d1 = sin(d0) + cos(d0)`, `d2 = ...`).
     pub fn display(&self, e: ExprId) -> String {
         let mut out = String::new();
         self.write(e, 0, &mut out);
+        if out.len() > MAX_DISPLAY_LENGTH {
+            let mut end = MAX_DISPLAY_LENGTH;
+            while !out.is_char_boundary(end) {
+                end -= 1;
+            }
+            out.truncate(end);
+            out.push_str(" … (cut: the expression is longer than this)");
+        }
         out
     }
 
     /// Writes `e` in infix form; `context` is the binding strength of the surrounding operator
     /// (0 none, 1 sum, 2 product, 3 power) so that parentheses appear only where needed.
+    /// Nothing is written once `out` is longer than [`MAX_DISPLAY_LENGTH`].
     fn write(&self, e: ExprId, context: u8, out: &mut String) {
+        if out.len() > MAX_DISPLAY_LENGTH {
+            return;
+        }
         match self.node(e) {
             Node::Const(c) => {
                 let text = format_rational(c);
@@ -803,24 +988,25 @@ impl Graph {
                         self.write_power(*b, *n, out);
                         first = false;
                     }
-                    let mut denominators: Vec<String> = Vec::new();
-                    if magnitude.denom() != 1 {
-                        denominators.push(magnitude.denom().to_string());
-                    }
-                    for (b, n) in denominator {
-                        let mut s = String::new();
-                        self.write_power(*b, -n, &mut s);
-                        denominators.push(s);
-                    }
-                    if !denominators.is_empty() {
+                    // Written straight into `out`, so that the length bound covers them.
+                    let integer = (magnitude.denom() != 1).then(|| magnitude.denom().to_string());
+                    let count = usize::from(integer.is_some()) + denominator.len();
+                    if count > 0 {
                         out.push('/');
-                        if denominators.len() > 1 {
-                            out.push('(');
-                            out.push_str(&denominators.join("*"));
-                            out.push(')');
-                        } else {
-                            out.push_str(&denominators[0]);
-                        }
+                        paren(count > 1, out, |out| {
+                            let mut first = true;
+                            if let Some(integer) = &integer {
+                                out.push_str(integer);
+                                first = false;
+                            }
+                            for (b, n) in denominator {
+                                if !first {
+                                    out.push('*');
+                                }
+                                self.write_power(*b, -n, out);
+                                first = false;
+                            }
+                        });
                     }
                 });
             }

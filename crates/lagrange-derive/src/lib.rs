@@ -62,38 +62,43 @@ pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, Spe
     Ok(Generated { spec, variants })
 }
 
-/// `f` applied to every item, one scoped thread per item after the first (the variants of a
-/// spec are few and independent), in order.
+/// The stack of the threads that derive and emit, whatever thread calls the generator.
+/// Parsing, differentiation, printing and emission recurse as deep as an expression nests,
+/// which the limits bound ([`parse::MAX_DEPTH`] for what a spec writes, [`expr::Budget::depth`]
+/// for its derivatives, brackets and runs of operators for the syntax). Specs at the limits
+/// (`tests/trial_defects.rs`, `tests/limits.rs`) were measured to need about 2 MB in the test
+/// profile, an eighth of this; derivatives may nest four times deeper than a spec, and in
+/// practice nest a level or two deeper. A larger stack is not free: past the C library's
+/// cache of thread stacks, each call maps and faults in fresh ones (64 MiB made the paper's
+/// model 4% slower to generate).
+pub const STACK_SIZE: usize = 16 << 20;
+
+/// `f` applied to every item, one scoped thread per item (the variants of a spec are few and
+/// independent), in order. Where no thread can be had, the work is done on the caller's.
 pub(crate) fn parallel_map<'a, T: Sync, R: Send>(
     items: &'a [T],
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    let Some((first, rest)) = items.split_first() else {
-        return Vec::new();
-    };
     let f = &f;
     std::thread::scope(|scope| {
-        // Derivation recurses over expression trees: the main thread's stack size, not the
-        // 2 MiB default of spawned threads. Where no thread can be had, the work is done here.
-        let spawned: Vec<_> = rest
+        let spawned: Vec<_> = items
             .iter()
             .map(|item: &'a T| {
                 std::thread::Builder::new()
-                    .stack_size(8 << 20)
+                    .stack_size(STACK_SIZE)
                     .spawn_scoped(scope, move || f(item))
                     .map_err(|_| item)
             })
             .collect();
-        let mut out = vec![f(first)];
-        out.extend(spawned.into_iter().map(|h| {
-            match h {
+        spawned
+            .into_iter()
+            .map(|h| match h {
                 Ok(handle) => handle
                     .join()
                     .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
                 Err(item) => f(item),
-            }
-        }));
-        out
+            })
+            .collect()
     })
 }
 
@@ -126,10 +131,12 @@ pub struct BuildOutput {
 }
 
 /// Generates every `*.toml` spec in `spec_dir` (in file-name order) into `out_dir`: a
-/// functions file and an equations file per variant, and `models.rs`, the registry, whose
-/// code refers to the runtime types at the path `runtime`. `display_root` is stripped from
-/// spec paths shown in messages and metadata. Files are only rewritten when their content
-/// changes, so that an unchanged spec does not trigger recompilation.
+/// functions file and an equations file per variant in its `models` folder, and beside it
+/// `models.rs`, the registry, whose code refers to the runtime types at the path `runtime`.
+/// `display_root` is stripped from spec paths shown in messages and metadata. Two models or
+/// two generated files with the same name, ignoring case (which some file systems do), are
+/// an error that names both specs. Files are only rewritten when their content changes, so
+/// that an unchanged spec does not trigger recompilation.
 pub fn generate_dir(
     spec_dir: &Path,
     out_dir: &Path,
@@ -164,23 +171,18 @@ pub fn generate_dir(
             .unwrap_or_default();
         generated.push((file.clone(), generate_str(&file, &name, &text)?));
     }
-    let mut files = Vec::new();
-    let mut write = |name: &str, content: &str| -> Result<(), SpecError> {
-        let path = out_dir.join(name);
-        if std::fs::read_to_string(&path).ok().as_deref() != Some(content) {
-            std::fs::write(&path, content)
-                .map_err(|e| io_error(format!("cannot write {}", path.display()), e))?;
-        }
-        files.push(path);
-        Ok(())
-    };
+    let mut outputs = Vec::new();
     let mut entries = Vec::new();
     for (file, g) in &generated {
         for v in &g.variants {
             let functions_file = codegen::functions_file_name(&v.equations);
-            let equations_file = functions_file.replace(".rs", ".equations.txt");
-            write(&functions_file, &v.functions)?;
-            write(&equations_file, &v.equations_text)?;
+            let equations_file = codegen::equations_file_name(&v.equations);
+            outputs.push(Output::new(&functions_file, v.functions.clone(), &g.spec));
+            outputs.push(Output::new(
+                &equations_file,
+                v.equations_text.clone(),
+                &g.spec,
+            ));
             entries.push(codegen::RegistryEntry {
                 spec_name: &g.spec.name,
                 spec_file: file,
@@ -190,6 +192,112 @@ pub fn generate_dir(
             });
         }
     }
-    write("models.rs", &codegen::registry_source(&entries, runtime))?;
+    check_model_names(&generated)?;
+    let registry = codegen::registry_source(&entries, runtime);
+    outputs.push(Output {
+        name: codegen::REGISTRY_FILE.to_string(),
+        content: registry,
+        spec: None,
+    });
+    check_file_names(&outputs)?;
+    let models = out_dir.join(codegen::MODELS_FOLDER);
+    std::fs::create_dir_all(&models)
+        .map_err(|e| io_error(format!("cannot create {}", models.display()), e))?;
+    let mut files = Vec::new();
+    for output in &outputs {
+        let path = out_dir.join(&output.name);
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(output.content.as_str()) {
+            std::fs::write(&path, &output.content)
+                .map_err(|e| io_error(format!("cannot write {}", path.display()), e))?;
+        }
+        files.push(path);
+    }
     Ok(BuildOutput { specs, files })
+}
+
+/// A file to write into the output folder: its path relative to it, its content, and the
+/// spec it comes from (none for the registry).
+struct Output<'a> {
+    name: String,
+    content: String,
+    spec: Option<&'a Spec>,
+}
+
+impl<'a> Output<'a> {
+    fn new(name: &str, content: String, spec: &'a Spec) -> Output<'a> {
+        Output {
+            name: name.to_string(),
+            content,
+            spec: Some(spec),
+        }
+    }
+}
+
+/// No two specs may give models of the same name: one would be unreachable, or, through
+/// its files, run the other's equations. Distinct specs in one folder have distinct names, so
+/// this finds names that differ only in case.
+fn check_model_names(generated: &[(String, Generated)]) -> Result<(), SpecError> {
+    let models = generated.iter().flat_map(|(_, g)| {
+        g.variants
+            .iter()
+            .map(|v| (v.equations.model_name.clone(), &g.spec))
+    });
+    match first_clash(models) {
+        None => Ok(()),
+        Some(((earlier, first), (name, second))) => {
+            Err(same_name_error("the model", &name, &earlier, second, first))
+        }
+    }
+}
+
+/// No two generated files may have the same path, ignoring case as some file systems do:
+/// the second would overwrite the first.
+fn check_file_names(outputs: &[Output]) -> Result<(), SpecError> {
+    let files = outputs.iter().map(|o| (o.name.clone(), o.spec));
+    let Some(((earlier, first), (name, second))) = first_clash(files) else {
+        return Ok(());
+    };
+    Err(match (second, first) {
+        (Some(second), Some(first)) => {
+            same_name_error("the generated file", &name, &earlier, second, first)
+        }
+        // The registry has its own place (`codegen::MODELS_FOLDER`): a guard, should that change.
+        (Some(spec), None) | (None, Some(spec)) => SpecError::new(
+            spec.location.clone(),
+            format!("the generated file `{name}` of this spec would overwrite the registry"),
+        )
+        .help("rename the spec file"),
+        (None, None) => unreachable!("there is one registry"),
+    })
+}
+
+/// The first item whose name equals an earlier one's, ignoring case, with that earlier one.
+fn first_clash<T>(items: impl Iterator<Item = (String, T)>) -> Option<((String, T), (String, T))> {
+    let mut seen: std::collections::HashMap<String, (String, T)> = Default::default();
+    for (name, item) in items {
+        let key = name.to_ascii_lowercase();
+        if let Some(earlier) = seen.remove(&key) {
+            return Some((earlier, (name, item)));
+        }
+        seen.insert(key, (name, item));
+    }
+    None
+}
+
+/// The error for the `kind` (model, generated file) `name` of `spec`, whose name the `earlier`
+/// one of `first` already has.
+fn same_name_error(kind: &str, name: &str, earlier: &str, spec: &Spec, first: &Spec) -> SpecError {
+    let case = if name == earlier {
+        String::new()
+    } else {
+        format!(" (`{earlier}`: the names differ only in case, which some file systems ignore)")
+    };
+    SpecError::new(
+        spec.location.clone(),
+        format!(
+            "{kind} `{name}` of this spec has the name of one from {}{case}",
+            first.location.file
+        ),
+    )
+    .help("rename one of the two spec files")
 }

@@ -7,14 +7,18 @@
 //! contains the (∂M/∂q)·q̈ and (∂M/∂p)·q̈ terms without forming M⁻¹ symbolically.
 
 use crate::error::{Location, SpecError};
-use crate::expr::{ExprId, Graph, SymbolId};
+use crate::expr::{Exhaustion, ExprId, Graph, SymbolId};
 use crate::parse::{Scope, parse_expression};
 use crate::spec::{Definition, Energy, Parameter, Source, Spec, closest};
 use std::collections::HashMap;
 
-/// Largest number of nodes one model may create; beyond it the derivation stops with an error
-/// instead of exhausting memory.
-pub const MAX_NODES: usize = 2_000_000;
+/// The largest size of the equations a variant's code evaluates: the mass matrix and forcing,
+/// and the Jacobians, each counted as [`Graph::size`] counts, a subexpression once per
+/// generated function however often it is used there (the code computes it once). The code
+/// has 10 to 17 bytes of Rust per unit: this is 3 to 5 MB, which rustc compiles in minutes
+/// and gigabytes; the 12-mode template needs 16 000, the 500 nested calls of
+/// `tests/limits.rs` 260 000.
+pub const MAX_EQUATIONS_SIZE: usize = 300_000;
 
 /// The equations of one variant of a spec, as expressions in one graph.
 pub struct Equations {
@@ -215,7 +219,47 @@ fn expr_error(spec: &Spec, source: &Source, e: crate::parse::ExprError) -> SpecE
     }
 }
 
-fn check_size(spec: &Spec, graph: &Graph, what: &str, at: &Location) -> Result<(), SpecError> {
+/// The places of the spec's expressions, by the origin their nodes carry in the graph (see
+/// [`Graph::set_origin`]; origin 0 is the derivation's own), so that an error about growth
+/// can point at the expression it came from.
+#[derive(Default)]
+struct Origins(Vec<Location>);
+
+impl Origins {
+    /// Parses one expression of the spec, its nodes labelled with its place.
+    fn parse(
+        &mut self,
+        spec: &Spec,
+        graph: &mut Graph,
+        source: &Source,
+        scope: &mut SpecScope,
+    ) -> Result<ExprId, SpecError> {
+        self.0.push(source.location.clone());
+        graph.set_origin(self.0.len() as u32);
+        let parsed =
+            parse_expression(graph, &source.text, scope).map_err(|e| expr_error(spec, source, e));
+        graph.set_origin(0);
+        parsed
+    }
+
+    /// The place of the expression the nodes of `origin` came from, or `otherwise`.
+    fn place(&self, origin: Option<u32>, otherwise: &Location) -> Location {
+        origin
+            .and_then(|o| self.0.get((o as usize).checked_sub(1)?))
+            .unwrap_or(otherwise)
+            .clone()
+    }
+}
+
+/// Stops the derivation when a coefficient overflowed or the graph's budget ran out while
+/// deriving `what`, pointing at the expression whose derivatives grew (or at `at`).
+fn check_growth(
+    spec: &Spec,
+    graph: &Graph,
+    origins: &Origins,
+    what: &str,
+    at: &Location,
+) -> Result<(), SpecError> {
     if graph.overflowed() {
         return Err(SpecError::new(
             at.clone(),
@@ -226,21 +270,101 @@ fn check_size(spec: &Spec, graph: &Graph, what: &str, at: &Location) -> Result<(
         )
         .help("write long or very large/small decimals as parameters instead of literals"));
     }
-    if graph.len() > MAX_NODES {
-        return Err(SpecError::new(
-            at.clone(),
+    let Some(exhaustion) = graph.exhausted() else {
+        return Ok(());
+    };
+    let place = origins.place(graph.exhausted_origin(), at);
+    let budget = graph.budget();
+    Err(match exhaustion {
+        Exhaustion::Size => SpecError::new(
+            place,
             format!(
-                "the expressions grew past {MAX_NODES} nodes while deriving {what} of `{}`",
-                spec.name
+                "the derivatives of this expression grew past the generator's budget ({} nodes and operands) while deriving {what} of `{}`",
+                budget.size, spec.name
             ),
         )
-        .help("simplify the kinetic energy, e.g. through definitions, or split the model"));
+        .help(GROWTH_HELP),
+        Exhaustion::Depth => SpecError::new(
+            place,
+            format!(
+                "the derivatives of this expression nest deeper than the generator's budget ({} operations) while deriving {what} of `{}`",
+                budget.depth, spec.name
+            ),
+        )
+        .help("nest fewer functions (a definition that applies one to the previous nests one level deeper)"),
+    })
+}
+
+/// What to do about expressions whose derivatives grow too much: the help of the errors of
+/// both budgets, the graph's and the generated code's.
+const GROWTH_HELP: &str = "the product rule turns a product of n factors that depend on the coordinates into n products of n factors, and the equations and their Jacobians differentiate it up to three times: use fewer such factors (a sum grows far less than a product), or split the model";
+
+/// The size of the equations the generated code evaluates, counted as rows are derived: each
+/// node once per generated function, however many rows share it, as in [`Graph::size`].
+struct EquationsSize {
+    counted: Vec<bool>,
+    size: usize,
+}
+
+impl EquationsSize {
+    fn new() -> EquationsSize {
+        EquationsSize {
+            counted: Vec::new(),
+            size: 0,
+        }
     }
-    Ok(())
+
+    /// Starts counting the equations of another generated function, which computes the
+    /// subexpressions it shares with the previous ones again.
+    fn next_function(&mut self) {
+        self.counted.clear();
+    }
+
+    /// Counts the nodes of `roots` not counted yet; an error, naming `what` and pointing at
+    /// the expression the largest new node came from, past [`MAX_EQUATIONS_SIZE`].
+    fn add(
+        &mut self,
+        spec: &Spec,
+        graph: &Graph,
+        roots: &[ExprId],
+        origins: &Origins,
+        what: &str,
+        at: &Location,
+    ) -> Result<(), SpecError> {
+        self.counted.resize(graph.len(), false);
+        let mut largest: Option<(usize, ExprId)> = None;
+        let mut stack = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut self.counted[id.index()], true) {
+                continue;
+            }
+            let children = graph.children(id);
+            let size = 1 + children.len();
+            self.size += size;
+            // Nodes the derivation makes itself (origin 0) tell nothing about the spec.
+            if graph.origin(id) != 0 && largest.is_none_or(|(s, _)| size > s) {
+                largest = Some((size, id));
+            }
+            stack.extend(children);
+        }
+        if self.size <= MAX_EQUATIONS_SIZE {
+            return Ok(());
+        }
+        let origin = largest.map(|(_, id)| graph.origin(id));
+        Err(SpecError::new(
+            origins.place(origin, at),
+            format!(
+                "the equations of `{}` grew past the generator's budget for generated code ({MAX_EQUATIONS_SIZE} nodes and operands, 3 to 5 MB of Rust) with {what}, the largest part from this expression",
+                spec.name,
+            ),
+        )
+        .help(GROWTH_HELP))
+    }
 }
 
 fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut graph = Graph::new();
+    let mut origins = Origins::default();
     let mut coordinates = Vec::new();
     for c in &spec.coordinates {
         let position = graph.symbol_id(&c.name.text);
@@ -304,8 +428,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     }
     let mut derived = Vec::new();
     for d in plan.derived {
-        let e = parse_expression(&mut graph, &d.value.text, &mut parameter_scope)
-            .map_err(|e| expr_error(spec, &d.value, e))?;
+        let e = origins.parse(spec, &mut graph, &d.value, &mut parameter_scope)?;
         parameter_scope.unavailable.remove(&d.name.text);
         parameter_scope.names.insert(d.name.text.clone(), e);
         derived.push((d.clone(), e));
@@ -333,8 +456,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut from_base = Vec::new();
     for p in &plan.parameters {
         if let Some((_, source)) = plan.from_base.iter().find(|(t, _)| t.text == p.name.text) {
-            let e = parse_expression(&mut graph, &source.text, &mut base_scope)
-                .map_err(|e| expr_error(spec, source, e))?;
+            let e = origins.parse(spec, &mut graph, source, &mut base_scope)?;
             from_base.push(e);
         }
     }
@@ -357,8 +479,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         }
         Some(map) => {
             for (target, source) in map {
-                let e = parse_expression(&mut graph, &source.text, &mut parameter_scope)
-                    .map_err(|e| expr_error(spec, source, e))?;
+                let e = origins.parse(spec, &mut graph, source, &mut parameter_scope)?;
                 model_scope.names.insert(target.text.clone(), e);
             }
         }
@@ -380,15 +501,12 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         );
     }
     for d in &spec.definitions {
-        let e = parse_expression(&mut graph, &d.value.text, &mut model_scope)
-            .map_err(|e| expr_error(spec, &d.value, e))?;
+        let e = origins.parse(spec, &mut graph, &d.value, &mut model_scope)?;
         model_scope.unavailable.remove(&d.name.text);
         model_scope.names.insert(d.name.text.clone(), e);
     }
-    let mut parse = |graph: &mut Graph, source: &Source| {
-        parse_expression(graph, &source.text, &mut model_scope)
-            .map_err(|e| expr_error(spec, source, e))
-    };
+    let mut parse =
+        |graph: &mut Graph, source: &Source| origins.parse(spec, graph, source, &mut model_scope);
     let (kinetic, potential, lagrangian, energy_source) = match &spec.energy {
         Energy::KineticPotential { kinetic, potential } => {
             let t = parse(&mut graph, kinetic)?;
@@ -440,13 +558,14 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         .iter()
         .map(|&v| graph.diff(lagrangian, v))
         .collect();
+    check_growth(spec, &graph, &origins, "the momenta", &at)?;
     let mut mass = Vec::with_capacity(nq * nq);
     for (i, &p) in momenta.iter().enumerate() {
         for &v in &velocities {
             mass.push(graph.diff(p, v));
         }
         let what = format!("the mass matrix row of `{}`", coordinates[i].name);
-        check_size(spec, &graph, &what, &at)?;
+        check_growth(spec, &graph, &origins, &what, &at)?;
     }
     for (k, &m) in mass.iter().enumerate() {
         if let Some(s) = graph
@@ -479,7 +598,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         }
         forcing.push(graph.sum(&terms));
         let what = format!("the forcing of `{}`", coordinates[i].name);
-        check_size(spec, &graph, &what, &at)?;
+        check_growth(spec, &graph, &origins, &what, &at)?;
     }
     for (k, c) in coordinates.iter().enumerate().filter(|(_, c)| c.ignorable) {
         let rows = mass.chunks(nq).zip(&forcing).enumerate();
@@ -507,14 +626,22 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             .iter()
             .position(|c| c.name == target.text)
             .expect("scale targets are checked when the spec is read");
-        let factor = parse_expression(&mut graph, &source.text, &mut parameter_scope)
-            .map_err(|e| expr_error(spec, source, e))?;
+        let factor = origins.parse(spec, &mut graph, source, &mut parameter_scope)?;
         for j in 0..nq {
             mass[i * nq + j] = graph.scale_distributed(factor, mass[i * nq + j]);
         }
         forcing[i] = graph.scale_distributed(factor, forcing[i]);
         row_scale[i] = Some(source.text.clone());
     }
+    check_growth(spec, &graph, &origins, "the scaled rows", &at)?;
+    let mut equations_size = EquationsSize::new();
+    for (i, c) in coordinates.iter().enumerate() {
+        let mut row = mass[i * nq..(i + 1) * nq].to_vec();
+        row.push(forcing[i]);
+        let what = format!("the mass matrix and forcing rows of `{}`", c.name);
+        equations_size.add(spec, &graph, &row, &origins, &what, &at)?;
+    }
+    equations_size.next_function();
 
     // Residual R = F − M q̈ and its derivatives.
     let mut residual = Vec::with_capacity(nq);
@@ -531,17 +658,22 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut residual_v = Vec::with_capacity(nq * nq);
     let mut residual_p = Vec::with_capacity(nq * parameter_symbols.len());
     for (i, &r) in residual.iter().enumerate() {
+        let mut row = Vec::with_capacity(2 * nq + parameter_symbols.len());
         for c in &coordinates {
-            residual_q.push(graph.diff(r, c.position));
+            row.push(graph.diff(r, c.position));
         }
         for c in &coordinates {
-            residual_v.push(graph.diff(r, c.velocity));
+            row.push(graph.diff(r, c.velocity));
         }
         for &p in &parameter_symbols {
-            residual_p.push(graph.diff(r, p));
+            row.push(graph.diff(r, p));
         }
         let what = format!("the Jacobian row of `{}`", coordinates[i].name);
-        check_size(spec, &graph, &what, &at)?;
+        check_growth(spec, &graph, &origins, &what, &at)?;
+        equations_size.add(spec, &graph, &row, &origins, &what, &at)?;
+        residual_q.extend(&row[..nq]);
+        residual_v.extend(&row[nq..2 * nq]);
+        residual_p.extend(&row[2 * nq..]);
     }
 
     let mut jacobi = vec![graph.neg(lagrangian)];

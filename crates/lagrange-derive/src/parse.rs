@@ -6,7 +6,7 @@
 //! for the total time derivative. Anything else is an error that points at the offending part.
 
 use crate::expr::{ExprId, Func, Graph, Rational};
-use proc_macro2::Span;
+use proc_macro2::{Span, TokenStream, TokenTree};
 use syn::spanned::Spanned;
 use syn::{BinOp, Expr, Lit, UnOp};
 
@@ -57,13 +57,53 @@ pub trait Scope {
 pub const MAX_LENGTH: usize = 20_000;
 /// The deepest nesting of brackets in an expression.
 pub const MAX_NESTING: usize = 64;
+/// The largest depth of an expression once the definitions it uses are substituted (`x` has
+/// depth 1, `sin(x)` 2, `k*sin(x)` 3): a chain of definitions that each apply a function to
+/// the previous one nests one level deeper per definition, past what brackets bound.
+pub const MAX_DEPTH: usize = 1_000;
+
+/// The longest run of operator characters (`- -x`, `std::f64::consts::PI` has runs of two);
+/// syn parses each prefix operator by recursion.
+pub const MAX_OPERATOR_RUN: usize = 8;
+
+/// What the parser says about syntax outside the expression language, and about operators
+/// other than `+ - * /`.
+const UNSUPPORTED_EXPRESSION: &str = "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt";
+const UNSUPPORTED_OPERATOR: &str =
+    "unsupported operator: use + - * / and the functions sin, cos, tan, exp, ln, sqrt, powi, powf";
+
+/// Rust's keywords (strict and reserved, edition 2024): no name in a spec may be one, since
+/// names become identifiers in the generated code.
+pub const KEYWORDS: &[&str] = &[
+    "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue",
+    "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if",
+    "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
+    "ref", "return", "Self", "self", "static", "struct", "super", "trait", "true", "try", "type",
+    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
 
 /// Parses `text` as a Rust expression and builds it in `graph`.
+///
+/// Everything that recurses here is bounded first: the parser, the builder and the drop of the
+/// syntax tree recurse into brackets (at most [`MAX_NESTING`] deep) and into prefix operators
+/// (at most [`MAX_OPERATOR_RUN`] in a row), and the tokens that would let syn recurse once per
+/// token (closures, generics, references, assignments, keywords) are refused before it sees
+/// them. Chains such as `a + b + c` and `x.sin().cos()` are built in a loop. The expression
+/// built may be at most [`MAX_DEPTH`] deep with its definitions substituted.
 pub fn parse_expression(
     graph: &mut Graph,
     text: &str,
     scope: &mut dyn Scope,
 ) -> Result<ExprId, ExprError> {
+    check_length(text)?;
+    check_nesting(text)?;
+    check_tokens(lex(text)?, &mut 0)?;
+    let expr = parse_syntax(text)?;
+    let mut builder = Builder { graph, scope };
+    builder.build(expr)
+}
+
+fn check_length(text: &str) -> Result<(), ExprError> {
     if text.trim().is_empty() {
         return Err(ExprError {
             line: 1,
@@ -72,8 +112,6 @@ pub fn parse_expression(
             help: Some("write an expression such as `0.5*m*dt(x).powi(2)`".into()),
         });
     }
-    // Bounded before parsing: the parser, the builder and the drop of the syntax tree all
-    // recurse, and a pathological expression must be an error, not a stack overflow.
     if text.len() > MAX_LENGTH {
         return Err(ExprError {
             line: 1,
@@ -85,6 +123,11 @@ pub fn parse_expression(
             help: Some("name its parts in [definitions] and combine them".into()),
         });
     }
+    Ok(())
+}
+
+/// Checked on the characters, before the lexer, which recurses into brackets.
+fn check_nesting(text: &str) -> Result<(), ExprError> {
     let mut depth = 0usize;
     for (line, content) in text.lines().enumerate() {
         for (column, c) in content.chars().enumerate() {
@@ -103,8 +146,13 @@ pub fn parse_expression(
             }
         }
     }
-    // Lex first: syn reports a lexing failure only as "cannot parse string into token stream".
-    if let Err(e) = text.parse::<proc_macro2::TokenStream>() {
+    Ok(())
+}
+
+/// The tokens of the text; a lexing failure points at its character (syn would only say
+/// "cannot parse string into token stream").
+fn lex(text: &str) -> Result<TokenStream, ExprError> {
+    text.parse::<TokenStream>().map_err(|e| {
         let start = e.span().start();
         let at = text
             .lines()
@@ -116,12 +164,49 @@ pub fn parse_expression(
             Some(c) => format!("unexpected character {c:?}"),
             None => "unbalanced parentheses".to_string(),
         };
-        return Err(ExprError::at(
-            e.span(),
-            format!("not a valid expression: {message}"),
-        ));
+        ExprError::at(e.span(), format!("not a valid expression: {message}"))
+    })
+}
+
+/// Refuses the tokens with which syn's parser would recurse once per token, within the
+/// length limit: long runs of operators (`- - - x`), the punctuation of closures, generics,
+/// references, negation and assignment, and keywords (`return return x`, `else if`). None of
+/// them has a meaning in an expression; `as` goes through, to be refused with advice.
+/// `run` counts the operator characters just before this stream.
+fn check_tokens(tokens: TokenStream, run: &mut usize) -> Result<(), ExprError> {
+    for token in tokens {
+        match token {
+            TokenTree::Group(group) => {
+                *run = 0;
+                check_tokens(group.stream(), &mut 0)?;
+            }
+            TokenTree::Punct(punct) => {
+                if matches!(punct.as_char(), '|' | '&' | '!' | '<' | '>' | '=' | '\'') {
+                    return Err(ExprError::at(punct.span(), UNSUPPORTED_OPERATOR));
+                }
+                *run += 1;
+                if *run > MAX_OPERATOR_RUN {
+                    return Err(ExprError::at(
+                        punct.span(),
+                        format!("more than {MAX_OPERATOR_RUN} operators in a row"),
+                    ));
+                }
+            }
+            TokenTree::Ident(ident) => {
+                *run = 0;
+                let name = ident.to_string();
+                if name != "as" && KEYWORDS.contains(&name.as_str()) {
+                    return Err(ExprError::at(ident.span(), UNSUPPORTED_EXPRESSION));
+                }
+            }
+            TokenTree::Literal(_) => *run = 0,
+        }
     }
-    let expr: Expr = syn::parse_str(text).map_err(|e| {
+    Ok(())
+}
+
+fn parse_syntax(text: &str) -> Result<Expr, ExprError> {
+    syn::parse_str(text).map_err(|e| {
         let mut err = ExprError::at(e.span(), format!("not a valid expression: {e}"));
         let start = e.span().start();
         if e.to_string().starts_with("unexpected end of input")
@@ -137,9 +222,7 @@ pub fn parse_expression(
             err = err.with_help("powers are written `x.powi(2)` or `x.powf(0.5)`, not `x^2`");
         }
         err
-    })?;
-    let mut builder = Builder { graph, scope };
-    builder.build(&expr)
+    })
 }
 
 struct Builder<'a> {
@@ -147,44 +230,117 @@ struct Builder<'a> {
     scope: &'a mut dyn Scope,
 }
 
+/// What one link of a chain applies to the value built below it: `+ b` in `a + b`, `.sin()`
+/// in `x.sin()`.
+enum Link {
+    Binary(BinOp, Box<Expr>),
+    Method(syn::Ident, Vec<Expr>),
+}
+
+/// Splits a chain into its innermost operand and its links, outermost first: `a + b - c`
+/// into `a` and [`- c`, `+ b`]. The syntax tree is taken apart on the way, so that dropping it
+/// does not recurse down the chain either.
+fn unchain(mut expr: Expr) -> (Expr, Vec<Link>) {
+    let mut links = Vec::new();
+    loop {
+        expr = match expr {
+            Expr::Binary(binary) => {
+                links.push(Link::Binary(binary.op, binary.right));
+                *binary.left
+            }
+            Expr::MethodCall(call) => {
+                links.push(Link::Method(call.method, call.args.into_iter().collect()));
+                *call.receiver
+            }
+            operand => return (operand, links),
+        }
+    }
+}
+
 impl Builder<'_> {
-    fn build(&mut self, expr: &Expr) -> Result<ExprId, ExprError> {
+    /// Builds a chain in a loop and its operands by recursion, which brackets bound.
+    fn build(&mut self, expr: Expr) -> Result<ExprId, ExprError> {
+        let (operand, links) = unchain(expr);
+        let mut value = self.operand(operand)?;
+        for link in links.into_iter().rev() {
+            value = match link {
+                Link::Binary(op, right) => self.binary(value, op, right)?,
+                Link::Method(method, args) => {
+                    let value =
+                        self.function(&method.to_string(), method.span(), value, args, 0)?;
+                    self.grown(value, method.span())?
+                }
+            };
+        }
+        Ok(value)
+    }
+
+    /// `value`, unless building it exhausted the graph or nested it deeper than [`MAX_DEPTH`];
+    /// then an error at `span`, where it was built.
+    fn grown(&self, value: ExprId, span: Span) -> Result<ExprId, ExprError> {
+        if self.graph.exhausted().is_some() {
+            return Err(ExprError::at(
+                span,
+                format!(
+                    "the expressions grew past the generator's budget ({} nodes and operands) here",
+                    self.graph.budget().size
+                ),
+            )
+            .with_help("the spec's expressions, with their definitions substituted, are too large: a chain of definitions that each add to the previous one (`d2 = \"d1 + c\"`) copies the sum each time, so add the parts in one expression (`d = \"a + b + c\"`), or split the model"));
+        }
+        let depth = self.graph.depth(value);
+        if depth > MAX_DEPTH {
+            return Err(ExprError::at(
+                span,
+                format!(
+                    "the expression is nested {depth} operations deep here with its definitions substituted, more than {MAX_DEPTH}"
+                ),
+            )
+            .with_help("a chain of definitions that each apply a function to the previous one nests one level per definition: shorten the chain"));
+        }
+        Ok(value)
+    }
+
+    fn binary(&mut self, a: ExprId, op: BinOp, right: Box<Expr>) -> Result<ExprId, ExprError> {
+        let zero_divisor = matches!(op, BinOp::Div(_)).then(|| right.span());
+        let b = self.build(*right)?;
+        let g = &mut *self.graph;
+        let value = match op {
+            BinOp::Add(_) => g.add(a, b),
+            BinOp::Sub(_) => g.sub(a, b),
+            BinOp::Mul(_) => g.mul(a, b),
+            BinOp::Div(_) => {
+                if g.is_zero(b) {
+                    let span = zero_divisor.expect("a division has a divisor");
+                    return Err(ExprError::at(span, "division by zero"));
+                }
+                g.div(a, b)
+            }
+            BinOp::BitXor(_) => {
+                return Err(
+                    ExprError::at(op.span(), "`^` is exclusive-or in Rust, not a power")
+                        .with_help("write `x.powi(2)` for an integer power, `x.powf(y)` otherwise"),
+                );
+            }
+            _ => return Err(ExprError::at(op.span(), UNSUPPORTED_OPERATOR)),
+        };
+        self.grown(value, op.span())
+    }
+
+    /// Everything but a chain: these nest only inside brackets or prefix operators.
+    fn operand(&mut self, expr: Expr) -> Result<ExprId, ExprError> {
         match expr {
-            Expr::Paren(inner) => self.build(&inner.expr),
-            Expr::Group(inner) => self.build(&inner.expr),
+            Expr::Paren(inner) => self.build(*inner.expr),
+            Expr::Group(inner) => self.build(*inner.expr),
             Expr::Lit(lit) => self.literal(&lit.lit),
             Expr::Unary(unary) => match unary.op {
-                UnOp::Neg(_) => {
-                    let a = self.build(&unary.expr)?;
-                    Ok(self.graph.neg(a))
+                UnOp::Neg(minus) => {
+                    let a = self.build(*unary.expr)?;
+                    let value = self.graph.neg(a);
+                    self.grown(value, minus.span)
                 }
                 _ => Err(ExprError::at(unary.span(), "only unary minus is supported")),
             },
-            Expr::Binary(binary) => {
-                let a = self.build(&binary.left)?;
-                let b = self.build(&binary.right)?;
-                let g = &mut *self.graph;
-                match binary.op {
-                    BinOp::Add(_) => Ok(g.add(a, b)),
-                    BinOp::Sub(_) => Ok(g.sub(a, b)),
-                    BinOp::Mul(_) => Ok(g.mul(a, b)),
-                    BinOp::Div(_) => {
-                        if g.is_zero(b) {
-                            return Err(ExprError::at(binary.right.span(), "division by zero"));
-                        }
-                        Ok(g.div(a, b))
-                    }
-                    BinOp::BitXor(_) => Err(ExprError::at(
-                        binary.op.span(),
-                        "`^` is exclusive-or in Rust, not a power",
-                    )
-                    .with_help("write `x.powi(2)` for an integer power, `x.powf(y)` otherwise")),
-                    _ => Err(ExprError::at(
-                        binary.op.span(),
-                        "unsupported operator: use + - * / and the functions sin, cos, tan, exp, ln, sqrt, powi, powf",
-                    )),
-                }
-            }
             Expr::Path(path) => {
                 let name = path_name(&path.path);
                 match name.as_str() {
@@ -200,58 +356,41 @@ impl Builder<'_> {
                         ..ExprError::at(path.span(), message)
                     })
             }
-            Expr::MethodCall(call) => {
-                let receiver = self.build(&call.receiver)?;
-                let args: Vec<&Expr> = call.args.iter().collect();
-                self.function(
-                    &call.method.to_string(),
-                    call.method.span(),
-                    receiver,
-                    &args,
-                    0,
-                )
-            }
             Expr::Call(call) => {
                 let Expr::Path(path) = &*call.func else {
                     return Err(ExprError::at(call.func.span(), "expected a function name"));
                 };
+                let span = path.span();
                 let name = path_name(&path.path);
                 let name = name
                     .trim_start_matches("f64::")
                     .trim_start_matches("std::")
                     .to_string();
-                let args: Vec<&Expr> = call.args.iter().collect();
+                let mut args: Vec<Expr> = call.args.into_iter().collect();
                 if name == "dt" {
                     if args.len() != 1 {
-                        return Err(ExprError::at(
-                            call.span(),
-                            "`dt` takes one argument: dt(expr)",
-                        ));
+                        return Err(ExprError::at(span, "`dt` takes one argument: dt(expr)"));
                     }
-                    let inner = self.build(args[0])?;
-                    return self
+                    let inner = self.build(args.remove(0))?;
+                    let value = self
                         .scope
                         .time_derivative(self.graph, inner)
-                        .map_err(|m| ExprError::at(call.span(), m));
+                        .map_err(|m| ExprError::at(span, m))?;
+                    return self.grown(value, span);
                 }
-                let Some((first, rest)) = args.split_first() else {
-                    return Err(ExprError::at(
-                        call.span(),
-                        format!("`{name}` needs an argument"),
-                    ));
-                };
-                let receiver = self.build(first)?;
-                self.function(&name, path.span(), receiver, rest, 1)
+                if args.is_empty() {
+                    return Err(ExprError::at(span, format!("`{name}` needs an argument")));
+                }
+                let receiver = self.build(args.remove(0))?;
+                let value = self.function(&name, span, receiver, args, 1)?;
+                self.grown(value, span)
             }
             Expr::Cast(cast) => Err(ExprError::at(
                 cast.span(),
                 "casts are not needed: every value is f64",
             )
             .with_help("remove the `as ...`")),
-            other => Err(ExprError::at(
-                other.span(),
-                "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt",
-            )),
+            other => Err(ExprError::at(other.span(), UNSUPPORTED_EXPRESSION)),
         }
     }
 
@@ -262,7 +401,7 @@ impl Builder<'_> {
         name: &str,
         span: Span,
         receiver: ExprId,
-        args: &[&Expr],
+        args: Vec<Expr>,
         offset: usize,
     ) -> Result<ExprId, ExprError> {
         let expect = |n: usize| -> Result<(), ExprError> {
@@ -286,7 +425,7 @@ impl Builder<'_> {
         match name {
             "powi" => {
                 expect(1)?;
-                let exponent = match integer_literal(args[0]) {
+                let exponent = match integer_literal(&args[0]) {
                     Some(n) if n.abs() <= MAX_POWI => n,
                     Some(n) => {
                         return Err(ExprError::at(
@@ -303,7 +442,7 @@ impl Builder<'_> {
             }
             "powf" => {
                 expect(1)?;
-                let exponent = self.build(args[0])?;
+                let exponent = self.build(args.into_iter().next().expect("one argument"))?;
                 Ok(self.graph.pow(receiver, exponent))
             }
             "recip" => {

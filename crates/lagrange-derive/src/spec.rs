@@ -2,6 +2,7 @@
 //! remembering where it was written. The format is documented in `docs/spec.md`.
 
 use crate::error::{Location, SourceMap, SpecError};
+use crate::parse::KEYWORDS;
 use indexmap::IndexMap;
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -290,6 +291,11 @@ const RESERVED: &[&str] = &[
     "f64", "self", "Self", "crate", "super",
 ];
 
+/// Names the generated code already gives a meaning where a spec's names become local
+/// variables (`let theta = _q[2];`): its constants and the model's static, and the
+/// prelude's variants, which a `let` cannot shadow.
+const USED_BY_GENERATED_CODE: &[&str] = &["NQ", "NP", "ND", "MODEL", "Some", "None", "Ok", "Err"];
+
 struct Reader<'a> {
     source: &'a SourceMap,
 }
@@ -353,13 +359,14 @@ impl Reader<'_> {
     }
 }
 
-/// Checks that a name can be a symbol in expressions and in generated Rust.
+/// Checks that a name can be a symbol in expressions and an identifier in generated Rust
+/// (a variable, or a module for the names of specs and variants).
 fn check_identifier(name: &Name) -> Result<(), SpecError> {
     let text = &name.text;
     let valid = !text.is_empty()
         && text.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && syn::parse_str::<syn::Ident>(text).is_ok();
+        && !KEYWORDS.contains(&text.as_str());
     if !valid {
         return Err(SpecError::new(
             name.location.clone(),
@@ -373,6 +380,12 @@ fn check_identifier(name: &Name) -> Result<(), SpecError> {
         return Err(
             SpecError::new(name.location.clone(), format!("`{text}` is reserved"))
                 .help("choose another name: this one already means something in expressions"),
+        );
+    }
+    if USED_BY_GENERATED_CODE.contains(&text.as_str()) {
+        return Err(
+            SpecError::new(name.location.clone(), format!("`{text}` is reserved"))
+                .help("choose another name: the generated code already uses this one"),
         );
     }
     Ok(())
@@ -650,11 +663,15 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
         });
     }
 
-    let base = raw
-        .model
-        .base
-        .as_ref()
-        .map_or_else(|| "dimensional".to_string(), |b| b.get_ref().clone());
+    // The base names a module of the registry, and a model `SPEC.BASE`.
+    let base = match &raw.model.base {
+        None => "dimensional".to_string(),
+        Some(b) => {
+            let base = reader.name(b);
+            check_identifier(&base)?;
+            base.text
+        }
+    };
     let default = match &raw.model.default {
         None => None,
         Some(d) => {

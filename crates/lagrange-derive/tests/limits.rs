@@ -68,3 +68,76 @@ fn coefficients_beyond_128_bits_are_an_error_with_advice() {
     assert!(e.contains("overflowed 128-bit integers"), "{e}");
     assert!(e.contains("as parameters instead of literals"), "{e}");
 }
+
+#[test]
+fn prefix_operators_closures_and_keywords_are_refused_before_parsing() {
+    // Each of these made syn's parser recurse once per token: a stack overflow within the
+    // length limit. They are refused at their first offending token.
+    let line = paper_spec()
+        .lines()
+        .position(|l| l.starts_with("V = "))
+        .unwrap()
+        + 1;
+    // The term starts at this column of the line: after `V = "... + (`.
+    let start = "V = \"m0*g*x + m*g*x_p + 0.5*k*theta.powi(2) + (".len() + 1;
+    for (term, offset, message) in [
+        (
+            format!("k*{}theta", "-".repeat(19_000)),
+            9,
+            "more than 8 operators in a row",
+        ),
+        (
+            "|| ".repeat(6_000),
+            0,
+            "unsupported operator: use + - * / and the functions sin, cos, tan, exp, ln, sqrt, powi, powf",
+        ),
+        (
+            format!("{}theta", "return ".repeat(2_800)),
+            0,
+            "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt",
+        ),
+    ] {
+        let e = error(&with_potential(&format!("({term})")));
+        let expected = format!("limits.toml:{line}:{}: error: {message}", start + offset);
+        assert_eq!(e, expected);
+    }
+}
+
+#[test]
+fn a_graph_stops_at_its_budget() {
+    use lagrange_derive::expr::{Budget, Exhaustion, Func, Graph};
+    // Depth: the eleventh nested sine is one level too many.
+    let mut g = Graph::with_budget(Budget {
+        size: 1_000,
+        depth: 10,
+    });
+    let mut e = g.symbol("x");
+    for _ in 0..9 {
+        e = g.func(Func::Sin, e);
+    }
+    assert_eq!((g.depth(e), g.exhausted()), (10, None));
+    let deeper = g.func(Func::Sin, e);
+    assert_eq!(g.exhausted(), Some(Exhaustion::Depth));
+    // From then on nothing new is made: new expressions are undefined, old ones stay.
+    let x = g.symbol("x");
+    let y = g.symbol("y");
+    let sum = g.add(x, deeper);
+    assert_eq!(g.display(sum), "undefined");
+    assert_eq!(g.display(y), "undefined");
+    let sine = g.func(Func::Sin, x);
+    assert_eq!(g.display(sine), "sin(x)");
+
+    // Size: nodes and operands, a product of 40 factors counting 41.
+    let mut g = Graph::with_budget(Budget {
+        size: 100,
+        depth: 10,
+    });
+    let factors: Vec<_> = (0..40).map(|i| g.symbol(&format!("x{i}"))).collect();
+    assert_eq!(g.size(), 40);
+    let product = g.product(&factors);
+    assert_eq!((g.size(), g.exhausted()), (81, None));
+    let x0 = g.symbol_id("x0");
+    let derivative = g.diff(product, x0);
+    assert_eq!(g.exhausted(), Some(Exhaustion::Size));
+    assert_eq!(g.display(derivative), "undefined");
+}

@@ -31,7 +31,7 @@ fn eigenvalues(model: &dyn Model, p: &[f64], y: &[f64]) -> Vec<Complex<f64>> {
     let n = y.len();
     let (mut f, mut j) = (vec![0.0; n], DMatrix::zeros(n, n));
     model.jacobians(y, p, &mut f, &mut j, None).unwrap();
-    let mut e: Vec<Complex<f64>> = j.complex_eigenvalues().iter().copied().collect();
+    let mut e: Vec<Complex<f64>> = bifurcation::eigenvalues(&j).unwrap().eigenvalues;
     e.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     e
 }

@@ -14,7 +14,7 @@ fn eigenvalues(model: &dyn Model, p: &[f64]) -> Vec<Complex<f64>> {
         .jacobians(&vec![0.0; n], p, &mut f, &mut j, None)
         .unwrap();
     assert!(f.iter().all(|x| x.abs() < 1e-9), "not at the trim: {f:?}");
-    let mut e: Vec<Complex<f64>> = j.complex_eigenvalues().iter().copied().collect();
+    let mut e: Vec<Complex<f64>> = bifurcation::eigenvalues(&j).unwrap().eigenvalues;
     e.sort_by(|a, b| (a.re, a.im).partial_cmp(&(b.re, b.im)).unwrap());
     e
 }

@@ -61,16 +61,29 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             scale: 0.0,
         });
     }
-    let mut balanced = a.clone();
+    // Scaled by a power of two to entries at most 1: exact, and it keeps the squared norms
+    // of nalgebra's balancing finite (with entries near 1e300 they overflow, and its loop
+    // never ends).
+    let largest = a.amax();
+    let unit = if largest > 0.0 {
+        2f64.powi((largest.log2().ceil() as i32).clamp(-1074, 1023))
+    } else {
+        1.0
+    };
+    let scaled = a / unit;
+    let mut balanced = scaled.clone();
     if n > 1 {
         nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-        // Balancing scales by powers of two; extreme entries could still overflow.
         if balanced.iter().any(|x| !x.is_finite()) {
-            balanced = a.clone();
+            balanced = scaled.clone();
         }
     }
+    let spectrum = |values: Vec<Complex<f64>>, balanced: &DMatrix<f64>| Spectrum {
+        eigenvalues: values.into_iter().map(|z| z * unit).collect(),
+        scale: balanced.norm() * unit,
+    };
     let scale = balanced.norm();
-    let trace = a.trace();
+    let trace = scaled.trace();
     // The sum of the eigenvalues is the trace: a cheap check of either solver's answer.
     let consistent = |values: &[Complex<f64>]| {
         let sum: Complex<f64> = values.iter().sum();
@@ -92,7 +105,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     // The matrix as given first: balancing, which helps the iteration converge, costs
     // accuracy on the well-scaled matrices of mechanical models (the characteristic
     // polynomials built from the eigenvalues lose a digit).
-    let eigenvalues = match schur(a).or_else(|| schur(&balanced)) {
+    let eigenvalues = match schur(&scaled).or_else(|| schur(&balanced)) {
         Some(values) => values,
         None => {
             let values = faer_eigenvalues(&balanced)?;
@@ -104,7 +117,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             values
         }
     };
-    Ok(Spectrum { eigenvalues, scale })
+    Ok(spectrum(eigenvalues, &balanced))
 }
 
 /// The second solver.
@@ -159,8 +172,11 @@ pub fn svd<T: ComplexField<RealField = f64>>(
             T::zero()
         }
     });
-    let error = (u * sigma * v_t - &a).norm();
-    let accurate = error <= 1e-10 * a.norm().max(f64::MIN_POSITIVE);
+    // Relative to the largest entry, so that the norms of huge matrices do not overflow.
+    let largest = a.iter().map(|x| x.clone().modulus()).fold(0.0, f64::max);
+    let unit = T::from_real(if largest > 0.0 { largest } else { 1.0 });
+    let error = ((u * sigma * v_t - &a) / unit.clone()).norm();
+    let accurate = error <= 1e-10 * (a.clone() / unit).norm().max(f64::MIN_POSITIVE);
     if !accurate {
         return Err(EigenError(format!(
             "the singular value decomposition of this {rows}×{columns} matrix is inaccurate \
@@ -206,6 +222,23 @@ mod tests {
         let sigma = DMatrix::from_diagonal(&svd.singular_values.map(|s| Complex::new(s, 0.0)));
         let product = svd.u.unwrap() * sigma * svd.v_t.unwrap();
         assert!((product - a).norm() < 1e-14);
+    }
+
+    #[test]
+    fn extreme_magnitudes_return_and_scale_back() {
+        for unit in [1e300, 1e-300, 1.0] {
+            let a =
+                DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -4.0, 0.0, 1e-20, 0.0, 0.0, -1.0])
+                    * unit;
+            let spectrum = eigenvalues(&a).expect("eigenvalues");
+            let mut values = spectrum.eigenvalues.clone();
+            values.sort_by(|x, y| x.im.total_cmp(&y.im));
+            // ±2i and −1, times the unit.
+            assert!((values[0] - Complex::new(0.0, -2.0 * unit)).norm() <= 1e-12 * unit);
+            assert!((values[1] - Complex::new(-unit, 0.0)).norm() <= 1e-12 * unit);
+            assert!((values[2] - Complex::new(0.0, 2.0 * unit)).norm() <= 1e-12 * unit);
+            assert!(spectrum.scale.is_finite() && spectrum.scale > 0.0);
+        }
     }
 
     #[test]

@@ -787,6 +787,9 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             if kind == SpecialKind::HB && !is_hopf(&located.eigenvalues) {
                 continue; // a neutral saddle: real eigenvalues ±κ, not a bifurcation
             }
+            if kind == SpecialKind::HB && !crosses_axis(a, b, &located, at_b) {
+                continue; // pairs on the axis all along (an undamped system): rounding noise
+            }
             let point = self.point(&located, arclength + (&located.u - &a.u).norm());
             let parameters = self.params_at(point.parameter);
             let (x, jx) = (&point.state, &located.jx);
@@ -880,6 +883,31 @@ fn is_krein_collision(before: &Solved, after: &Solved) -> bool {
         gap <= 1e-3 * (1.0 + frequency)
             && (0.5 * (w[0] + w[1]) - frequency).abs() <= 1e-2 * (1.0 + frequency)
     })
+}
+
+/// Whether the pair at the Hopf point `located` (between `a` and `b`) crosses the imaginary
+/// axis: its real part goes from one side to the other beyond the neutral band (or, when the
+/// point is `b` itself, from off the axis onto it). On an undamped system the pairs stay on
+/// the axis and the Hopf test function changes sign through rounding alone.
+fn crosses_axis(a: &Solved, b: &Solved, located: &Solved, at_b: bool) -> bool {
+    let Some(omega) = hopf_frequency(&located.eigenvalues) else {
+        return false;
+    };
+    let real_part_near = |s: &Solved| {
+        s.eigenvalues
+            .iter()
+            .filter(|z| z.im > 0.0)
+            .min_by(|x, y| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
+            .map_or(0.0, |z| z.re)
+    };
+    let band = |s: &Solved| crate::stability::NEUTRAL_TOLERANCE * s.jx.norm();
+    let (ra, rb) = (real_part_near(a), real_part_near(b));
+    let off = |r: f64, s: &Solved| r.abs() > band(s);
+    if at_b {
+        off(ra, a)
+    } else {
+        off(ra, a) && off(rb, b) && ra * rb < 0.0
+    }
 }
 
 /// Whether the eigenvalues contain a purely imaginary pair ±iω, ω > 0 (to rounding).

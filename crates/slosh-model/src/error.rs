@@ -130,7 +130,8 @@ impl fmt::Display for ParameterError {
                 } else {
                     write!(
                         f,
-                        "parameter `{name}` = {value} is outside its allowed range {range}"
+                        "parameter `{name}` = {} is outside its allowed range {range}",
+                        shown(*value)
                     )
                 }
             }
@@ -147,3 +148,12 @@ impl fmt::Display for ParameterError {
 }
 
 impl std::error::Error for ParameterError {}
+
+/// A number for a message: exponent notation where the plain form would be long.
+fn shown(x: f64) -> String {
+    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}

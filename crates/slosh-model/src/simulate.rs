@@ -292,7 +292,8 @@ impl<Y: StateVector> Solout<f64, Y> for Recorder<'_> {
         if y_curr.values().iter().all(|v| v.is_finite()) {
             let mut samples = self.samples.borrow_mut();
             samples.last_step = Some((t_curr, y_curr.values().to_vec()));
-            samples.steps += 1;
+            // The solver's first call is the start itself.
+            samples.steps += usize::from(t_curr > t_prev);
         }
         match event {
             Some((time, y)) => {
@@ -479,7 +480,8 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
                 .as_ref()
                 .map_or(0.0, |(t, _)| *t)
                 .max(samples.times.last().copied().unwrap_or(0.0));
-            let reason = failure_reason(rhs, &samples, outcome.err().as_ref(), failure, options);
+            let reason =
+                failure_reason(rhs, y0, &samples, outcome.err().as_ref(), failure, options);
             SimulationEnd::Failed { time, reason }
         }
     };
@@ -493,23 +495,26 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
     }
 }
 
-/// Why the run failed, in terms of the problem. Where the equations are finite at the last
-/// good step but the explicit method could not go on, the fastest mode there says whether the
-/// problem is stiff: an explicit method needs steps below about 3/|λ|.
+/// Why the run failed, in terms of the problem. The fastest mode at the last good state (the
+/// start if no step was taken) says whether the explicit method was held back by stiffness —
+/// a strongly damped fast mode that forces steps below about 3/|λ| long after it has decayed —
+/// or by a fast oscillation it must resolve.
 fn failure_reason<Y: StateVector>(
     rhs: &Rhs,
+    y0: &[f64],
     samples: &Samples,
     error: Option<&differential_equations::error::Error<f64, Y>>,
     failure: Option<(f64, Vec<f64>, String)>,
     options: &SimulationOptions,
 ) -> String {
-    let solver = error.map(solver_failure);
-    let Some((t_last, y_last)) = samples.last_step.clone() else {
-        return match (solver, failure) {
-            (Some((_, m)), _) => format!("the solver could not take a first step: {m}"),
-            (None, Some((t, _, m))) => format!("at t = {t}: {m}"),
-            (None, None) => "the state stopped being finite".into(),
-        };
+    let (t_last, y_last) = samples
+        .last_step
+        .clone()
+        .unwrap_or_else(|| (0.0, y0.to_vec()));
+    let what = match (error.map(solver_failure), &failure) {
+        (Some((_, m)), _) => m,
+        (None, Some((_, _, m))) => format!("the solution stopped being finite ({m})"),
+        (None, None) => "the solution stopped being finite".into(),
     };
     let n = y_last.len();
     let mut f = vec![0.0; n];
@@ -518,43 +523,42 @@ fn failure_reason<Y: StateVector>(
         .model
         .jacobians(&y_last, rhs.parameters, &mut f, &mut jy, None)
         .is_ok();
-    let fastest = crate::linear::spectrum(&jy)
-        .ok()
-        .map(|s| s.eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max));
-    let what = match (&solver, &failure) {
-        (Some((_, m)), _) => m.clone(),
-        (None, Some((_, _, m))) => format!("the solution stopped being finite ({m})"),
-        (None, None) => "the solution stopped being finite".into(),
-    };
-    // Steps held near the stability limit of the method by a fast mode, over a span that
-    // mode does not need to be resolved on, are the mark of stiffness.
-    let average_step = t_last / samples.steps.max(1) as f64;
-    let stiff = match fastest {
-        Some(lambda)
-            if finite_there && lambda * average_step >= 0.5 && lambda * t_last >= 100.0 =>
-        {
+    let fastest = crate::linear::spectrum(&jy).ok().and_then(|s| {
+        s.eigenvalues
+            .into_iter()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+    });
+    let span = t_last.max(options.t_end);
+    let explanation = match fastest {
+        _ if !finite_there => format!(
+            "; the equations themselves stop being finite near t = {t_last} (a singularity of \
+             the model)"
+        ),
+        Some(lambda) if lambda.norm() * span >= 1e3 && lambda.re <= -0.5 * lambda.norm() => {
             format!(
-                ": the problem looks stiff — the explicit method took {} steps of {average_step:.1e} s \
-             on average to reach t = {t_last}, where the fastest mode has |λ| = {lambda:.3e} 1/s \
-             and forces steps below about {:.1e} s (raise --max-steps, shorten --t-end, or \
-             remove the fast mode from the model)",
-                samples.steps,
-                3.0 / lambda
+                "; the problem looks stiff: its fastest mode (λ = {:.3e} 1/s) is strongly damped, yet \
+             it holds an explicit method to steps below about {:.1e} s, some {:.1e} steps to \
+             t = {}; raise --max-steps, shorten --t-end, or remove that mode from the model",
+                lambda.re,
+                3.0 / lambda.norm(),
+                lambda.norm() * options.t_end / 3.0,
+                options.t_end
             )
         }
-        _ if !finite_there => format!(
-            ": the equations themselves stop being finite near t = {t_last} (a singularity of \
-             the model)"
+        Some(lambda) if lambda.norm() * span >= 1e3 => format!(
+            "; the fastest mode oscillates at {:.3e} rad/s, and the method resolves every one of \
+             its periods, some {:.1e} steps to t = {}; raise --max-steps or shorten --t-end",
+            lambda.im.abs(),
+            lambda.norm() * options.t_end / 3.0,
+            options.t_end
         ),
         _ => String::new(),
     };
-    let steps = match error {
-        Some(differential_equations::error::Error::MaxSteps { .. }) => {
-            format!(" after {} steps", options.max_steps)
-        }
-        _ => String::new(),
-    };
-    format!("the explicit method (Verner 9(8)) stopped at t = {t_last}{steps}: {what}{stiff}")
+    format!(
+        "the explicit method (Verner 9(8)) stopped at t = {t_last} after {} steps: \
+         {what}{explanation}",
+        samples.steps
+    )
 }
 
 /// When and why the solver gave up.
@@ -563,10 +567,7 @@ fn solver_failure<Y: StateVector>(
 ) -> (f64, String) {
     use differential_equations::error::Error;
     match e {
-        Error::MaxSteps { t, .. } => (
-            *t,
-            "the step limit was reached (raise --max-steps, or loosen the tolerances)".into(),
-        ),
+        Error::MaxSteps { t, .. } => (*t, "the step limit (--max-steps) was reached".into()),
         Error::StepSize { t, .. } => (
             *t,
             "the step size became too small (a singularity, or a very stiff response)".into(),
@@ -574,10 +575,7 @@ fn solver_failure<Y: StateVector>(
         Error::Stiffness { t, .. } => (*t, "the problem became stiff".into()),
         Error::BadInput { msg } => (
             0.0,
-            format!(
-                "{msg} (the equations' scales are extreme at the start: the solver could not \
-                 choose a first step)"
-            ),
+            format!("the solver could not choose a first step ({msg})"),
         ),
         other => (f64::NAN, format!("{other:?}")),
     }

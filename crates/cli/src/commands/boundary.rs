@@ -284,7 +284,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         for x in [lo, hi] {
             if !info.parameters[i].allows(x) {
                 return Err(range(format!(
-                    "--range {text}: {x} is outside the allowed range {} of `{name}`",
+                    "--range {text}: {} is outside the allowed range {} of `{name}`",
+                    output::number(x),
                     info.parameters[i].range()
                 )));
             }
@@ -306,8 +307,11 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
             let x = g.parameters[i];
             if x < bounds[j].0 || x > bounds[j].1 {
                 return Err(Failure::input(format!(
-                    "--from-special: its {} = {x} is outside the box [{}, {}]",
-                    info.parameters[i].name, bounds[j].0, bounds[j].1
+                    "--from-special: its {} = {} is outside the box [{}, {}]",
+                    info.parameters[i].name,
+                    output::number(x),
+                    bounds[j].0,
+                    bounds[j].1
                 ))
                 .at("--from-special"));
             }

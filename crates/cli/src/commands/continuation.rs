@@ -20,10 +20,10 @@ pub struct Args {
     #[arg(long)]
     vary: String,
     /// Start value of the varied parameter.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     from: f64,
     /// End value of the varied parameter.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     to: f64,
     #[command(flatten)]
     parameters: super::ParameterArgs,
@@ -70,7 +70,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {
             return Err(Failure::input(format!(
-                "{what} {value}: parameter `{}` must lie in {}",
+                "{what} {}: parameter `{}` must lie in {}",
+                output::number(value),
                 args.vary,
                 info.parameters[index].range()
             ))

@@ -66,7 +66,7 @@ pub struct TfArgs {
     output: String,
     /// Scale numerator and denominator so that D has this leading coefficient (the paper
     /// writes D with ρ²; default: monic).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1.0)]
     leading: f64,
     /// Draw the poles and zeros in the complex plane.
     #[command(flatten)]
@@ -81,9 +81,9 @@ pub struct RootLocusArgs {
     /// The parameter that varies.
     #[arg(long)]
     vary: String,
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     from: f64,
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     to: f64,
     /// Number of values from --from to --to.
     #[arg(long, default_value_t = 61)]
@@ -335,7 +335,7 @@ pub fn plan_tf(
     if !(args.leading.is_finite() && args.leading != 0.0) {
         return Err(Failure::input(format!(
             "--leading {}: give a finite, non-zero coefficient",
-            args.leading
+            output::number(args.leading)
         ))
         .at("--leading"));
     }
@@ -376,7 +376,7 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
         return Err(Failure::input(format!(
             "--leading {}: the scaled coefficients would overflow or lose their digits to \
              subnormal numbers; give a magnitude between {low:.3e} and {high:.3e}",
-            args.leading
+            output::number(args.leading)
         ))
         .at("--leading"));
     }
@@ -457,7 +457,8 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
     for (what, value) in [("--from", args.from), ("--to", args.to)] {
         if !info.parameters[index].allows(value) {
             return Err(Failure::input(format!(
-                "{what} {value}: parameter `{}` must lie in {}",
+                "{what} {}: parameter `{}` must lie in {}",
+                output::number(value),
                 args.vary,
                 info.parameters[index].range()
             ))

@@ -192,7 +192,8 @@ pub fn family(
             .map_err(|_| fail(format!("--family {name}: `{v}` is not a number")))?;
         if !info.parameters[index].allows(x) {
             return Err(fail(format!(
-                "--family: {name}={x} is outside its allowed range {}",
+                "--family: {name}={} is outside its allowed range {}",
+                crate::output::number(x),
                 info.parameters[index].range()
             )));
         }

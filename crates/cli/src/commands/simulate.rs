@@ -18,20 +18,20 @@ pub struct Args {
     #[arg(long, value_name = "NAME=VALUE,...")]
     init: Vec<String>,
     /// End time.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 10.0)]
     t_end: f64,
     /// Output spacing (default: the solver's steps).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     every: Option<f64>,
     /// Stop when a state reaches a bound in absolute value: `theta=1.5,...` (at t = 0 if it
     /// starts beyond it).
     #[arg(long, value_name = "NAME=BOUND,...")]
     stop_when: Vec<String>,
     /// Relative error tolerance per step.
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1e-9)]
     rtol: f64,
     /// Absolute error tolerance per step.
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1e-12)]
     atol: f64,
     /// The solver gives up after this many steps (the run then ends, its outputs kept and
     /// marked partial, with the reason).
@@ -372,7 +372,8 @@ fn render<'a>(
                 })
             })?;
             if format == Format::Table {
-                for (value, _, run) in runs {
+                // A failure is said once, in the partial line below.
+                for (value, _, run) in runs.iter().filter(|r| r.2.end.is_complete()) {
                     if let Some(reason) = stop_reason(info, run) {
                         let which = match (family, value) {
                             (Some(n), Some(v)) => format!(" ({n}={v})"),

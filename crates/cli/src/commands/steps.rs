@@ -9,11 +9,11 @@ use crate::Failure;
 pub struct Steps {
     /// First step in arclength (default: a fifth of the largest step). A length, so positive:
     /// the direction is the one from --from to --to.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Largest step in arclength (default: 1/50 of the parameter's range for `continue`,
     /// 1/100 of the box's diagonal for `boundary`).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_step: Option<f64>,
     /// Most points per branch or curve; one that needs more stops there, says so and exits
     /// with status 1, its points written and marked partial.
@@ -49,8 +49,9 @@ impl Steps {
                 Ok(x)
             } else {
                 Err(Failure::input(format!(
-                    "{option} {x}: a step is a length in arclength, a positive finite number (the \
-                     direction is set by the range)"
+                    "{option} {}: a step is a length in arclength, a positive finite number (the \
+                     direction is set by the range)",
+                    crate::output::number(x)
                 ))
                 .at(option))
             }

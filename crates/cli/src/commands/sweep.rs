@@ -80,7 +80,8 @@ pub fn parse_axis(info: &slosh_model::ModelInfo, text: &str) -> Result<Axis, Fai
     for x in [from, to] {
         if !info.parameters[parameter].allows(x) {
             return Err(Failure::input(format!(
-                "--grid `{text}`: {x} is outside the allowed range {} of `{}`",
+                "--grid `{text}`: {} is outside the allowed range {} of `{}`",
+                output::number(x),
                 info.parameters[parameter].range(),
                 name.trim()
             ))

@@ -59,3 +59,54 @@ fn the_stability_map_is_the_sign_of_s_and_shards_join_exactly() {
     joined.sort_by_key(|q| q.index);
     assert_eq!(joined, whole);
 }
+
+#[test]
+fn d8_shard_ranges_do_not_overflow() {
+    // 10¹² points in 10⁸ shards: size × shard overflows 64 bits.
+    let size = 1_000_000_000_000usize;
+    assert_eq!(
+        shard_range(size, 99_999_999, 100_000_000),
+        999_999_990_000..1_000_000_000_000
+    );
+    let mut next = 0;
+    for shard in 0..7 {
+        let range = shard_range(size, shard, 7);
+        assert_eq!(range.start, next);
+        next = range.end;
+    }
+    assert_eq!(next, size);
+}
+
+#[test]
+fn d20_a_sweep_hands_its_points_over_in_bounded_chunks() {
+    // The whole map is never held: the points come in order, at most CHUNK at a time.
+    let model = find("slosh_vehicle").unwrap();
+    let info = model.info();
+    let axes = [Axis {
+        parameter: info.parameter_index("eps").unwrap(),
+        from: 0.0,
+        to: 0.9,
+        points: 2 * slosh_model::sweep::CHUNK + 5,
+    }];
+    let mut next = 0;
+    let mut largest = 0;
+    slosh_model::sweep::sweep_in_chunks::<()>(
+        model,
+        &info.defaults(),
+        &axes,
+        &[0.0; 6],
+        0..grid_size(&axes),
+        &|| {},
+        &mut |chunk| {
+            largest = largest.max(chunk.len());
+            for p in chunk {
+                assert_eq!(p.index, next);
+                next += 1;
+            }
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert_eq!(next, grid_size(&axes));
+    assert_eq!(largest, slosh_model::sweep::CHUNK);
+}

@@ -161,6 +161,8 @@ pub struct CurveSpecialPoint {
     /// coefficient `c` at CP, the Bogdanov–Takens `a` and `b` at BT (oriented so that a > 0;
     /// the sign of ab is the type).
     pub coefficients: Vec<(String, Estimate)>,
+    /// Where the point could not be located precisely, why.
+    pub note: Option<String>,
 }
 
 /// How a curve ended.
@@ -695,21 +697,30 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 next
             } else {
                 // End exactly on the boundary that was crossed.
-                curve.end = CurveEnd::Boundary;
                 match self.end_on_boundary(&current, &next, &borders, options, detect) {
                     // A start on the boundary, stepping out: it is the end point already.
                     Some(end)
                         if (&end.z - &current.z).norm() <= 1e-12 * (1.0 + current.z.amax()) =>
                     {
+                        curve.end = CurveEnd::Boundary;
                         break;
                     }
-                    Some(end) => end,
+                    Some(end) => {
+                        curve.end = CurveEnd::Boundary;
+                        end
+                    }
+                    // Closer to the boundary first, as for a refused step.
                     None => {
-                        curve.end = CurveEnd::Failed(format!(
-                            "the point where the curve leaves the box after {} did not converge",
-                            at(&current.z)
-                        ));
-                        break;
+                        ds *= 0.5;
+                        if ds < options.min_step {
+                            curve.end = CurveEnd::Failed(format!(
+                                "the point where the curve leaves the box after {} did not \
+                                 converge",
+                                at(&current.z)
+                            ));
+                            break;
+                        }
+                        continue;
                     }
                 }
             };
@@ -868,17 +879,21 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             if !(ta * tb < 0.0 || at_b) {
                 continue;
             }
-            let Some(located) = (if at_b {
-                Some(b.clone())
+            // A zero that cannot be located is reported at the nearer of the two points, said
+            // so, rather than dropped.
+            let (located, unlocated) = if at_b {
+                (b.clone(), false)
             } else {
-                self.locate(a, b, k, borders)
-            }) else {
-                continue;
+                match self.locate(a, b, k, borders) {
+                    Some(located) => (located, false),
+                    None if ta.abs() <= tb.abs() => (a.clone(), true),
+                    None => (b.clone(), true),
+                }
             };
             // A sign change through a pole (l₁ at a zero-Hopf point, where A is singular) is
             // not a zero: the located value must be small.
             let small = located.tests[k].abs() <= 1e-3 * ta.abs().max(tb.abs());
-            if !at_b && !small {
+            if !at_b && !unlocated && !small {
                 continue;
             }
             let genuine = match (self.kind, kind) {
@@ -902,31 +917,37 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 _ => true,
             };
             if genuine {
-                found.push((kind, located));
+                found.push((kind, located, unlocated));
             }
         }
         // In the order of the curve, the Bogdanov–Takens end of a Hopf curve last of all.
-        found.sort_by(|(_, p), (_, q)| {
+        found.sort_by(|(_, p, _), (_, q, _)| {
             a.tangent
                 .dot(&(&p.z - &a.z))
                 .total_cmp(&a.tangent.dot(&(&q.z - &a.z)))
         });
         let ends_at_bt =
-            self.kind == CurveKind::Hopf && found.iter().any(|(k, _)| *k == SpecialKind::BT);
+            self.kind == CurveKind::Hopf && found.iter().any(|(k, _, _)| *k == SpecialKind::BT);
         if ends_at_bt {
             let bt = found
                 .iter()
-                .position(|(k, _)| *k == SpecialKind::BT)
+                .position(|(k, _, _)| *k == SpecialKind::BT)
                 .expect("present");
             found.truncate(bt + 1);
         }
-        for (kind, located) in found {
+        for (kind, located, unlocated) in found {
             let coefficients = self.coefficients(kind, &located);
             let s = arclength + (located.z.rows(0, n + 2) - a.z.rows(0, n + 2)).norm();
             curve.special_points.push(CurveSpecialPoint {
                 kind,
                 point: self.point(&located, s),
                 coefficients,
+                note: unlocated.then(|| {
+                    "not located: the corrector did not converge between two points of the \
+                     curve, where a test function changes sign (a zero, or a pole); this is the \
+                     nearer of the two"
+                        .to_string()
+                }),
             });
         }
         ends_at_bt
@@ -950,15 +971,18 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     /// The zero of test function `k` between `a` and `b`, located on the arclength from `a`.
     fn locate(&self, a: &Solved, b: &Solved, k: usize, borders: &Borders) -> Option<Solved> {
         let s_b = a.tangent.dot(&(&b.z - &a.z));
-        let tight = NewtonOptions {
-            tolerance: 1e-13,
-            max_iterations: 20,
-        };
         let tolerance = 1e-13 * (1.0 + b.z.amax());
-        roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
-            let corrected = self.correct(&a.z, &a.tangent, s, borders, &tight).ok()?;
-            let solved = self.solved(corrected, &a.tangent, true).ok()?;
-            Some((solved.tests[k], solved))
+        // Tight first; where rounding keeps the corrector from 1e-13, the curve's own.
+        [1e-13, 1e-11].into_iter().find_map(|newton_tolerance| {
+            let options = NewtonOptions {
+                tolerance: newton_tolerance,
+                max_iterations: 20,
+            };
+            roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
+                let corrected = self.correct(&a.z, &a.tangent, s, borders, &options).ok()?;
+                let solved = self.solved(corrected, &a.tangent, true).ok()?;
+                Some((solved.tests[k], solved))
+            })
         })
     }
 }

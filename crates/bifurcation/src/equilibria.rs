@@ -776,13 +776,16 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             if !(ta * tb < 0.0 || at_b) {
                 continue;
             }
-            let located = if at_b {
-                Some(b.clone())
+            // A zero that cannot be located is reported at the nearer of the two points, said
+            // so, rather than dropped.
+            let (located, unlocated) = if at_b {
+                (b.clone(), false)
             } else {
-                self.locate(a, b, k)
-            };
-            let Some(located) = located else {
-                continue;
+                match self.locate(a, b, k) {
+                    Some(located) => (located, false),
+                    None if ta.abs() <= tb.abs() => (a.clone(), true),
+                    None => (b.clone(), true),
+                }
             };
             if kind == SpecialKind::HB && !is_hopf(&located.eigenvalues) {
                 continue; // a neutral saddle: real eigenvalues ±κ, not a bifurcation
@@ -819,7 +822,14 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 coefficient: estimate.map(|e| e.value),
                 coefficient_error: estimate.map(|e| e.error),
                 criticality,
-                note: None,
+                note: unlocated.then(|| {
+                    format!(
+                        "not located: the corrector did not converge between parameter {} and {}; \
+                         this is the nearer of the two points",
+                        a.u[self.n()],
+                        b.u[self.n()]
+                    )
+                }),
                 tangent: located.tangent.as_slice().to_vec(),
             });
         }
@@ -828,15 +838,19 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
     /// The zero of test function `k` between `a` and `b`, located on the arclength from `a`.
     fn locate(&self, a: &Solved, b: &Solved, k: usize) -> Option<Solved> {
         let s_b = a.tangent.dot(&(&b.u - &a.u));
-        let tight = NewtonOptions {
-            tolerance: 1e-14,
-            max_iterations: 20,
-        };
         let tolerance = 1e-14 * (1.0 + b.u.amax());
-        roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
-            let (u, hu) = self.correct(&a.u, &a.tangent, s, &tight).ok()?;
-            let solved = self.solved(u, &a.tangent, Some(hu)).ok()?;
-            Some((solved.tests[k], solved))
+        // Tight first; where rounding keeps the corrector from 1e-14, the tolerance of the
+        // branch's own points.
+        [1e-14, 1e-12].into_iter().find_map(|newton_tolerance| {
+            let options = NewtonOptions {
+                tolerance: newton_tolerance,
+                max_iterations: 20,
+            };
+            roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
+                let (u, hu) = self.correct(&a.u, &a.tangent, s, &options).ok()?;
+                let solved = self.solved(u, &a.tangent, Some(hu)).ok()?;
+                Some((solved.tests[k], solved))
+            })
         })
     }
 }

@@ -24,26 +24,34 @@ pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
         }
     }
     let list = |names: &[&str]| {
-        names
-            .iter()
-            .map(|n| format!("`{n}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+        match quoted.as_slice() {
+            [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
+            _ => quoted.join(""),
+        }
     };
     let mut parts = Vec::new();
     if !positions.is_empty() {
+        let (what, verb, them) = match positions.len() {
+            1 => ("position", "is", "it"),
+            _ => ("positions", "are", "them"),
+        };
         parts.push(format!(
-            "the position of {} is free: nothing in the equations depends on it — declare it \
-             `ignorable = true` in the spec's [coordinates] (the state then omits it), or give \
-             it a stiffness (a spring term in V)",
+            "the {what} of {} {verb} free: nothing in the equations depends on {them} — declare \
+             {them} `ignorable = true` in the spec's [coordinates] (the state then omits the \
+             position), or add a stiffness (a spring term in V)",
             list(&positions)
         ));
     }
     if !velocities.is_empty() {
+        let (what, verb, them) = match velocities.len() {
+            1 => ("velocity", "is", "it"),
+            _ => ("velocities", "are", "them"),
+        };
         parts.push(format!(
-            "the velocity of {} is free: any steady motion of it is an equilibrium, because \
-             nothing resists it — give it damping (a force −c·dt(q) in [forces], or a damping \
-             parameter above zero)",
+            "the {what} of {} {verb} free: any steady motion is an equilibrium, because nothing \
+             resists {them} — damp {them} (a force −c·dt(q) in [forces], or a damping parameter \
+             above zero)",
             list(&velocities)
         ));
     }

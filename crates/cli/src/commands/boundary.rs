@@ -108,6 +108,8 @@ pub struct Plan {
     bounds: [(f64, f64); 2],
     families: Vec<Option<(String, f64, usize)>>,
     guess: Vec<f64>,
+    /// Whether --guess was given (the sweep then starts at P1's current value).
+    guessed: bool,
     given: Option<GivenStart>,
     steps: super::steps::Resolved,
     figures: super::Figures,
@@ -338,6 +340,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         bounds,
         families,
         guess,
+        guessed: !args.guess.is_empty(),
         given,
         steps,
         figures: args.plot.stage(files)?,
@@ -367,47 +370,69 @@ fn search(
         }
         p[i2] = middle;
     }
-    p[i1] = b1.0;
+    // From the low end of the box; from the current value of P1, both ways, with a guess
+    // (the branch through it need not reach the low end).
+    let start = if plan.guessed {
+        p[i1].clamp(b1.0, b1.1)
+    } else {
+        b1.0
+    };
     let span = b1.1 - b1.0;
-    let branch = EquilibriumContinuation {
-        field,
-        parameters: p.to_vec(),
-        index: i1,
+    let mut specials = Vec::new();
+    let mut stopped = String::new();
+    for direction in [1.0, -1.0] {
+        if (direction > 0.0 && start >= b1.1)
+            || (direction < 0.0 && (start <= b1.0 || !plan.guessed))
+        {
+            continue;
+        }
+        p[i1] = start;
+        let branch = EquilibriumContinuation {
+            field,
+            parameters: p.to_vec(),
+            index: i1,
+        }
+        .run(
+            &plan.guess,
+            &ContinuationOptions {
+                min: b1.0,
+                max: b1.1,
+                initial_step: direction * span / 250.0,
+                min_step: span * 1e-12,
+                max_step: span / 50.0,
+                max_points: 20_000,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| {
+            Failure::runtime(format!(
+                "cannot start{label}: {}",
+                super::continuation::start_failure(info, &e)
+            ))
+        })?;
+        if !matches!(branch.termination, bifurcation::Termination::Bound(_)) {
+            stopped = format!(" (the sweep stopped early: {:?})", branch.termination);
+        }
+        specials.extend(
+            branch
+                .special_points
+                .into_iter()
+                .map(|s| ((s.point.parameter - start).abs(), s)),
+        );
     }
-    .run(
-        &plan.guess,
-        &ContinuationOptions {
-            min: b1.0,
-            max: b1.1,
-            initial_step: span / 250.0,
-            min_step: span * 1e-12,
-            max_step: span / 50.0,
-            max_points: 20_000,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| {
-        Failure::runtime(format!(
-            "cannot start{label}: {}",
-            super::continuation::start_failure(info, &e)
-        ))
-    })?;
+    specials.sort_by(|a, b| a.0.total_cmp(&b.0));
     let wanted = |k: SpecialKind| match kind {
         Some(kind) => kind.special() == k,
         None => matches!(k, SpecialKind::LP | SpecialKind::BP | SpecialKind::HB),
     };
-    if let Some(special) = branch.special_points.iter().find(|s| wanted(s.kind)) {
-        return Ok(special.clone());
+    if let Some((_, special)) = specials.into_iter().find(|(_, s)| wanted(s.kind)) {
+        return Ok(special);
     }
     let what = match kind {
         Some(StartKind::Lp) => "fold",
         Some(StartKind::Bp) => "branch point",
         Some(StartKind::Hb) => "Hopf point",
         None => "fold, branch point or Hopf point",
-    };
-    let stopped = match &branch.termination {
-        bifurcation::Termination::Bound(_) => String::new(),
-        other => format!(" (the sweep stopped early: {other:?})"),
     };
     Err(Failure::runtime(format!(
         "no {what}{label} for {} in [{}, {}] at {}={} on the branch through the guess{stopped}: \
@@ -727,6 +752,7 @@ fn render(
                         };
                         value["coefficients"] = Value::Object(coefficients);
                         value["coefficient_errors"] = Value::Object(errors);
+                        value["note"] = json!(s.note);
                         value
                     })
                 })
@@ -778,6 +804,7 @@ fn render(
                                 output::number(v.error)
                             )
                         })
+                        .chain(s.note.clone())
                         .collect::<Vec<_>>()
                         .join(" ");
                     add(&s.point, s.kind.to_string(), note);

@@ -28,7 +28,7 @@ pub struct Args {
     #[command(flatten)]
     parameters: super::ParameterArgs,
     /// Initial guess of the equilibrium `name=value,...` (unlisted states are 0).
-    #[arg(long, visible_alias = "state", value_name = "NAME=VALUE,...")]
+    #[arg(long, alias = "state", value_name = "NAME=VALUE,...")]
     guess: Vec<String>,
     /// At the first branch point, switch to the branch that crosses and follow it too.
     #[arg(long)]

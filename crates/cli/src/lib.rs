@@ -142,6 +142,16 @@ impl Failure {
         self
     }
 
+    /// The outcome of a run whose outputs are written: success, or, if it stopped short for
+    /// `reasons`, a failure that keeps them (they are marked partial).
+    pub fn unless_short(reasons: &[String]) -> Result<(), Failure> {
+        if reasons.is_empty() {
+            Ok(())
+        } else {
+            Err(Failure::runtime(reasons.join("; ")).with_partial_outputs())
+        }
+    }
+
     /// Standard output was closed by its reader (`slosh ... | head`): not an error of ours,
     /// but nothing more can be shown.
     pub fn closed_pipe() -> Failure {

@@ -1,21 +1,10 @@
 //! The `slosh` binary, run as a user would.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn slosh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(args)
-        .output()
-        .expect("the slosh binary runs")
-}
+mod common;
 
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{slosh, stderr, stdout};
 
 fn json(o: &Output) -> serde_json::Value {
     assert!(o.status.success(), "failed: {}", stderr(o));
@@ -137,19 +126,7 @@ fn model_shows_equations_and_code() {
 }
 
 fn fails_with(args: &[&str], code: i32, message: &str) {
-    let o = slosh(args);
-    assert_eq!(
-        o.status.code(),
-        Some(code),
-        "exit code of {args:?}: {}",
-        stderr(&o)
-    );
-    assert!(
-        stderr(&o).contains(message),
-        "{args:?}: expected `{message}` in `{}`",
-        stderr(&o)
-    );
-    assert!(!stderr(&o).contains("panicked"));
+    common::fails(args, code, message);
 }
 
 #[test]

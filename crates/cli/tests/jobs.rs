@@ -3,32 +3,10 @@
 
 use slosh_model::paper;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn slosh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(args)
-        .output()
-        .expect("the slosh binary runs")
-}
+mod common;
 
-fn succeeds(args: &[&str]) -> String {
-    let o = slosh(args);
-    assert!(
-        o.status.success(),
-        "slosh {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// A fresh folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slosh-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("a temporary folder");
-    dir
-}
+use common::{scratch, slosh, succeeds};
 
 fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")

@@ -3,39 +3,12 @@
 //! `trim`, `linearize` and `eval`; each checked against the paper's closed forms or the
 //! library.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn slosh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(args)
-        .output()
-        .expect("the slosh binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let o = slosh(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("valid JSON")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{json, scratch, slosh, stderr};
 
 /// ε* = k̄/(k̄ + λβ) at the paper's baseline (eq. 20).
 const CRITICAL: f64 = 10.0 / (10.0 + 19.6 * 1.5);
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slosh-stability-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 #[test]
 fn a_branch_point_curve_in_a_parameter_that_breaks_the_symmetry_is_refused() {

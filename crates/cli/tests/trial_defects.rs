@@ -3,49 +3,11 @@
 //! the trial's command, run on the binary, with what it must do now. Each failed before.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn slosh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(args)
-        .output()
-        .expect("the slosh binary runs")
-}
+mod common;
 
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs `args` and checks the exit code and that stderr says `message` (and no panic).
-fn fails(args: &[&str], code: i32, message: &str) -> Output {
-    let o = slosh(args);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
-    assert!(
-        stderr(&o).contains(message),
-        "{args:?}: expected `{message}` in `{}`",
-        stderr(&o)
-    );
-    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
-    o
-}
-
-fn succeeds(args: &[&str]) -> String {
-    let o = slosh(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    stdout(&o)
-}
-
-/// A fresh folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slosh-trial-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("a temporary folder");
-    dir
-}
+use common::{fails, scratch, slosh, stderr, stdout, succeeds};
 
 fn arg(path: &Path) -> String {
     path.to_str().expect("a UTF-8 path").to_string()
@@ -61,6 +23,7 @@ fn temporaries(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// Text printed as JSON.
 fn json(text: &str) -> serde_json::Value {
     serde_json::from_str(text).expect("valid JSON")
 }

@@ -564,10 +564,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         partial.as_deref(),
     );
     io.emit(plan.out, &text)?;
-    match partial {
-        None => Ok(()),
-        Some(reason) => Err(Failure::runtime(reason).with_partial_outputs()),
-    }
+    Failure::unless_short(&shortfalls)
 }
 
 /// The boundaries in the plane of the two parameters, one colour per family, with their

@@ -63,21 +63,8 @@ pub struct Plan {
 pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
-    let index = info
-        .parameter_index(&args.vary)
-        .map_err(|e| Failure::input(e).at("--vary"))?;
+    let index = super::varied(info, &args.vary, [args.from, args.to])?;
     let mut parameters = super::parameters(model, &args.parameters)?;
-    for (what, value) in [("--from", args.from), ("--to", args.to)] {
-        if !info.parameters[index].allows(value) {
-            return Err(Failure::input(format!(
-                "{what} {}: parameter `{}` must lie in {}",
-                output::number(value),
-                args.vary,
-                info.parameters[index].range()
-            ))
-            .at(what));
-        }
-    }
     if args.from == args.to {
         return Err(Failure::input("--from and --to are equal: nothing to continue").at("--from"));
     }
@@ -222,10 +209,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         partial.as_deref(),
     );
     io.emit(plan.out, &text)?;
-    match partial {
-        None => Ok(()),
-        Some(reason) => Err(Failure::runtime(reason).with_partial_outputs()),
-    }
+    Failure::unless_short(&shortfalls)
 }
 
 /// The bifurcation diagram: one state against the parameter, stable solid, unstable dashed,

@@ -193,6 +193,20 @@ fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<
         .collect()
 }
 
+/// The parameter index of a transfer function's input and the state index of its output.
+fn input_and_output(
+    info: &slosh_model::ModelInfo,
+    input: &str,
+    output: &str,
+) -> Result<(usize, usize), Failure> {
+    Ok((
+        info.parameter_index(input)
+            .map_err(|e| Failure::input(e).at("--input"))?,
+        info.state_index(output)
+            .map_err(|e| Failure::input(e).at("--output"))?,
+    ))
+}
+
 fn complex_json(z: &[Complex<f64>]) -> Vec<Value> {
     z.iter().map(|z| json!([z.re, z.im])).collect()
 }
@@ -341,12 +355,7 @@ pub fn plan_tf(
     }
     let plan = plan_point(&args.point, files)?;
     let info = plan.model.info();
-    let input = info
-        .parameter_index(&args.input)
-        .map_err(|e| Failure::input(e).at("--input"))?;
-    let output_state = info
-        .state_index(&args.output)
-        .map_err(|e| Failure::input(e).at("--output"))?;
+    let (input, output_state) = input_and_output(info, &args.input, &args.output)?;
     Ok((plan, input, output_state, args.plot.stage(files)?))
 }
 
@@ -451,20 +460,7 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
     let model = super::find_model(&args.point.name)?;
     let info = model.info();
     let parameters = super::parameters(model, &args.point.parameters)?;
-    let index = info
-        .parameter_index(&args.vary)
-        .map_err(|e| Failure::input(e).at("--vary"))?;
-    for (what, value) in [("--from", args.from), ("--to", args.to)] {
-        if !info.parameters[index].allows(value) {
-            return Err(Failure::input(format!(
-                "{what} {}: parameter `{}` must lie in {}",
-                output::number(value),
-                args.vary,
-                info.parameters[index].range()
-            ))
-            .at(what));
-        }
-    }
+    let index = super::varied(info, &args.vary, [args.from, args.to])?;
     if args.points < 2 || args.from >= args.to {
         return Err(Failure::input("give --from < --to and at least 2 --points").at("--points"));
     }
@@ -481,12 +477,7 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
         "values",
         "--points",
     )?;
-    let input = info
-        .parameter_index(&args.input)
-        .map_err(|e| Failure::input(e).at("--input"))?;
-    let output_state = info
-        .state_index(&args.output)
-        .map_err(|e| Failure::input(e).at("--output"))?;
+    let (input, output_state) = input_and_output(info, &args.input, &args.output)?;
     let guess = super::state(info, "--guess", &args.point.guess)?;
     let values: Vec<f64> = (0..args.points)
         .map(|k| {

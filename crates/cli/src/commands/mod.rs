@@ -155,6 +155,29 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
     Ok(p)
 }
 
+/// The index of the parameter `--vary` names, with its `--from` and `--to` values checked
+/// against its range.
+pub fn varied(
+    info: &slosh_model::ModelInfo,
+    name: &str,
+    [from, to]: [f64; 2],
+) -> Result<usize, Failure> {
+    let index = info
+        .parameter_index(name)
+        .map_err(|e| Failure::input(e).at("--vary"))?;
+    for (what, value) in [("--from", from), ("--to", to)] {
+        if !info.parameters[index].allows(value) {
+            return Err(Failure::input(format!(
+                "{what} {}: parameter `{name}` must lie in {}",
+                crate::output::number(value),
+                info.parameters[index].range()
+            ))
+            .at(what));
+        }
+    }
+    Ok(index)
+}
+
 /// One run per value of a parameter: `NAME=V1,V2,...` as given to `--family`.
 pub struct Family {
     pub name: String,

@@ -528,7 +528,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let tangent = Self::tangent(&eval.jacobian, previous, factored)
             .ok_or("no tangent (singular Jacobian of the defining system)")?;
         let spectrum = eigen::eigenvalues(&eval.jx).map_err(|e| e.to_string())?;
-        let classification = spectrum.classify();
+        let classification = self.classify(&z, spectrum.clone());
         let eigenvalues = spectrum.eigenvalues;
         let tests = if detect {
             self.tests(&z, &eval, &eigenvalues)
@@ -572,6 +572,24 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             }
             CurveKind::BranchPoint => Vec::new(),
         }
+    }
+
+    /// The stability of a curve point: its critical eigenvalues (the zero one of a fold or
+    /// branch point, the pair ±iω of a Hopf point) are on the axis by the curve's definition,
+    /// whatever rounding and Newton's tolerance leave of them; the others are classified as
+    /// at any equilibrium.
+    fn classify(&self, z: &DVector<f64>, mut spectrum: crate::eigen::Spectrum) -> Classification {
+        let (target, count) = match self.kind {
+            CurveKind::Hopf => (C64::new(0.0, self.frequency(z)), 2),
+            _ => (C64::new(0.0, 0.0), 1),
+        };
+        spectrum.eigenvalues = without_nearest(&spectrum.eigenvalues, target, count);
+        let mut c = spectrum.classify();
+        c.neutral += count;
+        if c.stability == Stability::Stable {
+            c.stability = Stability::Neutral;
+        }
+        c
     }
 
     fn point(&self, s: &Solved, arclength: f64) -> CurvePoint {
@@ -635,6 +653,13 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             .correct(&z, &e2, 0.0, &borders, &options.newton)
             .map_err(StartError::NoEquilibrium)?;
         if self.kind == CurveKind::BranchPoint {
+            let a = z0[n + 2];
+            if a.abs() > 1e-8 * (1.0 + eval.jx.norm()) {
+                return Err(StartError::Invalid(format!(
+                    "the start is not a branch point: the nearest solution of the branch-point \
+                     system has its unfolding term a = {a:.3e}, not 0"
+                )));
+            }
             self.check_symmetry(&z0, &eval)?;
         }
         self.refresh(&z0, &eval, &mut borders);

@@ -4,8 +4,8 @@
 //! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
 //! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
 //! class). Here nalgebra's Schur form is tried with a capped number of iterations, on the
-//! matrix and then on the matrix balanced (a diagonal similarity, which keeps the
-//! eigenvalues), and faer's
+//! matrix and then, where that fails, on the matrix balanced (a diagonal similarity, which
+//! keeps the eigenvalues), and faer's
 //! eigenvalue solver (itself capped) takes over where nalgebra gives up. Only a failure of
 //! both is an error; every answer is checked against the trace. Every decomposition the crate
 //! uses goes through here.
@@ -30,8 +30,8 @@ impl std::error::Error for EigenError {}
 pub struct Spectrum {
     /// In no particular order; complex ones come in conjugate pairs.
     pub eigenvalues: Vec<Complex<f64>>,
-    /// The Frobenius norm of the balanced matrix: a backward-stable solver's eigenvalues are
-    /// exact for a matrix within about ε times this of the given one.
+    /// The Frobenius norm of the matrix balanced (see `Sizes::balanced_norm`): the
+    /// eigenvalues are exact for a matrix within about ε times this of the given one.
     pub scale: f64,
 }
 
@@ -61,38 +61,30 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             scale: 0.0,
         });
     }
-    // Scaled by a power of two to entries at most 1: exact, and it keeps the squared norms
-    // of nalgebra's balancing finite (with entries near 1e300 they overflow, and its loop
-    // never ends).
+    // Far from 1, scaled by a power of two to entries at most 1 (exact): nalgebra's Schur form
+    // loses the eigenvalues of a matrix with entries near 1e-300 (its 2×2 blocks underflow),
+    // and its balancing never ends on entries near 1e300 (the squared norms overflow).
     let largest = a.amax();
-    let unit = if largest > 0.0 {
+    let unit = if largest > 0.0 && !(1e-100..=1e100).contains(&largest) {
         2f64.powi((largest.log2().ceil() as i32).clamp(-1074, 1023))
     } else {
         1.0
     };
-    let scaled = a / unit;
-    let mut balanced = scaled.clone();
-    if n > 1 {
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-        if balanced.iter().any(|x| !x.is_finite()) {
-            balanced = scaled.clone();
-        }
-    }
-    let spectrum = |values: Vec<Complex<f64>>, balanced: &DMatrix<f64>| Spectrum {
-        eigenvalues: values.into_iter().map(|z| z * unit).collect(),
-        scale: balanced.norm() * unit,
-    };
-    let scale = balanced.norm();
-    let trace = scaled.trace();
+    let scaled = || if unit == 1.0 { a.clone() } else { a / unit };
+    let first = scaled();
+    let sizes = Sizes::of(&first);
+    let size = sizes.balanced_norm();
+    let scale = size * unit;
+    let trace = first.trace();
     // The sum of the eigenvalues is the trace: a cheap check of either solver's answer.
     let consistent = |values: &[Complex<f64>]| {
         let sum: Complex<f64> = values.iter().sum();
         values.len() == n
-            && (sum.re - trace).abs() <= 1e-10 * (scale + trace.abs()) * n as f64
-            && sum.im.abs() <= 1e-10 * scale * n as f64
+            && (sum.re - trace).abs() <= 1e-10 * (size + trace.abs()) * n as f64
+            && sum.im.abs() <= 1e-10 * size * n as f64
     };
-    let schur = |m: &DMatrix<f64>| {
-        nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, SWEEPS_PER_ROW * n)
+    let schur = |m: DMatrix<f64>| {
+        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, SWEEPS_PER_ROW * n)
             .map(|schur| {
                 schur
                     .complex_eigenvalues()
@@ -102,22 +94,102 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             })
             .filter(|values| consistent(values))
     };
+    // A graded matrix (a mode 1e10 faster than the others, say) first to faer: nalgebra's
+    // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08).
+    if sizes.graded()
+        && let Ok(values) = faer_eigenvalues(&first)
+        && consistent(&values)
+    {
+        let eigenvalues = values.into_iter().map(|z| z * unit).collect();
+        return Ok(Spectrum { eigenvalues, scale });
+    }
     // The matrix as given first: balancing, which helps the iteration converge, costs
     // accuracy on the well-scaled matrices of mechanical models (the characteristic
-    // polynomials built from the eigenvalues lose a digit).
-    let eigenvalues = match schur(&scaled).or_else(|| schur(&balanced)) {
+    // polynomials built from the eigenvalues lose a digit), and time.
+    let values = match schur(first) {
         Some(values) => values,
         None => {
-            let values = faer_eigenvalues(&balanced)?;
-            if !consistent(&values) {
-                return Err(EigenError(format!(
-                    "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
-                )));
+            let mut balanced = scaled();
+            if n > 1 {
+                nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+                if balanced.iter().any(|x| !x.is_finite()) {
+                    balanced = scaled();
+                }
             }
-            values
+            match schur(balanced.clone()) {
+                Some(values) => values,
+                None => {
+                    let values = faer_eigenvalues(&balanced)?;
+                    if !consistent(&values) {
+                        return Err(EigenError(format!(
+                            "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
+                        )));
+                    }
+                    values
+                }
+            }
         }
     };
-    Ok(spectrum(eigenvalues, &balanced))
+    let eigenvalues = if unit == 1.0 {
+        values
+    } else {
+        values.into_iter().map(|z| z * unit).collect()
+    };
+    Ok(Spectrum { eigenvalues, scale })
+}
+
+/// The scales of a matrix's rows and columns: each diagonal entry, and the norms of each row
+/// and its column without it.
+struct Sizes {
+    diagonal: Vec<f64>,
+    rows: Vec<f64>,
+    columns: Vec<f64>,
+}
+
+impl Sizes {
+    fn of(a: &DMatrix<f64>) -> Sizes {
+        let n = a.nrows();
+        let off = |values: &mut dyn Iterator<Item = (usize, f64)>, i: usize| {
+            values
+                .filter(|&(j, _)| j != i)
+                .map(|(_, x)| x * x)
+                .sum::<f64>()
+                .sqrt()
+        };
+        Sizes {
+            diagonal: (0..n).map(|i| a[(i, i)]).collect(),
+            rows: (0..n)
+                .map(|i| off(&mut a.row(i).iter().copied().enumerate(), i))
+                .collect(),
+            columns: (0..n)
+                .map(|i| off(&mut a.column(i).iter().copied().enumerate(), i))
+                .collect(),
+        }
+    }
+
+    /// The Frobenius norm the matrix would have balanced (each row and its column scaled to
+    /// the same size, as a diagonal similarity does): √Σᵢ (aᵢᵢ² + 2‖rowᵢ‖‖colᵢ‖). This is the
+    /// size rounding errors of the eigenvalues go with: [[0, 1], [−1e14, 0]] has norm 1e14
+    /// but eigenvalues ±1e7i, computed to about 1e-16 of 1e7.
+    fn balanced_norm(&self) -> f64 {
+        (0..self.diagonal.len())
+            .map(|i| self.diagonal[i].powi(2) + 2.0 * self.rows[i] * self.columns[i])
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Whether the scales of the rows and columns (with the diagonal) span more than 1e12: the
+    /// small eigenvalues of such a graded matrix are then at the mercy of how the solver
+    /// deflates the large ones.
+    fn graded(&self) -> bool {
+        let sizes: Vec<f64> = (0..self.diagonal.len())
+            .map(|i| self.diagonal[i].abs() + (self.rows[i] * self.columns[i]).sqrt())
+            .filter(|&p| p > 0.0)
+            .collect();
+        let largest = sizes.iter().copied().fold(0.0, f64::max);
+        let smallest = sizes.iter().copied().fold(f64::INFINITY, f64::min);
+        largest > 1e12 * smallest
+    }
 }
 
 /// The second solver.
@@ -239,6 +311,24 @@ mod tests {
             assert!((values[2] - Complex::new(0.0, 2.0 * unit)).norm() <= 1e-12 * unit);
             assert!(spectrum.scale.is_finite() && spectrum.scale > 0.0);
         }
+    }
+
+    #[test]
+    fn the_slow_eigenvalues_of_a_graded_matrix_are_right() {
+        // A fast damped mode (−1e20) coupled to a slow 2×2 system with eigenvalues 1 and −2.
+        let a = DMatrix::from_row_slice(3, 3, &[-1e20, 8.0, 3.0, 0.0, -0.5, 1.5, 0.0, 1.5, -0.5]);
+        let spectrum = eigenvalues(&a).expect("eigenvalues");
+        let mut slow: Vec<f64> = spectrum
+            .eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .filter(|x| x.abs() < 10.0)
+            .collect();
+        slow.sort_by(f64::total_cmp);
+        assert!(
+            (slow[0] + 2.0).abs() < 1e-12 && (slow[1] - 1.0).abs() < 1e-12,
+            "{slow:?}"
+        );
     }
 
     #[test]

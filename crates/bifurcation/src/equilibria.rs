@@ -96,7 +96,7 @@ pub struct Point {
     /// Eigenvalues of ∂f/∂x as (re, im), sorted by decreasing real part.
     pub eigenvalues: Vec<(f64, f64)>,
     /// Number of eigenvalues with positive real part, and on the imaginary axis (to
-    /// [`crate::stability::NEUTRAL_TOLERANCE`]).
+    /// [`crate::stability::band`]).
     pub unstable: usize,
     pub neutral: usize,
     pub stability: Stability,
@@ -259,6 +259,8 @@ struct Solved {
     jx: DMatrix<f64>,
     eigenvalues: Vec<Complex<f64>>,
     classification: Classification,
+    /// The balanced norm of f_x, the scale of its eigenvalues' rounding ([`Spectrum::scale`]).
+    scale: f64,
     /// LP: the parameter component of the tangent; BP: det of the bordered Jacobian;
     /// HB: Π_{i<j} (λᵢ + λⱼ).
     tests: [f64; 3],
@@ -332,6 +334,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             .ok_or("the tangent is undefined (singular bordered Jacobian)")?;
         let spectrum: Spectrum = eigen::eigenvalues(&jx).map_err(|e| e.to_string())?;
         let classification = spectrum.classify();
+        let scale = spectrum.scale;
         let eigenvalues = spectrum.eigenvalues;
         let mut hopf = Complex::new(1.0, 0.0);
         for i in 0..eigenvalues.len() {
@@ -346,6 +349,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             jx,
             eigenvalues,
             classification,
+            scale,
         })
     }
 
@@ -620,7 +624,13 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             }
         }
         let (before, after) = (&lo.1, &hi.1);
-        let krein = is_krein_collision(before, after);
+        // The side with the unstable quadruple is the one after a collision, whichever way
+        // the branch runs through it.
+        let krein = if after.classification.unstable > before.classification.unstable {
+            is_krein_collision(before, after)
+        } else {
+            is_krein_collision(after, before)
+        };
         let kind = if krein {
             SpecialKind::KC
         } else {
@@ -793,26 +803,38 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             if kind == SpecialKind::HB && !crosses_axis(a, b, &located, at_b) {
                 continue; // pairs on the axis all along (an undamped system): rounding noise
             }
+            if kind == SpecialKind::HB && double_pair(&located) {
+                continue; // two pairs meeting on the axis: a Krein collision, reported as KC
+            }
             let point = self.point(&located, arclength + (&located.u - &a.u).norm());
             let parameters = self.params_at(point.parameter);
             let (x, jx) = (&point.state, &located.jx);
+            // A coefficient that cannot be computed says why (a zero eigenvalue that is not
+            // simple, at the branch point of an undamped system, say).
+            let mut missing = None;
+            let mut keep = |r: Result<(Estimate, Option<String>), crate::FieldError>| match r {
+                Ok((e, c)) => (Some(e), c),
+                Err(e) => {
+                    missing = Some(format!("no normal-form coefficient: {e}"));
+                    (None, None)
+                }
+            };
             let (estimate, criticality): (Option<Estimate>, Option<String>) = match kind {
-                SpecialKind::LP => (
-                    normal_forms::fold(self.field, x, &parameters, jx).ok(),
-                    None,
+                SpecialKind::LP => {
+                    keep(normal_forms::fold(self.field, x, &parameters, jx).map(|a| (a, None)))
+                }
+                SpecialKind::BP => keep(
+                    normal_forms::pitchfork(self.field, x, &parameters, jx)
+                        .map(|(c, kind)| (c, Some(kind))),
                 ),
-                SpecialKind::BP => match normal_forms::pitchfork(self.field, x, &parameters, jx) {
-                    Ok((c, kind)) => (Some(c), Some(kind)),
-                    Err(_) => (None, None),
-                },
-                SpecialKind::HB => match hopf_frequency(&located.eigenvalues)
-                    .map(|omega| normal_forms::hopf(self.field, x, &parameters, jx, omega))
-                {
-                    Some(Ok(l1)) => (
-                        Some(l1),
-                        Some(l1.sign_name("supercritical", "subcritical").to_string()),
+                SpecialKind::HB => match hopf_frequency(&located.eigenvalues) {
+                    Some(omega) => keep(
+                        normal_forms::hopf(self.field, x, &parameters, jx, omega).map(|l1| {
+                            let name = l1.sign_name("supercritical", "subcritical").to_string();
+                            (l1, Some(name))
+                        }),
                     ),
-                    _ => (None, None),
+                    None => (None, None),
                 },
                 _ => (None, None),
             };
@@ -822,14 +844,18 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 coefficient: estimate.map(|e| e.value),
                 coefficient_error: estimate.map(|e| e.error),
                 criticality,
-                note: unlocated.then(|| {
-                    format!(
-                        "not located: the corrector did not converge between parameter {} and {}; \
-                         this is the nearer of the two points",
-                        a.u[self.n()],
-                        b.u[self.n()]
-                    )
-                }),
+                note: unlocated
+                    .then(|| {
+                        format!(
+                            "not located: the corrector did not converge between parameter {} \
+                             and {}; this is the nearer of the two points",
+                            a.u[self.n()],
+                            b.u[self.n()]
+                        )
+                    })
+                    .into_iter()
+                    .chain(missing)
+                    .reduce(|a, b| format!("{a}; {b}")),
                 tangent: located.tangent.as_slice().to_vec(),
             });
         }
@@ -875,28 +901,44 @@ fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
 /// the axis together: the eigenvalues that become unstable are complex, and before there were
 /// at least two pairs on the axis, the nearest two of them close to each other.
 fn is_krein_collision(before: &Solved, after: &Solved) -> bool {
-    let band = |s: &Solved| crate::stability::NEUTRAL_TOLERANCE * (1.0 + s.jx.norm());
+    let on_axis = |s: &Solved, z: &Complex<f64>| z.re.abs() <= crate::stability::band(*z, s.scale);
     let leaving: Vec<&Complex<f64>> = after
         .eigenvalues
         .iter()
-        .filter(|z| z.re > band(after))
+        .filter(|z| z.re > 0.0 && !on_axis(after, z))
         .collect();
-    if leaving.is_empty() || leaving.iter().any(|z| z.im.abs() <= band(after)) {
+    if leaving.is_empty() || leaving.iter().any(|z| z.im.abs() <= 1e-8 * z.norm()) {
         return false;
     }
-    let mut on_axis: Vec<f64> = before
+    // Near the collision the pair is nearly defective: its real parts are off by √ε.
+    let mut pairs: Vec<f64> = before
         .eigenvalues
         .iter()
-        .filter(|z| z.re.abs() <= band(before).max(1e-7 * (1.0 + z.norm())) && z.im > 0.0)
+        .filter(|z| z.im > 0.0 && (on_axis(before, z) || z.re.abs() <= 1e-7 * z.norm()))
         .map(|z| z.im)
         .collect();
-    on_axis.sort_by(f64::total_cmp);
+    pairs.sort_by(f64::total_cmp);
     let frequency = leaving[0].im.abs();
-    on_axis.windows(2).any(|w| {
+    pairs.windows(2).any(|w| {
         let gap = w[1] - w[0];
         gap <= 1e-3 * (1.0 + frequency)
             && (0.5 * (w[0] + w[1]) - frequency).abs() <= 1e-2 * (1.0 + frequency)
     })
+}
+
+/// Whether the pair nearest the imaginary axis is double: another eigenvalue within 1e-6 of
+/// it (two pairs colliding), which no Hopf point has.
+fn double_pair(located: &Solved) -> bool {
+    let Some(omega) = hopf_frequency(&located.eigenvalues) else {
+        return false;
+    };
+    let target = Complex::new(0.0, omega);
+    located
+        .eigenvalues
+        .iter()
+        .filter(|z| (**z - target).norm() <= 1e-6 * (1.0 + omega))
+        .count()
+        >= 2
 }
 
 /// Whether the pair at the Hopf point `located` (between `a` and `b`) crosses the imaginary
@@ -914,9 +956,10 @@ fn crosses_axis(a: &Solved, b: &Solved, located: &Solved, at_b: bool) -> bool {
             .min_by(|x, y| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
             .map_or(0.0, |z| z.re)
     };
-    let band = |s: &Solved| crate::stability::NEUTRAL_TOLERANCE * s.jx.norm();
     let (ra, rb) = (real_part_near(a), real_part_near(b));
-    let off = |r: f64, s: &Solved| r.abs() > band(s);
+    let off = |r: f64, s: &Solved| {
+        r.abs() > crate::stability::band(nalgebra::Complex::new(r, omega), s.scale)
+    };
     if at_b {
         off(ra, a)
     } else {

@@ -106,8 +106,8 @@ pub trait VectorField {
 }
 
 /// The relative step of the Jacobian difference behind B, and of the difference of B behind C.
-const HESSIAN_STEP: f64 = 1e-4;
-const THIRD_STEP: f64 = 1e-3;
+pub(crate) const HESSIAN_STEP: f64 = 1e-4;
+pub(crate) const THIRD_STEP: f64 = 1e-3;
 
 fn step_scale(x: &[f64]) -> f64 {
     1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))

@@ -28,4 +28,4 @@ pub use equilibria::{
 pub use field::{FieldError, VectorField};
 pub use newton::{NewtonFailure, NewtonOptions};
 pub use normal_forms::Estimate;
-pub use stability::{Classification, NEUTRAL_TOLERANCE, Stability};
+pub use stability::{ABSOLUTE_TOLERANCE, Classification, RELATIVE_TOLERANCE, Stability};

@@ -25,11 +25,12 @@ impl Default for NewtonOptions {
 /// Why Newton's method stopped without converging.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub enum NewtonFailure {
-    /// The Jacobian was singular at iteration `iteration`; `null_space` spans its null
-    /// vectors there (see [`crate::continuum`]).
+    /// The Jacobian was singular at iteration `iteration`, where the residual norm was
+    /// `residual`; `null_space` spans its null vectors there (see [`crate::continuum`]).
     SingularJacobian {
         iteration: usize,
         null_space: Vec<Vec<f64>>,
+        residual: f64,
     },
     /// The residual or the Jacobian could not be evaluated (NaN, a model error).
     Evaluation { iteration: usize, message: String },
@@ -56,6 +57,22 @@ impl fmt::Display for NewtonFailure {
                 f,
                 "Newton did not converge in {iterations} iterations (residual {residual:.3e})"
             ),
+        }
+    }
+}
+
+impl NewtonFailure {
+    /// The null space of a singular Jacobian met at a point that nearly solves the system
+    /// (residual below `tolerance`): there the solutions form a continuum along it. At a point
+    /// far from any solution a singular Jacobian says nothing of the kind.
+    pub fn continuum(&self, tolerance: f64) -> Option<&[Vec<f64>]> {
+        match self {
+            NewtonFailure::SingularJacobian {
+                null_space,
+                residual,
+                ..
+            } if *residual <= tolerance => Some(null_space),
+            _ => None,
         }
     }
 }
@@ -118,6 +135,7 @@ where
             return Err(NewtonFailure::SingularJacobian {
                 iteration,
                 null_space: crate::continuum::null_space(&jac),
+                residual,
             });
         };
         factorization = Some(lu);
@@ -199,7 +217,8 @@ mod tests {
             failure,
             NewtonFailure::SingularJacobian {
                 iteration: 1,
-                null_space: vec![vec![1.0]]
+                null_space: vec![vec![1.0]],
+                residual: 1.0
             }
         );
     }

@@ -57,17 +57,40 @@ impl Estimate {
 }
 
 /// The multilinear forms B = D²f and C = D³f at a point, exact or by differences with a given
-/// step factor.
+/// step factor, and a bound on what rounding leaves of the differences.
 struct Forms<'a, F: VectorField + ?Sized> {
     field: &'a F,
     x: &'a [f64],
     p: &'a [f64],
     /// 1 for the field's own forms; otherwise the factor applied to the difference steps.
     step: f64,
+    /// For differences: the resolution of B and of C per unit of their arguments' norms —
+    /// about ε‖f_x‖/h, and that over the outer step again for C. A second derivative smaller
+    /// than this is lost in rounding, whatever the step, and no comparison of two steps sees
+    /// it: a term 1e-18 added to an entry −1 of the Jacobian leaves it −1 at both.
+    resolution: Option<(f64, f64)>,
+    /// The sum of the bounds of the forms evaluated so far.
+    noise: std::cell::Cell<f64>,
 }
 
 impl<F: VectorField + ?Sized> Forms<'_, F> {
+    /// The rounding bound accumulated since the last call, cleared.
+    fn take_noise(&self) -> f64 {
+        self.noise.replace(0.0)
+    }
+
+    fn add_noise(&self, per_unit: f64, norms: &[&[f64]]) {
+        let product: f64 = norms
+            .iter()
+            .map(|v| v.iter().map(|a| a * a).sum::<f64>().sqrt())
+            .product();
+        self.noise.set(self.noise.get() + per_unit * product);
+    }
+
     fn b(&self, u: &[f64], v: &[f64]) -> Result<DVector<f64>, FieldError> {
+        if let Some((b, _)) = self.resolution {
+            self.add_noise(b, &[u, v]);
+        }
         if self.step == 1.0 {
             self.field.hessian_product(self.x, self.p, u, v)
         } else {
@@ -76,6 +99,9 @@ impl<F: VectorField + ?Sized> Forms<'_, F> {
     }
 
     fn c(&self, u: &[f64], v: &[f64], w: &[f64]) -> Result<DVector<f64>, FieldError> {
+        if let Some((_, c)) = self.resolution {
+            self.add_noise(c, &[u, v, w]);
+        }
         if self.step == 1.0 {
             self.field.third_derivative(self.x, self.p, u, v, w)
         } else {
@@ -118,19 +144,36 @@ impl<F: VectorField + ?Sized> Forms<'_, F> {
 }
 
 /// Coefficients as computed once: each value with the size of the terms it sums (for the
-/// rounding part of its error).
-type Terms = Vec<(f64, f64)>;
+/// rounding of the sum) and the bound on what the differences lost (see `Forms`), both in the
+/// units of the value.
+type Terms = Vec<(f64, f64, f64)>;
 
-/// The coefficients `compute` gives, each with its error estimate (module documentation).
+/// The coefficients `compute` gives, each with its error estimate (module documentation):
+/// where B and C are differences, the change with the steps doubled plus the bound on what
+/// rounding hides from both; the rounding of the sum in any case.
 fn estimate<F: VectorField + ?Sized>(
     field: &F,
     x: &[f64],
     p: &[f64],
+    jx: &DMatrix<f64>,
     compute: impl Fn(&Forms<F>) -> Result<Terms, FieldError>,
 ) -> Result<Vec<Estimate>, FieldError> {
-    let forms = |step| Forms { field, x, p, step };
+    let exact = field.exact_higher_derivatives();
+    let resolution = (!exact).then(|| {
+        let scale = 1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        let b = 8.0 * f64::EPSILON * jx.amax() / (field::HESSIAN_STEP * scale);
+        (b, b / (field::THIRD_STEP * scale))
+    });
+    let forms = |step| Forms {
+        field,
+        x,
+        p,
+        step,
+        resolution,
+        noise: std::cell::Cell::new(0.0),
+    };
     let first = compute(&forms(1.0))?;
-    let second = if field.exact_higher_derivatives() {
+    let second = if exact {
         None
     } else {
         Some(compute(&forms(2.0))?)
@@ -139,14 +182,21 @@ fn estimate<F: VectorField + ?Sized>(
     Ok(first
         .iter()
         .enumerate()
-        .map(|(k, &(value, size))| {
+        .map(|(k, &(value, size, lost))| {
             let differences = second.as_ref().map_or(0.0, |s| (s[k].0 - value).abs());
             Estimate {
                 value,
-                error: differences + rounding * size,
+                error: differences + rounding * size + lost,
             }
         })
         .collect())
+}
+
+/// Σ |pᵢ| times the noise the forms met, with a margin of 3 for what the formula does to it
+/// (solves with the Jacobian, sums of several forms): the bound `lost` of a coefficient
+/// ⟨p, …⟩ times `factor`.
+fn lost<F: VectorField + ?Sized>(forms: &Forms<F>, p: f64, factor: f64) -> f64 {
+    3.0 * factor * p * forms.take_noise()
 }
 
 /// Σ |aᵢ bᵢ|: the size of the terms of a dot product.
@@ -184,9 +234,13 @@ pub fn fold<F: VectorField + ?Sized>(
     jx: &DMatrix<f64>,
 ) -> Result<Estimate, FieldError> {
     let (q, pl) = null_vectors(jx)?;
-    let a = estimate(field, x, p, |forms| {
+    let a = estimate(field, x, p, jx, |forms| {
         let b = forms.b(q.as_slice(), q.as_slice())?;
-        Ok(vec![(0.5 * pl.dot(&b), 0.5 * size(&pl, &b))])
+        Ok(vec![(
+            0.5 * pl.dot(&b),
+            0.5 * size(&pl, &b),
+            lost(forms, pl.lp_norm(1), 0.5),
+        )])
     })?;
     Ok(a[0])
 }
@@ -202,9 +256,16 @@ pub fn pitchfork<F: VectorField + ?Sized>(
 ) -> Result<(Estimate, String), FieldError> {
     let n = jx.nrows();
     let (q, pl) = null_vectors(jx)?;
-    let quadratic = estimate(field, x, p, |forms| {
+    let quadratic = estimate(field, x, p, jx, |forms| {
         let bqq = forms.b(q.as_slice(), q.as_slice())?;
-        Ok(vec![(pl.dot(&bqq), size(&pl, &bqq)), (bqq.amax(), 0.0)])
+        Ok(vec![
+            (
+                pl.dot(&bqq),
+                size(&pl, &bqq),
+                lost(forms, pl.lp_norm(1), 1.0),
+            ),
+            (bqq.amax(), 0.0, 0.0),
+        ])
     })?;
     let (quadratic, scale) = (quadratic[0], 1.0 + quadratic[1].value);
     if quadratic.value.abs() > (10.0 * quadratic.error).max(1e-6 * scale) {
@@ -214,7 +275,7 @@ pub fn pitchfork<F: VectorField + ?Sized>(
         };
         return Ok((half, "transcritical".into()));
     }
-    let cubic = estimate(field, x, p, |forms| {
+    let cubic = estimate(field, x, p, jx, |forms| {
         let bqq = forms.b(q.as_slice(), q.as_slice())?;
         // Bordered solve of A h = ⟨p,B(q,q)⟩ q − B(q,q) with ⟨p, h⟩ = 0.
         let mut bordered = DMatrix::zeros(n + 1, n + 1);
@@ -231,7 +292,11 @@ pub fn pitchfork<F: VectorField + ?Sized>(
         let cqqq = forms.c(q.as_slice(), q.as_slice(), q.as_slice())?;
         let bqh = forms.b(q.as_slice(), h2.as_slice())?;
         let sum = cqqq + bqh * 3.0;
-        Ok(vec![(pl.dot(&sum) / 6.0, size(&pl, &sum) / 6.0)])
+        Ok(vec![(
+            pl.dot(&sum) / 6.0,
+            size(&pl, &sum) / 6.0,
+            lost(forms, pl.lp_norm(1), 3.0 / 6.0),
+        )])
     })?[0];
     let kind = cubic.sign_name("supercritical", "subcritical").to_string();
     Ok((cubic, kind))
@@ -261,13 +326,13 @@ fn hopf_vectors(jx: &DMatrix<f64>, omega: f64) -> Result<(DVector<C64>, DVector<
     Ok((q, pl))
 }
 
-/// l₁ and the size of its terms, from the forms given.
+/// l₁, the size of its terms and what differences may have lost of it, from the forms given.
 fn lyapunov<F: VectorField + ?Sized>(
     forms: &Forms<F>,
     jx: &DMatrix<f64>,
     omega: f64,
     (q, pl): (&DVector<C64>, &DVector<C64>),
-) -> Result<(f64, f64), FieldError> {
+) -> Result<(f64, f64, f64), FieldError> {
     let n = jx.nrows();
     let a: DMatrix<C64> = jx.map(|v| C64::new(v, 0.0));
     let iw = C64::new(0.0, omega);
@@ -290,7 +355,12 @@ fn lyapunov<F: VectorField + ?Sized>(
     let conj = pl.map(|z| z.conj());
     let total = pl.dotc(&c) - pl.dotc(&b1) * 2.0 + pl.dotc(&b2);
     let terms = size_complex(&conj, &c) + 2.0 * size_complex(&conj, &b1) + size_complex(&conj, &b2);
-    Ok((total.re / (2.0 * omega), terms / (2.0 * omega)))
+    let p1: f64 = pl.iter().map(|z| z.norm()).sum();
+    Ok((
+        total.re / (2.0 * omega),
+        terms / (2.0 * omega),
+        lost(forms, p1, 1.0 / (2.0 * omega)),
+    ))
 }
 
 /// The first Lyapunov coefficient l₁ at a Hopf point with eigenvalues ±iω, with its error.
@@ -302,7 +372,7 @@ pub fn hopf<F: VectorField + ?Sized>(
     omega: f64,
 ) -> Result<Estimate, FieldError> {
     let (q, pl) = hopf_vectors(jx, omega)?;
-    Ok(estimate(field, x, p, |forms| {
+    Ok(estimate(field, x, p, jx, |forms| {
         Ok(vec![lyapunov(forms, jx, omega, (&q, &pl))?])
     })?[0])
 }
@@ -322,6 +392,8 @@ pub fn first_lyapunov<F: VectorField + ?Sized>(
         x,
         p,
         step: 1.0,
+        resolution: None,
+        noise: std::cell::Cell::new(0.0),
     };
     Ok(lyapunov(&forms, jx, omega, (&q, &pl))?.0)
 }
@@ -370,14 +442,20 @@ pub fn bogdanov_takens<F: VectorField + ?Sized>(
     }
     let (p1, p0) = (p1 / scale, p0 / scale);
     let p0 = &p0 - &p1 * p0.dot(&q1);
-    let ab = estimate(field, x, p, |forms| {
+    let ab = estimate(field, x, p, jx, |forms| {
         let b00 = forms.b(q0.as_slice(), q0.as_slice())?;
         let b01 = forms.b(q0.as_slice(), q1.as_slice())?;
+        let noise = forms.take_noise();
         Ok(vec![
-            (0.5 * p1.dot(&b00), 0.5 * size(&p1, &b00)),
+            (
+                0.5 * p1.dot(&b00),
+                0.5 * size(&p1, &b00),
+                1.5 * p1.lp_norm(1) * noise,
+            ),
             (
                 p0.dot(&b00) + p1.dot(&b01),
                 size(&p0, &b00) + size(&p1, &b01),
+                3.0 * (p0.lp_norm(1) + p1.lp_norm(1)) * noise,
             ),
         ])
     })?;

@@ -1,19 +1,25 @@
 //! Stable, neutral or unstable: one rule, from the eigenvalues, for every result.
 //!
-//! An eigenvalue whose real part is within [`NEUTRAL_TOLERANCE`] × the matrix's scale of zero
-//! is on the imaginary axis: rounding alone could move it to either side, so it decides
-//! nothing. A point with such an eigenvalue and none in the right half-plane is *neutral* —
-//! at a fold, branch or Hopf point, on an undamped oscillator — never reported as stable.
+//! An eigenvalue λ is on the imaginary axis when |Re λ| ≤ [`RELATIVE_TOLERANCE`] |λ| +
+//! [`ABSOLUTE_TOLERANCE`] ‖A‖ (‖A‖ the Frobenius norm the matrix has balanced): within a small angle of the axis (a pair ±iω at a Hopf point,
+//! the modes of an undamped system, resolved however fast they oscillate), or zero to the
+//! rounding of the matrix (a fold or branch point). Rounding alone could move such an
+//! eigenvalue to either side, so it decides nothing: a point with one and none in the
+//! right half-plane is *neutral*, never reported as stable.
 
 use crate::eigen::Spectrum;
 use serde::Serialize;
 use std::fmt;
 
-/// Real parts within this fraction of the scale of the matrix (the Frobenius norm of the
-/// balanced Jacobian) count as zero. Simple eigenvalues are computed to about 1e-15 of it;
-/// the margin covers points on bifurcation curves, whose critical eigenvalues are zero only
-/// to the tolerance of Newton's method, and nearly defective pairs.
-pub const NEUTRAL_TOLERANCE: f64 = 1e-9;
+/// The angle, in radians, within which an eigenvalue counts as on the axis. Eigenvalues are
+/// computed to about 1e-15 of their size; the margin covers the critical pairs of points on
+/// Hopf curves, zero only to the tolerance of Newton's method.
+pub const RELATIVE_TOLERANCE: f64 = 1e-11;
+
+/// The size, relative to the Frobenius norm of the matrix balanced ([`Spectrum::scale`]),
+/// below which an eigenvalue counts as zero: rounding moves the eigenvalues of a matrix by about 1e-16 of its norm, and the
+/// critical eigenvalue of a located fold or branch point is zero to about 1e-14 of it.
+pub const ABSOLUTE_TOLERANCE: f64 = 1e-13;
 
 /// The linear stability of an equilibrium.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -45,21 +51,29 @@ pub struct Classification {
     pub stability: Stability,
 }
 
+/// The largest |Re λ| that counts as zero for an eigenvalue λ of a matrix of balanced
+/// Frobenius norm `scale` ([`Spectrum::scale`]).
+pub fn band(lambda: nalgebra::Complex<f64>, scale: f64) -> f64 {
+    RELATIVE_TOLERANCE * lambda.norm() + ABSOLUTE_TOLERANCE * scale
+}
+
 impl Spectrum {
-    /// The largest |Re λ| that counts as zero for this matrix.
-    pub fn neutral_band(&self) -> f64 {
-        NEUTRAL_TOLERANCE * self.scale
+    /// The largest |Re λ| that counts as zero for the eigenvalue λ of this matrix.
+    pub fn neutral_band(&self, lambda: nalgebra::Complex<f64>) -> f64 {
+        band(lambda, self.scale)
     }
 
     /// The stability that the eigenvalues give.
     pub fn classify(&self) -> Classification {
-        let band = self.neutral_band();
-        let unstable = self.eigenvalues.iter().filter(|z| z.re > band).count();
-        let neutral = self
-            .eigenvalues
-            .iter()
-            .filter(|z| z.re.abs() <= band)
-            .count();
+        let (mut unstable, mut neutral) = (0, 0);
+        for &lambda in &self.eigenvalues {
+            let band = self.neutral_band(lambda);
+            if lambda.re > band {
+                unstable += 1;
+            } else if lambda.re.abs() <= band {
+                neutral += 1;
+            }
+        }
         let stability = if unstable > 0 {
             Stability::Unstable
         } else if neutral > 0 {
@@ -92,7 +106,7 @@ mod tests {
 
     #[test]
     fn the_axis_makes_a_point_neutral_never_stable() {
-        let c = spectrum(&[(-1.0, 0.0), (1e-13, 2.0), (1e-13, -2.0)]).classify();
+        let c = spectrum(&[(-1.0, 0.0), (1e-14, 2.0), (1e-14, -2.0)]).classify();
         assert_eq!(
             (c.stability, c.neutral, c.unstable),
             (Stability::Neutral, 2, 0)

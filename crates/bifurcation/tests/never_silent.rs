@@ -111,7 +111,7 @@ fn run(field: &Linear, from: f64, to: f64, step: f64) -> bifurcation::Branch {
         &vec![0.0; field.dim],
         &ContinuationOptions {
             initial_step: step,
-            max_step: step,
+            max_step: step.abs(),
             min: from.min(to),
             max: from.max(to),
             ..Default::default()
@@ -315,5 +315,179 @@ fn steps_that_cannot_work_are_refused_not_a_panic_or_a_loop() {
             Err(StartError::Invalid(message)) => assert!(!message.is_empty()),
             other => panic!("{options:?}: expected a refusal, got {other:?}"),
         }
+    }
+}
+
+/// ẍ − (μ − a x²) ẋ + k x = 0 as ẋ = y, ẏ = −k x + (μ − a x²) y, with the forms left to the
+/// differences of the Jacobian, as for a generated model: a Hopf point at μ = 0 with
+/// ω = √k and l₁ = −a/(2ω(1 + ω²)) in Kuznetsov's normalization (−a/4 at k = 1).
+struct VanDerPol {
+    k: f64,
+    a: f64,
+}
+
+impl VectorField for VanDerPol {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        vec!["mu".into()]
+    }
+    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        out[0] = x[1];
+        out[1] = -self.k * x[0] + (p[0] - self.a * x[0] * x[0]) * x[1];
+        Ok(())
+    }
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.eval(x, p, out)?;
+        jx[(0, 0)] = 0.0;
+        jx[(0, 1)] = 1.0;
+        jx[(1, 0)] = -self.k - 2.0 * self.a * x[0] * x[1];
+        jx[(1, 1)] = p[0] - self.a * x[0] * x[0];
+        Ok(())
+    }
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        _p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        jp[(0, 0)] = 0.0;
+        jp[(1, 0)] = x[1];
+        Ok(())
+    }
+}
+
+fn hopf_of(field: &VanDerPol) -> bifurcation::SpecialPoint {
+    let branch = EquilibriumContinuation {
+        field,
+        parameters: vec![-0.5],
+        index: 0,
+    }
+    .run(
+        &[0.0, 0.0],
+        &ContinuationOptions {
+            min: -0.5,
+            max: 0.5,
+            initial_step: 0.01,
+            max_step: 0.05,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let hopf: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::HB)
+        .cloned()
+        .collect();
+    assert_eq!(
+        hopf.len(),
+        1,
+        "k = {}: {:?}",
+        field.k,
+        branch.special_points
+    );
+    // The stability changes exactly there: stable before, unstable after.
+    for p in &branch.points {
+        let expected = if p.parameter < -1e-9 {
+            Stability::Stable
+        } else if p.parameter > 1e-9 {
+            Stability::Unstable
+        } else {
+            Stability::Neutral
+        };
+        assert_eq!(p.stability, expected, "k = {}: {p:?}", field.k);
+    }
+    hopf[0].clone()
+}
+
+#[test]
+fn hopf_points_of_fast_oscillations_are_found_and_coefficients_never_guessed() {
+    // At any frequency: the Hopf point at μ = 0, the points on either side classified.
+    for k in [1.0, 1e8, 1e14] {
+        let hb = hopf_of(&VanDerPol { k, a: 1.0 });
+        assert!(hb.point.parameter.abs() < 1e-9, "k = {k}: {hb:?}");
+    }
+    // l₁ = −1/4 at k = 1, a = 1, within its error estimate, and the error is honest.
+    let hb = hopf_of(&VanDerPol { k: 1.0, a: 1.0 });
+    let (l1, error) = (hb.coefficient.unwrap(), hb.coefficient_error.unwrap());
+    assert!((l1 + 0.25).abs() <= error, "l1 = {l1} ± {error}");
+    assert!(error < 1e-4, "{error}");
+    assert_eq!(hb.criticality.as_deref(), Some("supercritical"));
+    // A cubic term too small for the differences to see: undetermined, never the wrong sign.
+    for a in [3e-11, -3e-11, 1e-12] {
+        let hb = hopf_of(&VanDerPol { k: 1.0, a });
+        let (l1, error) = (hb.coefficient.unwrap(), hb.coefficient_error.unwrap());
+        let exact = -a / 4.0;
+        assert!(
+            (l1 - exact).abs() <= error,
+            "a = {a}: l1 = {l1} ± {error}, exact {exact}"
+        );
+        if hb.criticality.as_deref() != Some("undetermined") {
+            assert_eq!(l1.signum(), exact.signum(), "a = {a}: {hb:?}");
+        }
+    }
+}
+
+/// ü = G v̇ + u, v̈ = −G u̇ + 1.5 v: two statically unstable modes that a gyroscopic coupling G
+/// stabilizes at G = √(2.5 + 2√1.5), where two pairs meet on the imaginary axis.
+fn gyroscopic(g: f64) -> DMatrix<f64> {
+    DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            0.0, 0.0, 1.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0, //
+            1.0, 0.0, 0.0, g, //
+            0.0, 1.5, -g, 0.0,
+        ],
+    )
+}
+
+fn gyroscopic_derivative(_g: f64) -> DMatrix<f64> {
+    let mut d = DMatrix::zeros(4, 4);
+    d[(2, 3)] = 1.0;
+    d[(3, 2)] = -1.0;
+    d
+}
+
+#[test]
+fn krein_collisions_are_found_in_either_direction() {
+    let kc = |field: &Linear, from: f64, to: f64| -> Vec<(SpecialKind, f64)> {
+        run(field, from, to, 0.05 * (to - from).signum())
+            .special_points
+            .iter()
+            .filter(|s| s.kind != SpecialKind::EP)
+            .map(|s| (s.kind, s.point.parameter))
+            .collect()
+    };
+    let flutter = Linear {
+        dim: 4,
+        matrix: circulatory,
+        derivative: circulatory_derivative,
+    };
+    let gyro = Linear {
+        dim: 4,
+        matrix: gyroscopic,
+        derivative: gyroscopic_derivative,
+    };
+    let stabilized = (2.5 + 2.0 * 1.5f64.sqrt()).sqrt();
+    for (field, from, to, at) in [
+        (&flutter, 0.1, 0.9, 0.5),
+        (&flutter, 0.9, 0.1, 0.5),
+        (&gyro, 0.5, 4.0, stabilized),
+        (&gyro, 4.0, 0.5, stabilized),
+    ] {
+        let found = kc(field, from, to);
+        assert_eq!(found.len(), 1, "{from} → {to}: {found:?}");
+        assert_eq!(found[0].0, SpecialKind::KC, "{from} → {to}: {found:?}");
+        assert!((found[0].1 - at).abs() < 1e-6, "{from} → {to}: {found:?}");
     }
 }

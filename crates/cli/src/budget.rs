@@ -33,6 +33,9 @@ pub fn check(bytes: f64, count: f64, what: &str, option: &str) -> Result<(), Fai
 
 /// A size in bytes for people: `3.1 GB`.
 pub fn size(bytes: f64) -> String {
+    if bytes >= 1e18 {
+        return format!("{bytes:.1e} B");
+    }
     let units = ["B", "kB", "MB", "GB", "TB", "PB"];
     let mut value = bytes;
     let mut unit = 0;
@@ -51,7 +54,8 @@ mod tests {
     fn sizes_for_people() {
         assert_eq!(size(999.0), "999.0 B");
         assert_eq!(size(3.1e9), "3.1 GB");
-        assert_eq!(size(2e18), "2000.0 PB");
+        assert_eq!(size(2e17), "200.0 PB");
+        assert_eq!(size(1.68e308), "1.7e308 B");
     }
 
     #[test]

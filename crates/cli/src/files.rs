@@ -3,6 +3,10 @@
 //! full disk or a failed computation never leaves half a file or destroys the old one; two
 //! writers of one target leave one whole file (the last to finish), never a mixture.
 //!
+//! A target that is a symbolic link is written through (the link stays), one that is a
+//! device or a pipe is written directly, and a replaced file keeps its permissions; a
+//! read-only one is refused. (A hard link to the old file keeps the old content.)
+//!
 //! A command *stages* its outputs before it computes anything — which also checks that they
 //! can be written — writes them as it goes, and its caller commits them all at the end (or
 //! drops them, which removes the temporary files).
@@ -35,10 +39,12 @@ fn forget(path: &Path) {
     }
 }
 
-/// One output being written.
+/// One output being written: to a temporary file beside its target (None for a device or a
+/// pipe, written directly), with the permissions of the file it replaces.
 struct Staged {
     target: PathBuf,
-    temp: PathBuf,
+    temp: Option<PathBuf>,
+    mode: Option<std::fs::Permissions>,
     file: BufWriter<File>,
 }
 
@@ -64,16 +70,44 @@ impl Files {
         let fail = |why: String| {
             Failure::input(format!("{option} {}: {why}", target.display())).at(option)
         };
-        let name = target
-            .file_name()
-            .ok_or_else(|| fail("not a file name".into()))?;
+        if target.file_name().is_none() {
+            return Err(fail("not a file name".into()));
+        }
         if target.is_dir() {
             return Err(fail("is a folder".into()));
         }
         if self.position(target).is_some() {
             return Err(fail("is written twice by this run".into()));
         }
-        let folder = match target.parent() {
+        // A symbolic link is followed: its target is the file written, the link stays.
+        let resolved = match std::fs::symlink_metadata(target) {
+            Ok(m) if m.file_type().is_symlink() => target
+                .canonicalize()
+                .map_err(|e| fail(format!("is a link that cannot be followed: {e}")))?,
+            _ => target.to_path_buf(),
+        };
+        let existing = std::fs::metadata(&resolved).ok();
+        if let Some(m) = &existing {
+            if m.permissions().readonly() {
+                return Err(fail("is read-only".into()));
+            }
+            // A device, a pipe or a socket is written as it is: there is nothing to keep
+            // whole, and renaming over it would replace it with a file.
+            if !m.is_file() {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&resolved)
+                    .map_err(|e| fail(format!("cannot be written: {e}")))?;
+                self.staged.push(Some(Staged {
+                    target: target.to_path_buf(),
+                    temp: None,
+                    mode: None,
+                    file: BufWriter::new(file),
+                }));
+                return Ok(FileId(self.staged.len() - 1));
+            }
+        }
+        let folder = match resolved.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
@@ -83,6 +117,7 @@ impl Files {
                 folder.display()
             )));
         }
+        let name = resolved.file_name().unwrap_or_default();
         let temp = folder.join(format!(
             ".{}.{}-{}.tmp",
             name.to_string_lossy(),
@@ -99,8 +134,9 @@ impl Files {
             live.push(temp.clone());
         }
         self.staged.push(Some(Staged {
-            target: target.to_path_buf(),
-            temp,
+            target: resolved,
+            temp: Some(temp),
+            mode: existing.map(|m| m.permissions()),
             file: BufWriter::new(file),
         }));
         Ok(FileId(self.staged.len() - 1))
@@ -159,20 +195,29 @@ impl Files {
             let Some(mut staged) = slot.take() else {
                 continue;
             };
-            let done = staged
-                .file
-                .flush()
+            let flushed = staged.file.flush();
+            let Some(temp) = &staged.temp else {
+                flushed.map_err(|e| {
+                    Failure::runtime(format!("cannot write {}: {e}", staged.target.display()))
+                })?;
+                continue;
+            };
+            let done = flushed
                 .and_then(|_| staged.file.get_ref().sync_all())
-                .and_then(|_| std::fs::rename(&staged.temp, &staged.target));
+                .and_then(|_| match &staged.mode {
+                    Some(mode) => std::fs::set_permissions(temp, mode.clone()),
+                    None => Ok(()),
+                })
+                .and_then(|_| std::fs::rename(temp, &staged.target));
             if let Err(e) = done {
-                let _ = std::fs::remove_file(&staged.temp);
-                forget(&staged.temp);
+                let _ = std::fs::remove_file(temp);
+                forget(temp);
                 return Err(Failure::runtime(format!(
                     "cannot write {}: {e}",
                     staged.target.display()
                 )));
             }
-            forget(&staged.temp);
+            forget(temp);
         }
         self.staged.clear();
         Ok(())
@@ -189,8 +234,10 @@ impl Drop for Files {
     fn drop(&mut self) {
         for staged in self.staged.iter_mut().filter_map(Option::take) {
             drop(staged.file);
-            let _ = std::fs::remove_file(&staged.temp);
-            forget(&staged.temp);
+            if let Some(temp) = &staged.temp {
+                let _ = std::fs::remove_file(temp);
+                forget(temp);
+            }
         }
     }
 }

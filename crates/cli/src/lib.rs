@@ -86,7 +86,7 @@ pub enum Command {
     SweepMerge(commands::sweep::MergeArgs),
     /// Run the studies of a job file (continue, boundary, simulate, tf, rootlocus, sweep, ...).
     #[command(
-        after_help = "Example:\n  slosh run examples/fig3.toml --out results\n\nA study is a [[study]] table: `command`, an optional `name` and `model`, and the command's\noptions as keys (`t_end = 100`, `family = \"eps=0.1,0.3\"`, `set = { kbar = 15 }`,\n`plot = [\"fig.svg\", \"fig.png\"]`). See docs/jobs.md."
+        after_help = "Example:\n  slosh run examples/boundary.toml --out results\n\nA study is a [[study]] table: `command`, an optional `name` and `model`, and the command's\noptions as keys (`t_end = 100`, `family = \"eps=0.1,0.3\"`, `set = { kbar = 15 }`,\n`plot = [\"fig.svg\", \"fig.png\"]`). See docs/jobs.md."
     )]
     Run(commands::run::Args),
     /// Recompute every result of the paper: data (CSV), figures (SVG, PNG) and a report

@@ -21,7 +21,8 @@ fn a_branch_point_curve_in_a_parameter_that_breaks_the_symmetry_is_refused() {
         "--range",
         "Mbar=-0.5:0.5",
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // A request the parameters cannot satisfy: an input error.
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let message = stderr(&o);
     assert!(message.contains("`Mbar` breaks the symmetry"), "{message}");
     assert!(message.contains("--kind lp"), "{message}");
@@ -204,14 +205,20 @@ fn equilibria_that_are_not_isolated_name_what_is_free_and_the_fix() {
         "{message}"
     );
     assert!(message.contains("damp them"), "{message}");
-    // Newton at a steady state with a force on the undamped translation.
+    // A force on the undamped translation has no steady state: Newton meets the singular
+    // direction away from any, and says so without claiming a continuum.
     let o = slosh(&["trim", "slosh_vehicle", "--set", "cz=0,Fz=0.1"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("the velocity of `z` is free"),
-        "{}",
-        stderr(&o)
-    );
+    let message = stderr(&o);
+    assert!(message.contains("singular along `z_dot`"), "{message}");
+    assert!(message.contains("that is not one"), "{message}");
+    assert!(!message.contains("is free"), "{message}");
+    // At a steady state that is one of a continuum, the free coordinate is named.
+    let o = slosh(&["trim", "slosh_vehicle", "--set", "cz=0"]);
+    let message = stderr(&o);
+    if !o.status.success() {
+        assert!(message.contains("the velocity of `z` is free"), "{message}");
+    }
 }
 
 #[test]

@@ -563,8 +563,8 @@ fn d22_job_mistakes_are_found_before_the_first_study_runs() {
                 to = 0.6\n";
     for (line, message) in [
         (
-            "set = { eps = 1.5 }",
-            "job.toml:13:1: study `second`: parameter `eps` = 1.5",
+            "set = { rho = 0 }",
+            "job.toml:13:1: study `second`: parameter `rho` = 0",
         ),
         (
             "plot = \"fig.pdf\"",
@@ -659,7 +659,7 @@ fn d25_a_negative_step_is_refused() {
             "--step=-0.01",
         ],
         2,
-        "the direction is set by the range",
+        "the direction is set by the run",
     );
 }
 

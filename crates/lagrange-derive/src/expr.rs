@@ -140,6 +140,10 @@ pub enum Exhaustion {
     Depth,
 }
 
+/// The largest integer exponent a product keeps: the generated code raises to `i32` powers,
+/// and no physical expression needs more.
+pub const MAX_EXPONENT: i64 = i32::MAX as i64;
+
 /// The arena of nodes, the symbol table and the derivative cache.
 #[derive(Default, Debug)]
 pub struct Graph {
@@ -536,14 +540,15 @@ impl Graph {
     }
 
     /// Multiplies `item^exponent` into a product under construction; false when that is
-    /// undefined (an exact zero to a negative power).
+    /// undefined (an exact zero to a negative power, or an exponent out of range).
     fn collect_factor(
-        &self,
+        &mut self,
         item: ExprId,
         exponent: i64,
         coefficient: &mut Rational,
         factors: &mut Vec<(ExprId, i64)>,
     ) -> bool {
+        let mut in_range = true;
         match self.node(item) {
             Node::Const(c) => match rational_pow(c, exponent) {
                 Some(p) => *coefficient *= p,
@@ -555,12 +560,19 @@ impl Graph {
                     None => return false,
                 }
                 for (b, e) in inner {
-                    factors.push((*b, e * exponent));
+                    match e.checked_mul(exponent).filter(|e| e.abs() <= MAX_EXPONENT) {
+                        Some(e) => factors.push((*b, e)),
+                        None => in_range = false,
+                    }
                 }
             }
             _ => factors.push((item, exponent)),
         }
-        true
+        if !in_range {
+            // `x.powi(64).powi(64)...` or a chain of squarings would otherwise wrap around.
+            self.overflowed = true;
+        }
+        in_range
     }
 
     fn make_product(&mut self, coefficient: Rational, mut factors: Vec<(ExprId, i64)>) -> ExprId {
@@ -571,7 +583,15 @@ impl Graph {
         let mut merged: Vec<(ExprId, i64)> = Vec::with_capacity(factors.len());
         for (b, e) in factors {
             match merged.last_mut() {
-                Some((lb, le)) if *lb == b => *le += e,
+                Some((lb, le)) if *lb == b => {
+                    match le.checked_add(e).filter(|e| e.abs() <= MAX_EXPONENT) {
+                        Some(sum) => *le = sum,
+                        None => {
+                            self.overflowed = true;
+                            return self.undefined();
+                        }
+                    }
+                }
                 _ => merged.push((b, e)),
             }
         }

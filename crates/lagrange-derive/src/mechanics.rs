@@ -15,10 +15,11 @@ use std::collections::HashMap;
 /// The largest size of the equations a variant's code evaluates: the mass matrix and forcing,
 /// and the Jacobians, each counted as [`Graph::size`] counts, a subexpression once per
 /// generated function however often it is used there (the code computes it once). The code
-/// has 10 to 17 bytes of Rust per unit: this is 3 to 5 MB, which rustc compiles in minutes
-/// and gigabytes; the 12-mode template needs 16 000, the 500 nested calls of
-/// `tests/limits.rs` 260 000.
-pub const MAX_EQUATIONS_SIZE: usize = 300_000;
+/// has 10 to 17 bytes of Rust per unit: this is 1.2 to 2 MB, and rustc needs about 3 GB of
+/// memory per MB (a 40-link pendulum, 185 000 units and 2.4 MB, took it 8 minutes and
+/// 7.2 GB); the 12-mode template needs 16 000, the 300 nested calls of `tests/limits.rs`
+/// about 94 000.
+pub const MAX_EQUATIONS_SIZE: usize = 120_000;
 
 /// The equations of one variant of a spec, as expressions in one graph.
 pub struct Equations {
@@ -264,11 +265,15 @@ fn check_growth(
         return Err(SpecError::new(
             at.clone(),
             format!(
-                "an exact coefficient overflowed 128-bit integers while deriving {what} of `{}`",
+                "an exact coefficient outgrew 128-bit integers, or an integer exponent ±2³¹, while \
+                 deriving {what} of `{}`",
                 spec.name
             ),
         )
-        .help("write long or very large/small decimals as parameters instead of literals"));
+        .help(
+            "write long or very large/small decimals as parameters instead of literals, and \
+             powers as parameters or with fewer nested powi",
+        ));
     }
     let Some(exhaustion) = graph.exhausted() else {
         return Ok(());
@@ -354,7 +359,7 @@ impl EquationsSize {
         Err(SpecError::new(
             origins.place(origin, at),
             format!(
-                "the equations of `{}` grew past the generator's budget for generated code ({MAX_EQUATIONS_SIZE} nodes and operands, 3 to 5 MB of Rust) with {what}, the largest part from this expression",
+                "the equations of `{}` grew past the generator's budget for generated code ({MAX_EQUATIONS_SIZE} nodes and operands, 1.2 to 2 MB of Rust, which rustc would need several GB to compile) with {what}, the largest part from this expression",
                 spec.name,
             ),
         )

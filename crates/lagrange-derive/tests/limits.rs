@@ -52,11 +52,12 @@ fn an_overlong_expression_is_an_error() {
 
 #[test]
 fn long_chains_within_the_limit_build_on_the_threads_of_the_variants() {
-    // Close to the limits: a sum of 1,900 terms and 500 nested calls, through the derivation
-    // that runs one thread per variant.
+    // Close to the limits: a sum of 1,900 terms and 300 nested calls (whose derivatives are
+    // near the budget for generated code), through the derivation that runs one thread per
+    // variant.
     let sum = vec!["k*theta"; 1_900].join(" + ");
     lagrange_derive::generate_str("limits.toml", "limits", &with_potential(&sum)).unwrap();
-    let calls = format!("theta{}", ".sin()".repeat(500));
+    let calls = format!("theta{}", ".sin()".repeat(300));
     lagrange_derive::generate_str("limits.toml", "limits", &with_potential(&calls)).unwrap();
 }
 
@@ -65,8 +66,32 @@ fn coefficients_beyond_128_bits_are_an_error_with_advice() {
     let e = error(&with_potential(
         "0.12345678901234567*0.98765432109876543*0.19283746564738291*0.56473829101928374*theta.powi(2)",
     ));
-    assert!(e.contains("overflowed 128-bit integers"), "{e}");
+    assert!(e.contains("outgrew 128-bit integers"), "{e}");
     assert!(e.contains("as parameters instead of literals"), "{e}");
+}
+
+#[test]
+fn integer_exponents_that_overflow_are_an_error_not_wrapped() {
+    // 64^11 = 2^66: the exponent of x would wrap around to 0, and V lose the term silently.
+    let e = error(&with_potential(&format!("theta{}", ".powi(64)".repeat(11))));
+    assert!(e.contains("an integer exponent ±2³¹"), "{e}");
+    // A chain of squarings does the same through definitions.
+    let mut spec = paper_spec();
+    let mut definitions = String::from("s0 = \"theta\"\n");
+    for i in 1..40 {
+        definitions.push_str(&format!("s{i} = \"s{}*s{}\"\n", i - 1, i - 1));
+    }
+    spec = spec.replacen(
+        "[definitions]\n",
+        &format!("[definitions]\n{definitions}"),
+        1,
+    );
+    spec = spec.replace(
+        "V = \"m0*g*x + m*g*x_p + 0.5*k*theta.powi(2)\"",
+        "V = \"m0*g*x + m*g*x_p + 0.5*k*theta.powi(2) + s39\"",
+    );
+    let e = error(&spec);
+    assert!(e.contains("an integer exponent ±2³¹"), "{e}");
 }
 
 #[test]

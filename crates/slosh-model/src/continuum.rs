@@ -9,6 +9,19 @@
 use crate::model::ModelInfo;
 use bifurcation::continuum::free_states;
 
+/// The states of a null space by name: "`z_dot`" or "`z_dot` and `x_dot`".
+pub fn along(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
+    let names: Vec<String> = free_states(null_space)
+        .into_iter()
+        .filter_map(|i| info.state_names.get(i).map(|n| format!("`{n}`")))
+        .collect();
+    match names.as_slice() {
+        [] => "a combination of states".into(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
 /// The free coordinates of a null space, in words, with what to change in the spec.
 pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
     let layout = info.state_layout();

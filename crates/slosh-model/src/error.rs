@@ -150,7 +150,7 @@ impl fmt::Display for ParameterError {
 impl std::error::Error for ParameterError {}
 
 /// A number for a message: exponent notation where the plain form would be long.
-fn shown(x: f64) -> String {
+pub(crate) fn shown(x: f64) -> String {
     if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
         format!("{x}")
     } else {

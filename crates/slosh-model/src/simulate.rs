@@ -105,7 +105,7 @@ impl fmt::Display for SimulationError {
                 time,
                 state,
                 message,
-            } => write!(f, "at t = {time}: {message} (state {state:?})"),
+            } => write!(f, "at t = {}: {message} (state {state:?})", shown(*time)),
         }
     }
 }
@@ -324,27 +324,41 @@ pub fn check_options(options: &SimulationOptions, ny: usize) -> Result<(), Simul
     if !(options.t_end.is_finite() && options.t_end > 0.0) {
         return invalid(format!(
             "the end time must be positive and finite, not {}",
-            options.t_end
+            shown(options.t_end)
         ));
     }
     if options.max_steps == 0 {
         return invalid("the step limit must be at least 1".into());
     }
-    for (name, value) in [("rtol", options.rtol), ("atol", options.atol)] {
-        if !(value.is_finite() && value > 0.0) {
-            return invalid(format!("{name} must be positive and finite, not {value}"));
-        }
+    // Below about 1e-14 a relative error cannot be met in double precision; above 0.1 it
+    // controls nothing. An absolute error per step above 1 is no control either.
+    if !(1e-14..=0.1).contains(&options.rtol) {
+        return invalid(format!(
+            "rtol {} is outside [1e-14, 0.1]: a relative error per step",
+            shown(options.rtol)
+        ));
+    }
+    if !(options.atol > 0.0 && options.atol <= 1.0) {
+        return invalid(format!(
+            "atol {} is outside (0, 1]: an absolute error per step (give states of a large scale \
+             a relative tolerance)",
+            shown(options.atol)
+        ));
     }
     match &options.output {
         Output::Every(dt) if !(dt.is_finite() && *dt > 0.0) => {
-            return invalid(format!("the output spacing must be positive, not {dt}"));
+            return invalid(format!(
+                "the output spacing must be positive, not {}",
+                shown(*dt)
+            ));
         }
         // Every output is kept in memory: a spacing far below the end time is a mistake.
         Output::Every(dt) if options.t_end / dt > MAX_OUTPUTS => {
             return invalid(format!(
-                "an output every {dt} up to t = {} is {:.3e} outputs, more than {MAX_OUTPUTS:e}; \
+                "an output every {} up to t = {} is {:.3e} outputs, more than {MAX_OUTPUTS:e}; \
                  give a larger spacing",
-                options.t_end,
+                shown(*dt),
+                shown(options.t_end),
                 options.t_end / dt
             ));
         }
@@ -445,10 +459,15 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
         samples: &samples,
         stop: &stop,
     };
-    let method = ExplicitRungeKutta::rkv988e()
+    let mut method = ExplicitRungeKutta::rkv988e()
         .rtol(options.rtol)
         .atol(options.atol)
         .max_steps(options.max_steps);
+    // The crate's guess of a first step ignores stability: with a fast damped mode it takes a
+    // step that blows up at once. A step within the mode's stability limit starts the run.
+    if let Some(h0) = first_step(rhs, y0, options.t_end) {
+        method = method.h0(h0);
+    }
     let result = IVP::ode(rhs, 0.0, options.t_end, Y::from_slice(y0))
         .solout(recorder)
         .method(method)
@@ -495,6 +514,25 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
     }
 }
 
+/// A first step within the stability limit of the fastest mode at the start (about 3/|λ| for
+/// this method), where that limit is below what the solver would try.
+fn first_step(rhs: &Rhs, y0: &[f64], t_end: f64) -> Option<f64> {
+    let n = y0.len();
+    let mut f = vec![0.0; n];
+    let mut jy = nalgebra::DMatrix::zeros(n, n);
+    rhs.model
+        .jacobians(y0, rhs.parameters, &mut f, &mut jy, None)
+        .ok()?;
+    let fastest = crate::linear::spectrum(&jy)
+        .ok()?
+        .eigenvalues
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    let h = 1.0 / fastest;
+    (h.is_finite() && h > 0.0 && h < 1e-3 * t_end).then_some(h)
+}
+
 /// Why the run failed, in terms of the problem. The fastest mode at the last good state (the
 /// start if no step was taken) says whether the explicit method was held back by stiffness —
 /// a strongly damped fast mode that forces steps below about 3/|λ| long after it has decayed —
@@ -513,7 +551,10 @@ fn failure_reason<Y: StateVector>(
         .unwrap_or_else(|| (0.0, y0.to_vec()));
     let what = match (error.map(solver_failure), &failure) {
         (Some((_, m)), _) => m,
-        (None, Some((_, _, m))) => format!("the solution stopped being finite ({m})"),
+        // The solver's trial state, not the problem, is what could not be evaluated.
+        (None, Some((_, _, m))) => format!(
+            "the solver's trial states grew until the equations could not be evaluated ({m})"
+        ),
         (None, None) => "the solution stopped being finite".into(),
     };
     let n = y_last.len();
@@ -531,8 +572,9 @@ fn failure_reason<Y: StateVector>(
     let span = t_last.max(options.t_end);
     let explanation = match fastest {
         _ if !finite_there => format!(
-            "; the equations themselves stop being finite near t = {t_last} (a singularity of \
-             the model)"
+            "; the equations themselves stop being finite near t = {} (a singularity of the \
+             model)",
+            shown(t_last)
         ),
         Some(lambda) if lambda.norm() * span >= 1e3 && lambda.re <= -0.5 * lambda.norm() => {
             format!(
@@ -542,7 +584,7 @@ fn failure_reason<Y: StateVector>(
                 lambda.re,
                 3.0 / lambda.norm(),
                 lambda.norm() * options.t_end / 3.0,
-                options.t_end
+                shown(options.t_end)
             )
         }
         Some(lambda) if lambda.norm() * span >= 1e3 => format!(
@@ -550,15 +592,21 @@ fn failure_reason<Y: StateVector>(
              its periods, some {:.1e} steps to t = {}; raise --max-steps or shorten --t-end",
             lambda.im.abs(),
             lambda.norm() * options.t_end / 3.0,
-            options.t_end
+            shown(options.t_end)
         ),
         _ => String::new(),
     };
     format!(
-        "the explicit method (Verner 9(8)) stopped at t = {t_last} after {} steps: \
+        "the explicit method (Verner 9(8)) stopped at t = {} after {} steps: \
          {what}{explanation}",
+        shown(t_last),
         samples.steps
     )
+}
+
+/// A number for a message: exponent notation where the plain form would be long.
+fn shown(x: f64) -> String {
+    crate::error::shown(x)
 }
 
 /// When and why the solver gave up.

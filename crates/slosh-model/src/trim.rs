@@ -37,6 +37,12 @@ pub enum TrimError {
     /// The Jacobian is singular because the steady states form a continuum: what is free,
     /// and what to change ([`crate::continuum::advice`]).
     NotIsolated(String),
+    /// Newton's method met a singular Jacobian away from any steady state: the residual there
+    /// and the states of the null direction.
+    Singular {
+        residual: f64,
+        along: String,
+    },
     Evaluation(EvalError),
 }
 
@@ -53,6 +59,13 @@ impl fmt::Display for TrimError {
                 "no steady state found: Newton's method met a singular Jacobian, so the steady \
                  states near the guess are not isolated: {advice} (if the spec is as meant, try \
                  another --guess)"
+            ),
+            TrimError::Singular { residual, along } => write!(
+                f,
+                "no steady state found: Newton's method met a singular Jacobian at an iterate \
+                 that is not one (residual {residual:.3e}), singular along {along}; if nothing \
+                 resists a motion along it, a force there has no steady state (check the forces \
+                 and the damping), otherwise try another --guess"
             ),
             TrimError::Evaluation(e) => write!(f, "at the steady state: {e}"),
         }
@@ -106,11 +119,22 @@ pub fn steady_state(
         DVector::from_column_slice(guess),
         &options,
     )
-    .map_err(|e| match e {
-        NewtonFailure::SingularJacobian { null_space, .. } => {
-            TrimError::NotIsolated(crate::continuum::advice(model.info(), &null_space))
+    .map_err(|e| match (e.continuum(1e-6), &e) {
+        (Some(null_space), _) => {
+            TrimError::NotIsolated(crate::continuum::advice(model.info(), null_space))
         }
-        other => TrimError::NoConvergence(other),
+        (
+            None,
+            NewtonFailure::SingularJacobian {
+                null_space,
+                residual,
+                ..
+            },
+        ) => TrimError::Singular {
+            residual: *residual,
+            along: crate::continuum::along(model.info(), null_space),
+        },
+        (None, _) => TrimError::NoConvergence(e),
     })?;
     Ok((result.solution.as_slice().to_vec(), result.iterations))
 }

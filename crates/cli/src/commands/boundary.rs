@@ -198,6 +198,12 @@ fn given_start(
             .get(key)
             .and_then(Value::as_object)
             .ok_or_else(|| fail(format!("the special point has no `{key}`")))?;
+        if let Some(unknown) = map.keys().find(|k| !names.contains(&k.as_str())) {
+            return Err(fail(format!(
+                "the special point's `{key}` has `{unknown}`, which `{}` does not",
+                info.name
+            )));
+        }
         names
             .iter()
             .map(|n| {
@@ -323,6 +329,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         None => vec![None],
         Some(text) => {
             let f = super::family(info, text, &indices)?;
+            args.parameters
+                .refuse_varied(info, &[f.index], "--family")?;
             f.values
                 .iter()
                 .map(|&v| Some((f.name.clone(), v, f.index)))
@@ -504,11 +512,47 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                     ),
                     _ => String::new(),
                 };
-                Failure::runtime(format!(
+                let message = format!(
                     "cannot trace the boundary{label}: {}{hint}",
                     super::continuation::start_failure(info, &e)
-                ))
+                );
+                // Asking for a branch-point curve the parameters cannot have is a request to
+                // change, not a computation that failed.
+                match e {
+                    StartError::SymmetryBroken { .. } => Failure::input(message).at("--vary"),
+                    _ => Failure::runtime(message),
+                }
             })?;
+            // The start must be the singular point it was said to be: Newton (with the
+            // first parameter free) must not have gone far to find one, nor out of the box.
+            if let Some(start) = c.points.first() {
+                let moved = (0..2).any(|j| {
+                    let given = p[indices[j]];
+                    (start.parameters[j] - given).abs() > 1e-6 * (1.0 + given.abs())
+                });
+                let outside = (0..2).any(|j| {
+                    start.parameters[j] < plan.bounds[j].0 || start.parameters[j] > plan.bounds[j].1
+                });
+                if moved || outside {
+                    return Err(Failure::input(format!(
+                        "the start{label} is not a {} point at {} = {}, {} = {}: the nearest \
+                         Newton finds is at ({}, {}){}",
+                        kind.label(),
+                        names[0],
+                        p[indices[0]],
+                        names[1],
+                        p[indices[1]],
+                        start.parameters[0],
+                        start.parameters[1],
+                        if outside { ", outside the box" } else { "" }
+                    ))
+                    .at(if plan.given.is_some() {
+                        "--from-special"
+                    } else {
+                        "--vary"
+                    }));
+                }
+            }
             let at = |c: &bifurcation::Curve| {
                 c.points.last().map_or(String::new(), |q| {
                     format!(

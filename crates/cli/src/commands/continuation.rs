@@ -5,8 +5,8 @@ use crate::output::{self, Format};
 use crate::plot::{self, Figure, Marker, Plot, Shape};
 use crate::{Failure, Io};
 use bifurcation::{
-    Branch, ContinuationOptions, EquilibriumContinuation, NewtonFailure, Point, SpecialKind,
-    SpecialPoint, StartError, Termination,
+    Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
+    StartError, Termination,
 };
 use serde_json::{Map, Value, json};
 use slosh_model::{ModelField, ModelInfo};
@@ -64,6 +64,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     let model = super::find_model(&args.name)?;
     let info = model.info();
     let index = super::varied(info, &args.vary, [args.from, args.to])?;
+    args.parameters.refuse_varied(info, &[index], "--vary")?;
     let mut parameters = super::parameters(model, &args.parameters)?;
     if args.from == args.to {
         return Err(Failure::input("--from and --to are equal: nothing to continue").at("--from"));
@@ -85,6 +86,12 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     options
         .check()
         .map_err(|m| Failure::input(format!("the steps: {m}")).at("--step"))?;
+    if args.plot_state.is_some() && args.plot.plot.is_empty() {
+        return Err(
+            Failure::input("--plot-state picks what --plot draws: give --plot too")
+                .at("--plot-state"),
+        );
+    }
     let plotted = match &args.plot_state {
         Some(name) => Some(
             info.state_index(name)
@@ -106,12 +113,14 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
 
 /// Why a start failed, in the model's terms where the equilibria are not isolated.
 pub fn start_failure(info: &ModelInfo, e: &StartError) -> String {
-    match e {
-        StartError::NotIsolated { null_space, .. }
-        | StartError::NoEquilibrium(NewtonFailure::SingularJacobian { null_space, .. }) => {
-            format!("{e}: {}", slosh_model::continuum::advice(info, null_space))
-        }
-        other => other.to_string(),
+    let null_space = match e {
+        StartError::NotIsolated { null_space, .. } => Some(null_space.as_slice()),
+        StartError::NoEquilibrium(failure) => failure.continuum(1e-6),
+        _ => None,
+    };
+    match null_space {
+        Some(null_space) => format!("{e}: {}", slosh_model::continuum::advice(info, null_space)),
+        None => e.to_string(),
     }
 }
 
@@ -161,40 +170,50 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         ))
     })?;
     let mut branches = vec![first];
+    let mut no_switch = None;
     if args.switch {
         let bp = branches[0]
             .special_points
             .iter()
             .find(|s| s.kind == SpecialKind::BP)
             .cloned();
-        let Some(bp) = bp else {
-            return Err(Failure::runtime(
-                "--switch: the branch has no branch point (BP) in the range",
-            ));
-        };
-        let switched = continuation
-            .switch_branch(
-                &bp,
-                &ContinuationOptions {
-                    initial_step: plan.options.initial_step.abs(),
-                    ..plan.options
-                },
-                &mut |_| {},
-            )
-            .map_err(|e| {
-                Failure::runtime(format!(
-                    "cannot switch branches at {}={}: {}",
-                    args.vary,
-                    bp.point.parameter,
-                    start_failure(info, &e)
-                ))
-            })?;
-        branches.push(switched);
+        match bp {
+            None => {
+                no_switch = Some(format!(
+                    "--switch: branch 1 has no branch point (BP) to switch at{}",
+                    match branches[0].termination {
+                        Termination::Bound(_) => " in the range",
+                        _ => " before it stopped",
+                    }
+                ));
+            }
+            Some(bp) => {
+                let switched = continuation
+                    .switch_branch(
+                        &bp,
+                        &ContinuationOptions {
+                            initial_step: plan.options.initial_step.abs(),
+                            ..plan.options
+                        },
+                        &mut |_| {},
+                    )
+                    .map_err(|e| {
+                        Failure::runtime(format!(
+                            "cannot switch branches at {}={}: {}",
+                            args.vary,
+                            bp.point.parameter,
+                            start_failure(info, &e)
+                        ))
+                    })?;
+                branches.push(switched);
+            }
+        }
     }
     let shortfalls: Vec<String> = branches
         .iter()
         .enumerate()
         .filter_map(|(k, b)| shortfall(&args.vary, k + 1, b, &plan.options))
+        .chain(no_switch)
         .collect();
     super::draw(io.files, &plan.figures, || {
         diagram(info, plan.index, plan.plotted, &branches)

@@ -104,11 +104,11 @@ fn text(args: &Args) -> Result<String, Failure> {
             for i in 0..ny {
                 let mut row = vec![
                     info.state_names[i].to_string(),
-                    format!("{}", y[i]),
-                    format!("{}", f[i]),
+                    output::number(y[i]),
+                    output::number(f[i]),
                 ];
-                row.extend(jy.row(i).iter().map(|x| format!("{x}")));
-                row.extend(jp.row(i).iter().map(|x| format!("{x}")));
+                row.extend(jy.row(i).iter().map(|x| output::number(*x)));
+                row.extend(jp.row(i).iter().map(|x| output::number(*x)));
                 table.push(row);
             }
             let mut text = output::csv(&table);
@@ -122,8 +122,8 @@ fn text(args: &Args) -> Result<String, Failure> {
                 for (i, c) in coordinates.iter().enumerate() {
                     rows.push(
                         std::iter::once(c.to_string())
-                            .chain(m.row(i).iter().map(|x| format!("{x}")))
-                            .chain([format!("{}", forcing[i])])
+                            .chain(m.row(i).iter().map(|x| output::number(*x)))
+                            .chain([output::number(forcing[i])])
                             .collect(),
                     );
                 }

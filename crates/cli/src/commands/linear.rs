@@ -184,13 +184,19 @@ fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<
     if names.is_empty() {
         return Ok((0..info.parameters.len()).collect());
     }
-    names
-        .iter()
-        .map(|n| {
-            info.parameter_index(n.trim())
-                .map_err(|e| Failure::input(e).at("--inputs"))
-        })
-        .collect()
+    let mut indices: Vec<usize> = Vec::new();
+    for n in names {
+        let index = info
+            .parameter_index(n.trim())
+            .map_err(|e| Failure::input(e).at("--inputs"))?;
+        if indices.contains(&index) {
+            return Err(
+                Failure::input(format!("--inputs: `{}` is given twice", n.trim())).at("--inputs"),
+            );
+        }
+        indices.push(index);
+    }
+    Ok(indices)
 }
 
 /// The parameter index of a transfer function's input and the state index of its output.
@@ -461,6 +467,9 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
     let info = model.info();
     let parameters = super::parameters(model, &args.point.parameters)?;
     let index = super::varied(info, &args.vary, [args.from, args.to])?;
+    args.point
+        .parameters
+        .refuse_varied(info, &[index], "--vary")?;
     if args.points < 2 || args.from >= args.to {
         return Err(Failure::input("give --from < --to and at least 2 --points").at("--points"));
     }

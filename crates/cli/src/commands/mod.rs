@@ -72,6 +72,27 @@ pub struct ParameterArgs {
 }
 
 impl ParameterArgs {
+    /// Refuses a `--set` of a parameter that the run itself varies (`option` names how):
+    /// its value would be silently overridden.
+    pub fn refuse_varied(
+        &self,
+        info: &slosh_model::ModelInfo,
+        varied: &[usize],
+        option: &str,
+    ) -> Result<(), Failure> {
+        for (index, _) in self.overrides(info)? {
+            if varied.contains(&index) {
+                let name = info.parameters[index].name;
+                return Err(Failure::input(format!(
+                    "--set {name}: `{name}` is varied by {option}, which would override it; \
+                     leave it out of --set"
+                ))
+                .at("--set"));
+            }
+        }
+        Ok(())
+    }
+
     /// The `--set` assignments alone, as (parameter index, value), each name checked.
     pub fn overrides(&self, info: &slosh_model::ModelInfo) -> Result<Vec<(usize, f64)>, Failure> {
         let set = |e: String| Failure::input(e).at("--set");
@@ -218,6 +239,12 @@ pub fn family(
                 "--family: {name}={} is outside its allowed range {}",
                 crate::output::number(x),
                 info.parameters[index].range()
+            )));
+        }
+        if values.contains(&x) {
+            return Err(fail(format!(
+                "--family {name}: {} is given twice",
+                crate::output::number(x)
             )));
         }
         values.push(x);

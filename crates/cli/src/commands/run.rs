@@ -48,6 +48,8 @@ pub struct Study {
     locations: Vec<(String, String)>,
     /// The files it writes: the path, its key and where that was written.
     outputs: Vec<(PathBuf, String, String)>,
+    /// The files it reads (`from_special`), inside the job's folder.
+    reads: Vec<PathBuf>,
 }
 
 impl Study {
@@ -116,10 +118,44 @@ fn refuse_overwriting(studies: &[Study], job: &Path) -> Result<(), Failure> {
 pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
-    for study in studies {
+    refuse_escapes(studies, dir)?;
+    for (k, study) in studies.iter().enumerate() {
+        // A study that reads what an earlier one writes is checked when it runs.
+        let written_before = studies[..k]
+            .iter()
+            .flat_map(|s| s.outputs.iter().map(|(path, _, _)| path))
+            .any(|path| study.reads.contains(path));
+        if written_before {
+            continue;
+        }
         // Staged only to check that they can be written; dropped, they are removed.
         let mut scratch = crate::files::Files::new();
         crate::check(&study.cli.command, &mut scratch).map_err(|f| study.locate(f))?;
+    }
+    Ok(())
+}
+
+/// A job's files must stay inside its folder also through symbolic links: the nearest
+/// existing folder of every output, resolved, must be in the folder resolved.
+fn refuse_escapes(studies: &[Study], dir: &Path) -> Result<(), Failure> {
+    let Ok(root) = dir.canonicalize() else {
+        return Ok(());
+    };
+    for study in studies {
+        for (target, key, at) in &study.outputs {
+            let resolved = target
+                .ancestors()
+                .find_map(|a| a.canonicalize().ok())
+                .unwrap_or_else(|| root.clone());
+            if !resolved.starts_with(&root) {
+                return Err(Failure::input(format!(
+                    "{at}: study `{}`: `{key}` leads out of the --out folder through a link \
+                     (to {}); a job writes only inside it",
+                    study.name,
+                    resolved.display()
+                )));
+            }
+        }
     }
     Ok(())
 }
@@ -366,7 +402,16 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             ));
         }
         let name = match find("name") {
-            Some((_, v)) => string(v, "name", &fail)?,
+            Some((key, v)) => {
+                let name = string(v, "name", &fail)?;
+                if name.chars().any(char::is_control) {
+                    return Err(fail(
+                        key.span(),
+                        "`name` must not hold control characters (it is printed)".into(),
+                    ));
+                }
+                name
+            }
             None => format!("{command_name}-{}", k + 1),
         };
         let mut locations: Vec<(String, String)> = Vec::new();
@@ -393,6 +438,7 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
         }
         let mut options: Vec<(String, std::ops::Range<usize>)> = Vec::new();
         let mut outputs = Vec::new();
+        let mut reads = Vec::new();
         for (key, value) in table {
             let key_name = key.get_ref().as_ref();
             if OWN_KEYS.contains(&key_name) {
@@ -416,6 +462,7 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                 continue;
             }
             let is_path = matches!(key_name, "out" | "plot");
+            let is_input = key_name == "from_special";
             for item in option_values(value, key_name, &fail)? {
                 match item {
                     OptionValue::Flag(true) => argv.push(flag.clone()),
@@ -439,6 +486,11 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                             written.push((target.clone(), name.clone(), at(key.span())));
                             outputs.push((target.clone(), key_name.to_string(), at(key.span())));
                             argv.push(target.display().to_string());
+                        } else if is_input {
+                            // Read from the job's folder, where an earlier study writes it.
+                            let source = dir.join(&t);
+                            reads.push(source.clone());
+                            argv.push(source.display().to_string());
                         } else {
                             argv.push(t);
                         }
@@ -477,6 +529,7 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             cli,
             locations,
             outputs,
+            reads,
         });
     }
     Ok(studies)

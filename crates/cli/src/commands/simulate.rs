@@ -101,6 +101,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         .map(|text| super::family(info, text, &[]))
         .transpose()?;
     if let Some(f) = &family {
+        args.parameters
+            .refuse_varied(info, &[f.index], "--family")?;
         for &v in &f.values {
             let mut p = parameters.clone();
             p[f.index] = v;
@@ -123,6 +125,12 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         "outputs",
         option,
     )?;
+    if args.plot_state.is_some() && args.plot.plot.is_empty() {
+        return Err(
+            Failure::input("--plot-state picks what --plot draws: give --plot too")
+                .at("--plot-state"),
+        );
+    }
     let plotted = match &args.plot_state {
         Some(list) => Some(
             list.split(',')

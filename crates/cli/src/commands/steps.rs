@@ -8,7 +8,8 @@ use crate::Failure;
 #[derive(clap::Args)]
 pub struct Steps {
     /// First step in arclength (default: a fifth of the largest step). A length, so positive:
-    /// the direction is the one from --from to --to.
+    /// the direction is the run's (from --from to --to for `continue`, --direction for
+    /// `boundary`).
     #[arg(long, allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Largest step in arclength (default: 1/50 of the parameter's range for `continue`,
@@ -50,7 +51,7 @@ impl Steps {
             } else {
                 Err(Failure::input(format!(
                     "{option} {}: a step is a length in arclength, a positive finite number (the \
-                     direction is set by the range)",
+                     direction is set by the run)",
                     crate::output::number(x)
                 ))
                 .at(option))

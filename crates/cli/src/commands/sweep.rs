@@ -224,7 +224,7 @@ impl Provenance {
     }
 }
 
-/// FNV-1a over the data rows: a hand edit, a lost row or a truncated file changes it.
+/// FNV-1a over the header and the data rows: a hand edit, a lost row or a cut file changes it.
 fn checksum(hash: u64, line: &str) -> u64 {
     line.bytes()
         .chain(std::iter::once(b'\n'))
@@ -281,6 +281,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         .iter()
         .map(|g| parse_axis(info, g))
         .collect::<Result<_, _>>()?;
+    let varied: Vec<usize> = axes.iter().map(|a| a.parameter).collect();
+    args.parameters.refuse_varied(info, &varied, "--grid")?;
     for (k, a) in axes.iter().enumerate() {
         if axes[..k].iter().any(|b| b.parameter == a.parameter) {
             return Err(Failure::input(format!(
@@ -397,7 +399,12 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             )?;
         }
     }
-    let mut hash = CHECKSUM_START;
+    // The provenance counts: a header edited in every slice alike is found too.
+    let mut hash = provenance
+        .header()
+        .lines()
+        .chain(std::iter::once(columns.join(",").as_str()))
+        .fold(CHECKSUM_START, checksum);
     let mut rows = 0usize;
     let format = args.format;
     slosh_model::sweep::sweep_in_chunks(
@@ -611,7 +618,9 @@ fn read_slice(
     }
     let size = grid_size(&axes);
     let range = shard_range(size, provenance.shard.0, provenance.shard.1);
-    let mut hash = CHECKSUM_START;
+    let mut hash = lines[..=header_end]
+        .iter()
+        .fold(CHECKSUM_START, |h, l| checksum(h, l));
     for (expected_index, (k, row)) in
         (range.start..).zip(lines.iter().enumerate().take(end).skip(first))
     {
@@ -739,7 +748,7 @@ pub fn plan_merge(args: &MergeArgs, files: &mut Files) -> Result<MergePlan, Fail
                 .collect::<Vec<_>>()
                 .join(", ");
                 return Err(Failure::input(format!(
-                    "{}: a slice of another sweep (its {what} differ from {}'s)",
+                    "{}: a slice of another sweep (its {what}: not the same as in {})",
                     path.display(),
                     args.files[0].display()
                 )));
@@ -802,7 +811,11 @@ pub fn merge(args: &MergeArgs, io: &mut Io) -> Result<(), Failure> {
     };
     let mut destination = io.destination(plan.out);
     destination.text(&format!("{}{}\n", whole.header(), first.columns))?;
-    let mut hash = CHECKSUM_START;
+    let mut hash = whole
+        .header()
+        .lines()
+        .chain(std::iter::once(first.columns.as_str()))
+        .fold(CHECKSUM_START, checksum);
     let mut rows = 0;
     let mut cells = Vec::new();
     let keep_cells = !plan.figures.is_empty();

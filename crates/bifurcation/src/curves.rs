@@ -301,19 +301,38 @@ fn pair_sum_test(eigenvalues: &[C64]) -> (f64, bool) {
     (product.re, nearest.1)
 }
 
+/// The positions of the `count` eigenvalues nearest to `target` (and, for a complex target,
+/// its conjugate).
+fn nearest(eigenvalues: &[C64], target: C64, count: usize) -> Vec<usize> {
+    let mut taken: Vec<usize> = Vec::with_capacity(count);
+    for k in 0..count {
+        let aim = if k % 2 == 0 { target } else { target.conj() };
+        if let Some(i) = (0..eigenvalues.len())
+            .filter(|i| !taken.contains(i))
+            .min_by(|&i, &j| {
+                (eigenvalues[i] - aim)
+                    .norm()
+                    .total_cmp(&(eigenvalues[j] - aim).norm())
+            })
+        {
+            taken.push(i);
+        }
+    }
+    taken
+}
+
 /// The eigenvalues without the `count` nearest to `target` (and, for a complex target, its
 /// conjugate).
 fn without_nearest(eigenvalues: &[C64], target: C64, count: usize) -> Vec<C64> {
-    let mut rest = eigenvalues.to_vec();
-    for k in 0..count {
-        let aim = if k % 2 == 0 { target } else { target.conj() };
-        if let Some(i) = (0..rest.len())
-            .min_by(|&i, &j| (rest[i] - aim).norm().total_cmp(&(rest[j] - aim).norm()))
-        {
-            rest.swap_remove(i);
-        }
-    }
-    rest
+    without(eigenvalues, &nearest(eigenvalues, target, count))
+}
+
+/// `values` without those at the positions `taken`.
+fn without<T: Copy>(values: &[T], taken: &[usize]) -> Vec<T> {
+    (0..values.len())
+        .filter(|i| !taken.contains(i))
+        .map(|i| values[i])
+        .collect()
 }
 
 impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
@@ -528,7 +547,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let tangent = Self::tangent(&eval.jacobian, previous, factored)
             .ok_or("no tangent (singular Jacobian of the defining system)")?;
         let spectrum = eigen::eigenvalues(&eval.jx).map_err(|e| e.to_string())?;
-        let classification = self.classify(&z, spectrum.clone());
+        let classification = self.classify(&z, &spectrum);
         let eigenvalues = spectrum.eigenvalues;
         let tests = if detect {
             self.tests(&z, &eval, &eigenvalues)
@@ -578,13 +597,17 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     /// branch point, the pair ±iω of a Hopf point) are on the axis by the curve's definition,
     /// whatever rounding and Newton's tolerance leave of them; the others are classified as
     /// at any equilibrium.
-    fn classify(&self, z: &DVector<f64>, mut spectrum: crate::eigen::Spectrum) -> Classification {
+    fn classify(&self, z: &DVector<f64>, spectrum: &crate::eigen::Spectrum) -> Classification {
         let (target, count) = match self.kind {
             CurveKind::Hopf => (C64::new(0.0, self.frequency(z)), 2),
             _ => (C64::new(0.0, 0.0), 1),
         };
-        spectrum.eigenvalues = without_nearest(&spectrum.eigenvalues, target, count);
-        let mut c = spectrum.classify();
+        let taken = nearest(&spectrum.eigenvalues, target, count);
+        let rest = crate::eigen::Spectrum {
+            eigenvalues: without(&spectrum.eigenvalues, &taken),
+            scales: without(&spectrum.scales, &taken),
+        };
+        let mut c = rest.classify();
         c.neutral += count;
         if c.stability == Stability::Stable {
             c.stability = Stability::Neutral;
@@ -795,6 +818,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 return Err(StartError::SymmetryBroken {
                     parameter: names[self.indices[j]].clone(),
                     value: z[n + j],
+                    start: [z[n], z[n + 1]],
                 });
             }
         }

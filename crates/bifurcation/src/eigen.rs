@@ -4,11 +4,10 @@
 //! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
 //! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
 //! class). Here nalgebra's Schur form is tried with a capped number of iterations, on the
-//! matrix and then, where that fails, on the matrix balanced (a diagonal similarity, which
-//! keeps the eigenvalues), and faer's
-//! eigenvalue solver (itself capped) takes over where nalgebra gives up. Only a failure of
-//! both is an error; every answer is checked against the trace. Every decomposition the crate
-//! uses goes through here.
+//! matrix and then, where that fails, on the matrix balanced (a diagonal similarity, which keeps the
+//! eigenvalues), and faer's eigenvalue solver (itself capped) takes over where nalgebra gives
+//! up. Only a failure of both is an error; every answer is checked against the trace. Every
+//! decomposition the crate uses goes through here.
 
 use nalgebra::{Complex, ComplexField, DMatrix, Dyn, SVD};
 use std::fmt;
@@ -30,17 +29,18 @@ impl std::error::Error for EigenError {}
 pub struct Spectrum {
     /// In no particular order; complex ones come in conjugate pairs.
     pub eigenvalues: Vec<Complex<f64>>,
-    /// The Frobenius norm of the matrix balanced (see `Sizes::balanced_norm`): the
-    /// eigenvalues are exact for a matrix within about ε times this of the given one.
-    pub scale: f64,
+    /// For each eigenvalue, the size its rounding error goes with: it is within about ε
+    /// times this of the exact one. The Frobenius norm of the matrix balanced (see
+    /// `Sizes::balanced_norm`), or, for an eigenvalue within the neutral band of that,
+    /// the smaller scale its own sensitivity gives ([`crate::sensitivity`]).
+    pub scales: Vec<f64>,
 }
 
 /// Schur sweeps allowed to nalgebra per row before faer takes over (it needs 2–4 per
 /// eigenvalue when it converges at all).
 const SWEEPS_PER_ROW: usize = 30;
 
-/// The eigenvalues of `a`, balanced first; an error only if both solvers fail or an entry is
-/// not finite.
+/// The eigenvalues of `a`; an error only if both solvers fail or an entry is not finite.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     let n = a.nrows();
     if n != a.ncols() {
@@ -49,32 +49,57 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             a.ncols()
         )));
     }
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(EigenError(
-            "the matrix has entries that are NaN or infinite".into(),
-        ));
-    }
-    if n == 0 {
-        // nalgebra's Schur form of an empty matrix overflows a subtraction.
-        return Ok(Spectrum {
-            eigenvalues: Vec::new(),
-            scale: 0.0,
-        });
+    let non_finite = || EigenError("the matrix has entries that are NaN or infinite".into());
+    let sizes = Sizes::of(a);
+    if sizes.frobenius.is_nan() {
+        return Err(non_finite());
     }
     // Far from 1, scaled by a power of two to entries at most 1 (exact): nalgebra's Schur form
     // loses the eigenvalues of a matrix with entries near 1e-300 (its 2×2 blocks underflow),
-    // and its balancing never ends on entries near 1e300 (the squared norms overflow).
-    let largest = a.amax();
-    let unit = if largest > 0.0 && !(1e-100..=1e100).contains(&largest) {
-        2f64.powi((largest.log2().ceil() as i32).clamp(-1074, 1023))
+    // its balancing never ends on entries near 1e300 (the squared norms overflow), and the
+    // products of squared norms in `Sizes` must stay finite.
+    // (A Frobenius norm of 0 may be squares that underflowed.)
+    let (sizes, unit) = if (1e-50..=1e50).contains(&sizes.frobenius) {
+        (sizes, 1.0)
     } else {
-        1.0
+        let largest = a.amax();
+        if !largest.is_finite() {
+            return Err(non_finite());
+        }
+        if largest == 0.0 {
+            (sizes, 1.0)
+        } else {
+            let unit = 2f64.powi((largest.log2().ceil() as i32).clamp(-1074, 1023));
+            (Sizes::of(&(a / unit)), unit)
+        }
     };
-    let scaled = || if unit == 1.0 { a.clone() } else { a / unit };
+    // nalgebra's Schur form of an empty matrix overflows a subtraction.
+    let values = if n == 0 {
+        Vec::new()
+    } else {
+        solve(a, unit, sizes.balanced_norm, sizes.graded)?
+    };
+    Ok(Spectrum::of(
+        a,
+        values,
+        sizes.balanced_norm * unit,
+        sizes.graded,
+    ))
+}
+
+/// The eigenvalues of the nonempty matrix `m`, of balanced norm `size` once divided by
+/// `unit`: nalgebra's Schur form with a capped number of iterations, on the matrix and then
+/// balanced, faer's where it fails (and first, on a `graded` matrix), each answer checked
+/// against the trace.
+fn solve(
+    m: &DMatrix<f64>,
+    unit: f64,
+    size: f64,
+    graded: bool,
+) -> Result<Vec<Complex<f64>>, EigenError> {
+    let n = m.nrows();
+    let scaled = || if unit == 1.0 { m.clone() } else { m / unit };
     let first = scaled();
-    let sizes = Sizes::of(&first);
-    let size = sizes.balanced_norm();
-    let scale = size * unit;
     let trace = first.trace();
     // The sum of the eigenvalues is the trace: a cheap check of either solver's answer.
     let consistent = |values: &[Complex<f64>]| {
@@ -85,110 +110,141 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     };
     let schur = |m: DMatrix<f64>| {
         nalgebra::linalg::Schur::try_new(m, f64::EPSILON, SWEEPS_PER_ROW * n)
-            .map(|schur| {
-                schur
-                    .complex_eigenvalues()
-                    .iter()
-                    .copied()
-                    .collect::<Vec<_>>()
-            })
+            .map(|schur| Vec::from(schur.complex_eigenvalues().data))
             .filter(|values| consistent(values))
+    };
+    let unscaled = |values: Vec<Complex<f64>>| {
+        if unit == 1.0 {
+            values
+        } else {
+            values.into_iter().map(|z| z * unit).collect()
+        }
     };
     // A graded matrix (a mode 1e10 faster than the others, say) first to faer: nalgebra's
     // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08).
-    if sizes.graded()
+    if graded
         && let Ok(values) = faer_eigenvalues(&first)
         && consistent(&values)
     {
-        let eigenvalues = values.into_iter().map(|z| z * unit).collect();
-        return Ok(Spectrum { eigenvalues, scale });
+        return Ok(unscaled(values));
     }
     // The matrix as given first: balancing, which helps the iteration converge, costs
     // accuracy on the well-scaled matrices of mechanical models (the characteristic
     // polynomials built from the eigenvalues lose a digit), and time.
-    let values = match schur(first) {
-        Some(values) => values,
-        None => {
-            let mut balanced = scaled();
-            if n > 1 {
-                nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-                if balanced.iter().any(|x| !x.is_finite()) {
-                    balanced = scaled();
-                }
-            }
-            match schur(balanced.clone()) {
-                Some(values) => values,
-                None => {
-                    let values = faer_eigenvalues(&balanced)?;
-                    if !consistent(&values) {
-                        return Err(EigenError(format!(
-                            "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
-                        )));
-                    }
-                    values
-                }
-            }
+    if let Some(values) = schur(first) {
+        return Ok(unscaled(values));
+    }
+    let mut balanced = scaled();
+    if n > 1 {
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+        if balanced.iter().any(|x| !x.is_finite()) {
+            balanced = scaled();
         }
-    };
-    let eigenvalues = if unit == 1.0 {
-        values
-    } else {
-        values.into_iter().map(|z| z * unit).collect()
-    };
-    Ok(Spectrum { eigenvalues, scale })
+    }
+    if let Some(values) = schur(balanced.clone()) {
+        return Ok(unscaled(values));
+    }
+    let values = faer_eigenvalues(&balanced)?;
+    if !consistent(&values) {
+        return Err(EigenError(format!(
+            "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
+        )));
+    }
+    Ok(unscaled(values))
 }
 
-/// The scales of a matrix's rows and columns: each diagonal entry, and the norms of each row
-/// and its column without it.
+impl Spectrum {
+    /// The spectrum of `a` from its eigenvalues `values`, with `norm` its balanced norm. If
+    /// `a` is graded, every eigenvalue the neutral band of that norm would put on the
+    /// imaginary axis gets the scale of its own sensitivity, where that is smaller (on a
+    /// well-scaled matrix, the two are alike).
+    fn of(a: &DMatrix<f64>, eigenvalues: Vec<Complex<f64>>, norm: f64, graded: bool) -> Spectrum {
+        let scales = if graded {
+            eigenvalues
+                .iter()
+                .map(|&lambda| {
+                    // Off the axis however it rounds, or on it whatever its scale.
+                    if lambda.re.abs() > crate::stability::band(lambda, norm) || lambda.re == 0.0 {
+                        return norm;
+                    }
+                    crate::sensitivity::eigenvalue_scale(a, lambda).map_or(norm, |s| s.min(norm))
+                })
+                .collect()
+        } else {
+            vec![norm; eigenvalues.len()]
+        };
+        Spectrum {
+            eigenvalues,
+            scales,
+        }
+    }
+}
+
+/// The two sizes of a matrix that the solvers' errors go with, from the scales of its rows
+/// and columns (each diagonal entry, and the norms of each row and its column without it).
 struct Sizes {
-    diagonal: Vec<f64>,
-    rows: Vec<f64>,
-    columns: Vec<f64>,
+    /// The Frobenius norm the matrix would have balanced (each row and its column scaled to
+    /// the same size, as a diagonal similarity does): √Σᵢ (aᵢᵢ² + 2‖rowᵢ‖‖colᵢ‖). This is the
+    /// size rounding errors of the eigenvalues go with: [[0, 1], [−1e14, 0]] has norm 1e14
+    /// but eigenvalues ±1e7i, computed to about 1e-16 of 1e7.
+    balanced_norm: f64,
+    /// Whether the scales of the rows and columns (with the diagonal) span more than 1e6: the
+    /// small eigenvalues of such a graded matrix are then at the mercy of how the solver
+    /// deflates the large ones (nalgebra's are off by 1e-8 at a span of 3e8), and the norm
+    /// overstates their rounding error. The models' matrices span less than 1e3 at the
+    /// parameters of the paper.
+    graded: bool,
+    /// The Frobenius norm: NaN if an entry is, infinite if one is or the squares overflow.
+    frobenius: f64,
 }
 
 impl Sizes {
     fn of(a: &DMatrix<f64>) -> Sizes {
         let n = a.nrows();
-        let off = |values: &mut dyn Iterator<Item = (usize, f64)>, i: usize| {
-            values
-                .filter(|&(j, _)| j != i)
-                .map(|(_, x)| x * x)
-                .sum::<f64>()
-                .sqrt()
+        // The squared norms of the rows and columns without their diagonal entries, in one
+        // pass over the (column-major) entries without a branch; on the stack for the small
+        // matrices of most models, since this runs at every point of a continuation.
+        let mut stack = [0.0; 32];
+        let mut heap = Vec::new();
+        let squares: &mut [f64] = if 2 * n <= stack.len() {
+            &mut stack[..2 * n]
+        } else {
+            heap.resize(2 * n, 0.0);
+            &mut heap
         };
-        Sizes {
-            diagonal: (0..n).map(|i| a[(i, i)]).collect(),
-            rows: (0..n)
-                .map(|i| off(&mut a.row(i).iter().copied().enumerate(), i))
-                .collect(),
-            columns: (0..n)
-                .map(|i| off(&mut a.column(i).iter().copied().enumerate(), i))
-                .collect(),
+        let (rows, columns) = squares.split_at_mut(n);
+        let data = a.as_slice();
+        for j in 0..n {
+            let column = &data[j * n..(j + 1) * n];
+            let mut sum = 0.0;
+            for (i, &x) in column.iter().enumerate().take(j) {
+                rows[i] += x * x;
+                sum += x * x;
+            }
+            for (i, &x) in column.iter().enumerate().skip(j + 1) {
+                rows[i] += x * x;
+                sum += x * x;
+            }
+            columns[j] = sum;
         }
-    }
-
-    /// The Frobenius norm the matrix would have balanced (each row and its column scaled to
-    /// the same size, as a diagonal similarity does): √Σᵢ (aᵢᵢ² + 2‖rowᵢ‖‖colᵢ‖). This is the
-    /// size rounding errors of the eigenvalues go with: [[0, 1], [−1e14, 0]] has norm 1e14
-    /// but eigenvalues ±1e7i, computed to about 1e-16 of 1e7.
-    fn balanced_norm(&self) -> f64 {
-        (0..self.diagonal.len())
-            .map(|i| self.diagonal[i].powi(2) + 2.0 * self.rows[i] * self.columns[i])
-            .sum::<f64>()
-            .sqrt()
-    }
-
-    /// Whether the scales of the rows and columns (with the diagonal) span more than 1e12: the
-    /// small eigenvalues of such a graded matrix are then at the mercy of how the solver
-    /// deflates the large ones.
-    fn graded(&self) -> bool {
-        let sizes: Vec<f64> = (0..self.diagonal.len())
-            .map(|i| self.diagonal[i].abs() + (self.rows[i] * self.columns[i]).sqrt())
-            .filter(|&p| p > 0.0)
-            .collect();
-        let largest = sizes.iter().copied().fold(0.0, f64::max);
-        let smallest = sizes.iter().copied().fold(f64::INFINITY, f64::min);
-        largest > 1e12 * smallest
+        // The scale of row i is max(|aᵢᵢ|, √(‖rowᵢ‖‖colᵢ‖)), compared by its fourth power.
+        let (mut norm, mut total, mut most, mut least) = (0.0, 0.0, 0.0f64, f64::INFINITY);
+        for i in 0..n {
+            let square = a[(i, i)] * a[(i, i)];
+            let product = rows[i] * columns[i];
+            norm += square + 2.0 * product.sqrt();
+            total += square + rows[i];
+            let fourth = (square * square).max(product);
+            if fourth > 0.0 {
+                most = most.max(fourth);
+                least = least.min(fourth);
+            }
+        }
+        Sizes {
+            balanced_norm: norm.sqrt(),
+            graded: most > 1e24 * least,
+            frobenius: total.sqrt(),
+        }
     }
 }
 
@@ -309,7 +365,7 @@ mod tests {
             assert!((values[0] - Complex::new(0.0, -2.0 * unit)).norm() <= 1e-12 * unit);
             assert!((values[1] - Complex::new(-unit, 0.0)).norm() <= 1e-12 * unit);
             assert!((values[2] - Complex::new(0.0, 2.0 * unit)).norm() <= 1e-12 * unit);
-            assert!(spectrum.scale.is_finite() && spectrum.scale > 0.0);
+            assert!(spectrum.scales.iter().all(|s| s.is_finite() && *s > 0.0));
         }
     }
 

@@ -204,8 +204,13 @@ pub enum StartError {
         states: Vec<String>,
     },
     /// A branch-point curve was asked for in a parameter that breaks the symmetry behind the
-    /// branch point: there, the point is a fold of that parameter.
-    SymmetryBroken { parameter: String, value: f64 },
+    /// branch point: there, the point is a fold of that parameter. `start` holds the two
+    /// parameters' values at the converged start, which may be far from the given one.
+    SymmetryBroken {
+        parameter: String,
+        value: f64,
+        start: [f64; 2],
+    },
 }
 
 impl fmt::Display for StartError {
@@ -226,7 +231,9 @@ impl fmt::Display for StartError {
                  point from {from} to {to}, so branch points cannot be detected; {}",
                 crate::continuum::continuum(null_space, states)
             ),
-            StartError::SymmetryBroken { parameter, value } => write!(
+            StartError::SymmetryBroken {
+                parameter, value, ..
+            } => write!(
                 f,
                 "`{parameter}` breaks the symmetry that makes this a branch point (at \
                  {parameter} = {value}, ∂f/∂{parameter} is not orthogonal to the left null \
@@ -259,8 +266,8 @@ struct Solved {
     jx: DMatrix<f64>,
     eigenvalues: Vec<Complex<f64>>,
     classification: Classification,
-    /// The balanced norm of f_x, the scale of its eigenvalues' rounding ([`Spectrum::scale`]).
-    scale: f64,
+    /// The scale of each eigenvalue's rounding ([`Spectrum::scales`]).
+    scales: Vec<f64>,
     /// LP: the parameter component of the tangent; BP: det of the bordered Jacobian;
     /// HB: Π_{i<j} (λᵢ + λⱼ).
     tests: [f64; 3],
@@ -334,8 +341,10 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             .ok_or("the tangent is undefined (singular bordered Jacobian)")?;
         let spectrum: Spectrum = eigen::eigenvalues(&jx).map_err(|e| e.to_string())?;
         let classification = spectrum.classify();
-        let scale = spectrum.scale;
-        let eigenvalues = spectrum.eigenvalues;
+        let Spectrum {
+            eigenvalues,
+            scales,
+        } = spectrum;
         let mut hopf = Complex::new(1.0, 0.0);
         for i in 0..eigenvalues.len() {
             for j in i + 1..eigenvalues.len() {
@@ -349,7 +358,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             jx,
             eigenvalues,
             classification,
-            scale,
+            scales,
         })
     }
 
@@ -901,11 +910,13 @@ fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
 /// the axis together: the eigenvalues that become unstable are complex, and before there were
 /// at least two pairs on the axis, the nearest two of them close to each other.
 fn is_krein_collision(before: &Solved, after: &Solved) -> bool {
-    let on_axis = |s: &Solved, z: &Complex<f64>| z.re.abs() <= crate::stability::band(*z, s.scale);
+    let on_axis = |z: &Complex<f64>, scale: &f64| z.re.abs() <= crate::stability::band(*z, *scale);
     let leaving: Vec<&Complex<f64>> = after
         .eigenvalues
         .iter()
-        .filter(|z| z.re > 0.0 && !on_axis(after, z))
+        .zip(&after.scales)
+        .filter(|(z, scale)| z.re > 0.0 && !on_axis(z, scale))
+        .map(|(z, _)| z)
         .collect();
     if leaving.is_empty() || leaving.iter().any(|z| z.im.abs() <= 1e-8 * z.norm()) {
         return false;
@@ -914,8 +925,9 @@ fn is_krein_collision(before: &Solved, after: &Solved) -> bool {
     let mut pairs: Vec<f64> = before
         .eigenvalues
         .iter()
-        .filter(|z| z.im > 0.0 && (on_axis(before, z) || z.re.abs() <= 1e-7 * z.norm()))
-        .map(|z| z.im)
+        .zip(&before.scales)
+        .filter(|(z, scale)| z.im > 0.0 && (on_axis(z, scale) || z.re.abs() <= 1e-7 * z.norm()))
+        .map(|(z, _)| z.im)
         .collect();
     pairs.sort_by(f64::total_cmp);
     let frequency = leaving[0].im.abs();
@@ -949,21 +961,22 @@ fn crosses_axis(a: &Solved, b: &Solved, located: &Solved, at_b: bool) -> bool {
     let Some(omega) = hopf_frequency(&located.eigenvalues) else {
         return false;
     };
-    let real_part_near = |s: &Solved| {
+    // The real part of the pair nearest ω, and whether it is off the axis.
+    let pair_near = |s: &Solved| {
         s.eigenvalues
             .iter()
-            .filter(|z| z.im > 0.0)
-            .min_by(|x, y| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
-            .map_or(0.0, |z| z.re)
+            .zip(&s.scales)
+            .filter(|(z, _)| z.im > 0.0)
+            .min_by(|(x, _), (y, _)| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
+            .map_or((0.0, false), |(z, scale)| {
+                (z.re, z.re.abs() > crate::stability::band(*z, *scale))
+            })
     };
-    let (ra, rb) = (real_part_near(a), real_part_near(b));
-    let off = |r: f64, s: &Solved| {
-        r.abs() > crate::stability::band(nalgebra::Complex::new(r, omega), s.scale)
-    };
+    let ((ra, a_off), (rb, b_off)) = (pair_near(a), pair_near(b));
     if at_b {
-        off(ra, a)
+        a_off
     } else {
-        off(ra, a) && off(rb, b) && ra * rb < 0.0
+        a_off && b_off && ra * rb < 0.0
     }
 }
 

@@ -14,6 +14,7 @@ pub mod field;
 pub mod newton;
 pub mod normal_forms;
 pub mod roots;
+mod sensitivity;
 pub mod stability;
 mod step;
 

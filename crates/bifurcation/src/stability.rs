@@ -1,11 +1,14 @@
 //! Stable, neutral or unstable: one rule, from the eigenvalues, for every result.
 //!
 //! An eigenvalue λ is on the imaginary axis when |Re λ| ≤ [`RELATIVE_TOLERANCE`] |λ| +
-//! [`ABSOLUTE_TOLERANCE`] ‖A‖ (‖A‖ the Frobenius norm the matrix has balanced): within a small angle of the axis (a pair ±iω at a Hopf point,
-//! the modes of an undamped system, resolved however fast they oscillate), or zero to the
-//! rounding of the matrix (a fold or branch point). Rounding alone could move such an
-//! eigenvalue to either side, so it decides nothing: a point with one and none in the
-//! right half-plane is *neutral*, never reported as stable.
+//! [`ABSOLUTE_TOLERANCE`] s, where s is the size its rounding error goes with
+//! ([`Spectrum::scales`]: the Frobenius norm the matrix has balanced, or the eigenvalue's own
+//! sensitivity where that is smaller, as for the slow modes of a graded matrix): within a
+//! small angle of the axis (a pair ±iω at a Hopf point, the modes of an undamped system,
+//! resolved however fast they oscillate), or zero to the rounding of the matrix (a fold or
+//! branch point). Rounding alone could move such an eigenvalue to either side, so it decides
+//! nothing: a point with one and none in the right half-plane is *neutral*, never reported as
+//! stable.
 
 use crate::eigen::Spectrum;
 use serde::Serialize;
@@ -16,9 +19,10 @@ use std::fmt;
 /// Hopf curves, zero only to the tolerance of Newton's method.
 pub const RELATIVE_TOLERANCE: f64 = 1e-11;
 
-/// The size, relative to the Frobenius norm of the matrix balanced ([`Spectrum::scale`]),
-/// below which an eigenvalue counts as zero: rounding moves the eigenvalues of a matrix by about 1e-16 of its norm, and the
-/// critical eigenvalue of a located fold or branch point is zero to about 1e-14 of it.
+/// The size, relative to the scale of its rounding error ([`Spectrum::scales`]), below which
+/// an eigenvalue counts as zero: rounding moves an eigenvalue by about 1e-16 of that scale,
+/// and the critical eigenvalue of a located fold or branch point is zero to about 1e-14 of
+/// it.
 pub const ABSOLUTE_TOLERANCE: f64 = 1e-13;
 
 /// The linear stability of an equilibrium.
@@ -44,34 +48,46 @@ impl fmt::Display for Stability {
 }
 
 /// How many eigenvalues lie right of the axis and on it, and what that makes the point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Classification {
     pub unstable: usize,
     pub neutral: usize,
     pub stability: Stability,
+    /// The widest neutral band among the eigenvalues counted on the axis (0 if none): how far
+    /// from the axis rounding leaves them undecided. Large where the matrix is too badly
+    /// graded for its slow eigenvalues to be resolved.
+    pub resolution: f64,
 }
 
-/// The largest |Re λ| that counts as zero for an eigenvalue λ of a matrix of balanced
-/// Frobenius norm `scale` ([`Spectrum::scale`]).
+/// The largest |Re λ| that counts as zero for an eigenvalue λ whose rounding error goes with
+/// `scale` ([`Spectrum::scales`]).
 pub fn band(lambda: nalgebra::Complex<f64>, scale: f64) -> f64 {
-    RELATIVE_TOLERANCE * lambda.norm() + ABSOLUTE_TOLERANCE * scale
+    RELATIVE_TOLERANCE * modulus(lambda) + ABSOLUTE_TOLERANCE * scale
+}
+
+/// |λ| to a few ulps, without overflow, and without `hypot`'s cost (it is the bulk of a
+/// classification otherwise).
+fn modulus(lambda: nalgebra::Complex<f64>) -> f64 {
+    let (a, b) = (lambda.re.abs(), lambda.im.abs());
+    let (big, small) = if a >= b { (a, b) } else { (b, a) };
+    if big == 0.0 || !big.is_finite() {
+        return big;
+    }
+    let ratio = small / big;
+    big * (1.0 + ratio * ratio).sqrt()
 }
 
 impl Spectrum {
-    /// The largest |Re λ| that counts as zero for the eigenvalue λ of this matrix.
-    pub fn neutral_band(&self, lambda: nalgebra::Complex<f64>) -> f64 {
-        band(lambda, self.scale)
-    }
-
     /// The stability that the eigenvalues give.
     pub fn classify(&self) -> Classification {
-        let (mut unstable, mut neutral) = (0, 0);
-        for &lambda in &self.eigenvalues {
-            let band = self.neutral_band(lambda);
+        let (mut unstable, mut neutral, mut resolution) = (0, 0, 0.0f64);
+        for (&lambda, &scale) in self.eigenvalues.iter().zip(&self.scales) {
+            let band = band(lambda, scale);
             if lambda.re > band {
                 unstable += 1;
             } else if lambda.re.abs() <= band {
                 neutral += 1;
+                resolution = resolution.max(band);
             }
         }
         let stability = if unstable > 0 {
@@ -85,6 +101,7 @@ impl Spectrum {
             unstable,
             neutral,
             stability,
+            resolution,
         }
     }
 }
@@ -100,7 +117,21 @@ mod tests {
                 .iter()
                 .map(|&(re, im)| Complex::new(re, im))
                 .collect(),
-            scale: 1.0,
+            scales: vec![1.0; values.len()],
+        }
+    }
+
+    #[test]
+    fn the_modulus_is_hypot() {
+        for (re, im) in [
+            (3.0, 4.0),
+            (-1e300, 1e300),
+            (1e-300, -2e-300),
+            (0.0, 0.0),
+            (5.0, 0.0),
+        ] {
+            let z = Complex::new(re, im);
+            assert!((modulus(z) - z.norm()).abs() <= 4.0 * f64::EPSILON * z.norm());
         }
     }
 

@@ -337,8 +337,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
                 .collect()
         }
     };
-    let diagonal =
-        ((bounds[0].1 - bounds[0].0).powi(2) + (bounds[1].1 - bounds[1].0).powi(2)).sqrt();
+    let diagonal = (bounds[0].1 - bounds[0].0).hypot(bounds[1].1 - bounds[1].0);
     let steps = args.steps.resolve(diagonal / 100.0, info.ny())?;
     let guess = super::state(info, "--guess", &args.guess)?;
     Ok(Plan {
@@ -502,7 +501,42 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                 bounds: plan.bounds,
                 ..Default::default()
             };
+            // The start must be the singular point it was said to be: Newton (with the
+            // first parameter free) must not have gone far to find one, nor out of the box.
+            let verify = |start: [f64; 2]| -> Result<(), Failure> {
+                let moved = (0..2).any(|j| {
+                    let given = p[indices[j]];
+                    (start[j] - given).abs() > 1e-6 * (1.0 + given.abs())
+                });
+                let outside =
+                    (0..2).any(|j| start[j] < plan.bounds[j].0 || start[j] > plan.bounds[j].1);
+                if !(moved || outside) {
+                    return Ok(());
+                }
+                Err(Failure::input(format!(
+                    "the start{label} is not a {} at {} = {}, {} = {}: the nearest Newton \
+                     finds is at ({}, {}){}",
+                    kind.label(),
+                    names[0],
+                    p[indices[0]],
+                    names[1],
+                    p[indices[1]],
+                    start[0],
+                    start[1],
+                    if outside { ", outside the box" } else { "" }
+                ))
+                .at(if plan.given.is_some() {
+                    "--from-special"
+                } else {
+                    "--vary"
+                }))
+            };
             let c = curve.run(&state, &options).map_err(|e| {
+                if let StartError::SymmetryBroken { start, .. } = e
+                    && let Err(not_there) = verify(start)
+                {
+                    return not_there;
+                }
                 let hint = match e {
                     StartError::SymmetryBroken { .. } => format!(
                         " (--kind lp, with a --guess on a folding branch at {} ≠ its symmetric \
@@ -523,35 +557,8 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                     _ => Failure::runtime(message),
                 }
             })?;
-            // The start must be the singular point it was said to be: Newton (with the
-            // first parameter free) must not have gone far to find one, nor out of the box.
             if let Some(start) = c.points.first() {
-                let moved = (0..2).any(|j| {
-                    let given = p[indices[j]];
-                    (start.parameters[j] - given).abs() > 1e-6 * (1.0 + given.abs())
-                });
-                let outside = (0..2).any(|j| {
-                    start.parameters[j] < plan.bounds[j].0 || start.parameters[j] > plan.bounds[j].1
-                });
-                if moved || outside {
-                    return Err(Failure::input(format!(
-                        "the start{label} is not a {} point at {} = {}, {} = {}: the nearest \
-                         Newton finds is at ({}, {}){}",
-                        kind.label(),
-                        names[0],
-                        p[indices[0]],
-                        names[1],
-                        p[indices[1]],
-                        start.parameters[0],
-                        start.parameters[1],
-                        if outside { ", outside the box" } else { "" }
-                    ))
-                    .at(if plan.given.is_some() {
-                        "--from-special"
-                    } else {
-                        "--vary"
-                    }));
-                }
+                verify([start.parameters[0], start.parameters[1]])?;
             }
             let at = |c: &bifurcation::Curve| {
                 c.points.last().map_or(String::new(), |q| {

@@ -146,9 +146,16 @@ fn stability_text(c: &Classification) -> String {
     match c.stability {
         bifurcation::Stability::Stable => "stable (every eigenvalue with Re λ < 0)".into(),
         bifurcation::Stability::Neutral => format!(
-            "neutral ({} {} on the imaginary axis, none right of it)",
+            "neutral ({} {} on the imaginary axis to within {:.1e}, the rounding error of {}; \
+             none right of it)",
             c.neutral,
-            plural(c.neutral)
+            plural(c.neutral),
+            c.resolution,
+            if c.neutral == 1 {
+                "its real part"
+            } else {
+                "their real parts"
+            }
         ),
         bifurcation::Stability::Unstable => format!(
             "unstable ({} {} with Re λ > 0)",
@@ -164,6 +171,7 @@ fn stability_json(s: &Steady, value: &mut Value) {
     value["stability"] = json!(s.classification.stability);
     value["unstable"] = json!(s.classification.unstable);
     value["neutral"] = json!(s.classification.neutral);
+    value["resolution"] = json!(s.classification.resolution);
 }
 
 /// The eigenvalues and the stability as lines under a table.

@@ -62,11 +62,17 @@ impl Steps {
             .max_step
             .map(|s| positive("--max-step", s))
             .transpose()?;
-        if !(default_max.is_finite() && default_max > 0.0) {
-            return Err(Failure::input(format!(
-                "the range of the varied parameters is empty or not finite (largest step \
-                 {default_max}): give a range with two different, finite ends"
-            )));
+        if default_max.is_infinite() {
+            return Err(Failure::input(
+                "the range of the varied parameters is wider than a double can hold (its length \
+                 overflows): give a narrower range",
+            ));
+        }
+        if default_max.is_nan() || default_max <= 0.0 {
+            return Err(Failure::input(
+                "the range of the varied parameters is empty: give a range with two different, \
+                 finite ends",
+            ));
         }
         let max = match (given_max, first) {
             (Some(max), Some(first)) if first > max => {

@@ -869,6 +869,7 @@ fn cell_of_row(row: &str, axes: usize) -> Cell {
             unstable,
             neutral: 0,
             stability,
+            resolution: 0.0,
         }),
         largest_real_part: number(axes + 4),
     }

@@ -3,11 +3,12 @@
 //! nalgebra's Schur iteration has no iteration cap in `complex_eigenvalues` and never returns
 //! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
 //! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
-//! class). Here nalgebra's Schur form is tried with a capped number of iterations, on the
-//! matrix and then, where that fails, on the matrix balanced (a diagonal similarity, which keeps the
-//! eigenvalues), and faer's eigenvalue solver (itself capped) takes over where nalgebra gives
-//! up. Only a failure of both is an error; every answer is checked against the trace. Every
-//! decomposition the crate uses goes through here.
+//! class). Here the crate's own capped Hessenberg QR iteration ([`crate::hessenberg_qr`])
+//! comes first; where it gives up, nalgebra's Schur form with a capped number of iterations,
+//! on the matrix and then on the matrix balanced (a diagonal similarity, which keeps the
+//! eigenvalues); and faer's eigenvalue solver (itself capped) last, and first on graded
+//! matrices. Only a failure of all is an error; every answer is checked against the trace.
+//! Every decomposition the crate uses goes through here.
 
 use nalgebra::{Complex, ComplexField, DMatrix, Dyn, SVD};
 use std::fmt;
@@ -88,9 +89,9 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
 }
 
 /// The eigenvalues of the nonempty matrix `m`, of balanced norm `size` once divided by
-/// `unit`: nalgebra's Schur form with a capped number of iterations, on the matrix and then
-/// balanced, faer's where it fails (and first, on a `graded` matrix), each answer checked
-/// against the trace.
+/// `unit`: the crate's own Hessenberg QR iteration, then nalgebra's Schur form with a capped
+/// number of iterations on the matrix balanced, then faer's (first, on a `graded` matrix),
+/// each answer checked against the trace.
 fn solve(
     m: &DMatrix<f64>,
     unit: f64,
@@ -99,8 +100,7 @@ fn solve(
 ) -> Result<Vec<Complex<f64>>, EigenError> {
     let n = m.nrows();
     let scaled = || if unit == 1.0 { m.clone() } else { m / unit };
-    let first = scaled();
-    let trace = first.trace();
+    let trace = m.trace() / unit;
     // The sum of the eigenvalues is the trace: a cheap check of either solver's answer.
     let consistent = |values: &[Complex<f64>]| {
         let sum: Complex<f64> = values.iter().sum();
@@ -123,7 +123,7 @@ fn solve(
     // A graded matrix (a mode 1e10 faster than the others, say) first to faer: nalgebra's
     // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08).
     if graded
-        && let Ok(values) = faer_eigenvalues(&first)
+        && let Ok(values) = faer_eigenvalues(m, unit)
         && consistent(&values)
     {
         return Ok(unscaled(values));
@@ -131,7 +131,10 @@ fn solve(
     // The matrix as given first: balancing, which helps the iteration converge, costs
     // accuracy on the well-scaled matrices of mechanical models (the characteristic
     // polynomials built from the eigenvalues lose a digit), and time.
-    if let Some(values) = schur(first) {
+    if let Some(values) = crate::hessenberg_qr::eigenvalues(m, unit).filter(|v| consistent(v)) {
+        return Ok(unscaled(values));
+    }
+    if let Some(values) = schur(scaled()) {
         return Ok(unscaled(values));
     }
     let mut balanced = scaled();
@@ -144,7 +147,7 @@ fn solve(
     if let Some(values) = schur(balanced.clone()) {
         return Ok(unscaled(values));
     }
-    let values = faer_eigenvalues(&balanced)?;
+    let values = faer_eigenvalues(&balanced, 1.0)?;
     if !consistent(&values) {
         return Err(EigenError(format!(
             "the eigenvalues of this {n}×{n} matrix do not sum to its trace"
@@ -248,9 +251,9 @@ impl Sizes {
     }
 }
 
-/// The second solver.
-fn faer_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigenError> {
-    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+/// The eigenvalues of `a / unit` by faer.
+fn faer_eigenvalues(a: &DMatrix<f64>, unit: f64) -> Result<Vec<Complex<f64>>, EigenError> {
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] / unit);
     let values = m.eigenvalues().map_err(|_| {
         EigenError(format!(
             "no eigenvalues: neither nalgebra's nor faer's QR iteration converged on this {}×{} \

@@ -961,7 +961,9 @@ fn crosses_axis(a: &Solved, b: &Solved, located: &Solved, at_b: bool) -> bool {
     let Some(omega) = hopf_frequency(&located.eigenvalues) else {
         return false;
     };
-    // The real part of the pair nearest ω, and whether it is off the axis.
+    // The real part of the pair nearest ω, and whether it is off the axis and alone: a pair
+    // α + iβ with its mirror −α + iβ beside it is half of the quadruple ±α ± iβ that two
+    // pairs form once they have collided on the axis (a Krein collision, not a Hopf point).
     let pair_near = |s: &Solved| {
         s.eigenvalues
             .iter()
@@ -969,7 +971,15 @@ fn crosses_axis(a: &Solved, b: &Solved, located: &Solved, at_b: bool) -> bool {
             .filter(|(z, _)| z.im > 0.0)
             .min_by(|(x, _), (y, _)| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
             .map_or((0.0, false), |(z, scale)| {
-                (z.re, z.re.abs() > crate::stability::band(*z, *scale))
+                let mirrored = s.eigenvalues.iter().any(|w| {
+                    w.re * z.re < 0.0
+                        && (w.re + z.re).abs() <= 1e-6 * z.norm()
+                        && (w.im - z.im).abs() <= 1e-6 * z.norm()
+                });
+                (
+                    z.re,
+                    z.re.abs() > crate::stability::band(*z, *scale) && !mirrored,
+                )
             })
     };
     let ((ra, a_off), (rb, b_off)) = (pair_near(a), pair_near(b));

@@ -11,6 +11,7 @@ pub mod curves;
 pub mod eigen;
 pub mod equilibria;
 pub mod field;
+mod hessenberg_qr;
 pub mod newton;
 pub mod normal_forms;
 pub mod roots;

@@ -21,6 +21,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// The temporary files alive in this process, removed by the interrupt handler.
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// How many outputs are synced to the disk at once, one thread each.
+const SYNCED_TOGETHER: usize = 32;
+
 /// Distinguishes the temporary files of one process.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
@@ -56,11 +59,23 @@ pub struct FileId(usize);
 #[derive(Default)]
 pub struct Files {
     staged: Vec<Option<Staged>>,
+    /// For outputs staged only to check them ([`Files::checking`]): the temporary file made
+    /// in each folder, which the other outputs there share instead of making their own.
+    probes: Option<Vec<(PathBuf, File)>>,
 }
 
 impl Files {
     pub fn new() -> Files {
         Files::default()
+    }
+
+    /// Outputs staged only to check that they can be written, never committed: each folder
+    /// is probed with one temporary file, however many outputs go there.
+    pub fn checking() -> Files {
+        Files {
+            staged: Vec::new(),
+            probes: Some(Vec::new()),
+        }
     }
 
     /// Creates the temporary file for `target` now, so that a missing or read-only folder, or
@@ -117,6 +132,22 @@ impl Files {
                 folder.display()
             )));
         }
+        if let Some((_, probe)) = self
+            .probes
+            .as_ref()
+            .and_then(|probes| probes.iter().find(|(f, _)| *f == folder))
+        {
+            let file = probe
+                .try_clone()
+                .map_err(|e| fail(format!("cannot be written: {e}")))?;
+            self.staged.push(Some(Staged {
+                target: resolved,
+                temp: None,
+                mode: None,
+                file: BufWriter::new(file),
+            }));
+            return Ok(FileId(self.staged.len() - 1));
+        }
         let name = resolved.file_name().unwrap_or_default();
         let temp = folder.join(format!(
             ".{}.{}-{}.tmp",
@@ -132,6 +163,11 @@ impl Files {
             .map_err(|e| fail(format!("cannot be written: {e}")))?;
         if let Ok(mut live) = LIVE.lock() {
             live.push(temp.clone());
+        }
+        if let Some(probes) = &mut self.probes
+            && let Ok(shared) = file.try_clone()
+        {
+            probes.push((folder, shared));
         }
         self.staged.push(Some(Staged {
             target: resolved,
@@ -188,27 +224,53 @@ impl Files {
         Some(bytes)
     }
 
-    /// Completes every staged output: flushed, synced and renamed over its target. Stops at
-    /// the first that fails (those before it are in place).
+    /// Completes every staged output: flushed, synced and renamed over its target. If one
+    /// cannot be written to the disk, none is renamed; a later failure to rename stops there
+    /// (those before it are in place).
     pub fn commit(&mut self) -> Result<(), Failure> {
+        // The files go to the disk together, each on a thread of its own: the file system
+        // commits its journal once for many of them instead of once per file.
+        let mut synced = Vec::new();
+        let mut live: Vec<&mut Staged> = self.staged.iter_mut().flatten().collect();
+        for chunk in live.chunks_mut(SYNCED_TOGETHER) {
+            std::thread::scope(|scope| {
+                let syncs: Vec<_> = chunk
+                    .iter_mut()
+                    .map(|staged| {
+                        scope.spawn(move || {
+                            staged.file.flush()?;
+                            match staged.temp {
+                                Some(_) => staged.file.get_ref().sync_all(),
+                                None => Ok(()),
+                            }
+                        })
+                    })
+                    .collect();
+                synced.extend(syncs.into_iter().map(|sync| {
+                    sync.join()
+                        .unwrap_or_else(|_| Err(std::io::Error::other("the writer panicked")))
+                }));
+            });
+        }
+        let live = self.staged.iter().flatten().map(|staged| &staged.target);
+        if let Some((target, Err(e))) = live.zip(synced).find(|(_, done)| done.is_err()) {
+            // Dropping the outputs removes their temporary files.
+            let message = format!("cannot write {}: {e}", target.display());
+            drop(std::mem::take(&mut self.staged));
+            return Err(Failure::runtime(message));
+        }
         for slot in &mut self.staged {
-            let Some(mut staged) = slot.take() else {
+            let Some(staged) = slot.take() else {
                 continue;
             };
-            let flushed = staged.file.flush();
             let Some(temp) = &staged.temp else {
-                flushed.map_err(|e| {
-                    Failure::runtime(format!("cannot write {}: {e}", staged.target.display()))
-                })?;
                 continue;
             };
-            let done = flushed
-                .and_then(|_| staged.file.get_ref().sync_all())
-                .and_then(|_| match &staged.mode {
-                    Some(mode) => std::fs::set_permissions(temp, mode.clone()),
-                    None => Ok(()),
-                })
-                .and_then(|_| std::fs::rename(temp, &staged.target));
+            let done = match &staged.mode {
+                Some(mode) => std::fs::set_permissions(temp, mode.clone()),
+                None => Ok(()),
+            }
+            .and_then(|_| std::fs::rename(temp, &staged.target));
             if let Err(e) = done {
                 let _ = std::fs::remove_file(temp);
                 forget(temp);

@@ -52,33 +52,55 @@ pub fn table(rows: &[Vec<String>]) -> String {
         .collect();
     let mut out = String::new();
     for row in rows {
-        let line: Vec<String> = row
-            .iter()
-            .enumerate()
-            .map(|(c, s)| format!("{s:<width$}", width = widths[c]))
-            .collect();
-        out.push_str(line.join("  ").trim_end());
-        out.push('\n');
+        aligned_line(&mut out, row, &widths);
     }
     out
 }
 
+/// Appends `row` to `text` as one line of columns `widths` wide, two spaces apart.
+fn aligned_line(text: &mut String, row: &[String], widths: &[usize]) {
+    let start = text.len();
+    for (c, cell) in row.iter().enumerate() {
+        if c > 0 {
+            text.push_str("  ");
+        }
+        text.push_str(cell);
+        let pad = widths[c].saturating_sub(cell.chars().count());
+        text.extend(std::iter::repeat_n(' ', pad));
+    }
+    let end = start + text[start..].trim_end().len();
+    text.truncate(end);
+    text.push('\n');
+}
+
+/// The text a table keeps in memory between measuring its columns and writing them; past
+/// it the rows are made a second time instead.
+const KEPT_TABLE_BYTES: usize = 1 << 26;
+
 /// Writes rows, the header first, as CSV or as aligned columns, without holding them all:
-/// `rows` is called once for CSV, and twice for a table (for the widths, then the text).
+/// `rows` is called once for CSV, and for a table once to measure the columns, kept for
+/// writing if they are small, and called again otherwise.
 pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
     out: &mut dyn std::io::Write,
     format: Format,
     header: &[String],
     rows: impl Fn() -> I,
 ) -> std::io::Result<()> {
+    let mut text = String::new();
     if format == Format::Csv {
-        out.write_all(csv(&[header.to_vec()]).as_bytes())?;
+        csv_line(&mut text, header);
         for row in rows() {
-            out.write_all(csv(&[row]).as_bytes())?;
+            csv_line(&mut text, &row);
+            if text.len() >= 1 << 16 {
+                out.write_all(text.as_bytes())?;
+                text.clear();
+            }
         }
-        return Ok(());
+        return out.write_all(text.as_bytes());
     }
     let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    let mut kept = Some(Vec::new());
+    let mut kept_bytes = 0;
     for row in rows() {
         for (c, cell) in row.iter().enumerate() {
             let w = cell.chars().count();
@@ -86,41 +108,53 @@ pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
                 Some(width) => *width = (*width).max(w),
                 None => widths.push(w),
             }
+            kept_bytes += cell.len();
+        }
+        if kept_bytes > KEPT_TABLE_BYTES {
+            kept = None;
+        }
+        if let Some(kept) = &mut kept {
+            kept.push(row);
         }
     }
-    let line = |row: &[String]| {
-        let cells: Vec<String> = row
-            .iter()
-            .enumerate()
-            .map(|(c, s)| format!("{s:<width$}", width = widths[c]))
-            .collect();
-        let mut text = cells.join("  ").trim_end().to_string();
-        text.push('\n');
-        text
+    let mut write = |row: &[String]| -> std::io::Result<()> {
+        aligned_line(&mut text, row, &widths);
+        if text.len() >= 1 << 16 {
+            out.write_all(text.as_bytes())?;
+            text.clear();
+        }
+        Ok(())
     };
-    out.write_all(line(header).as_bytes())?;
-    for row in rows() {
-        out.write_all(line(&row).as_bytes())?;
+    write(header)?;
+    match kept {
+        Some(kept) => kept.iter().try_for_each(|row| write(row))?,
+        None => rows().try_for_each(|row| write(&row))?,
     }
-    Ok(())
+    out.write_all(text.as_bytes())
+}
+
+/// Appends one CSV line to `text`, quoting cells that need it.
+fn csv_line(text: &mut String, row: &[String]) {
+    for (c, cell) in row.iter().enumerate() {
+        if c > 0 {
+            text.push(',');
+        }
+        if cell.contains([',', '"', '\n']) {
+            text.push('"');
+            text.push_str(&cell.replace('"', "\"\""));
+            text.push('"');
+        } else {
+            text.push_str(cell);
+        }
+    }
+    text.push('\n');
 }
 
 /// Renders rows as CSV, quoting cells that need it.
 pub fn csv(rows: &[Vec<String>]) -> String {
     let mut out = String::new();
     for row in rows {
-        let cells: Vec<String> = row
-            .iter()
-            .map(|s| {
-                if s.contains([',', '"', '\n']) {
-                    format!("\"{}\"", s.replace('"', "\"\""))
-                } else {
-                    s.clone()
-                }
-            })
-            .collect();
-        out.push_str(&cells.join(","));
-        out.push('\n');
+        csv_line(&mut out, row);
     }
     out
 }

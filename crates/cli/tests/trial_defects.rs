@@ -7,21 +7,7 @@ use std::process::{Command, Stdio};
 
 mod common;
 
-use common::{fails, scratch, slosh, stderr, stdout, succeeds};
-
-fn arg(path: &Path) -> String {
-    path.to_str().expect("a UTF-8 path").to_string()
-}
-
-/// Temporary files left in a folder (there must be none after a run ends).
-fn temporaries(dir: &Path) -> Vec<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp"))
-        .collect()
-}
+use common::{arg, fails, scratch, slosh, stderr, stdout, succeeds, temporaries};
 
 /// Text printed as JSON.
 fn json(text: &str) -> serde_json::Value {

@@ -11,14 +11,23 @@ use bifurcation::continuum::free_states;
 
 /// The states of a null space by name: "`z_dot`" or "`z_dot` and `x_dot`".
 pub fn along(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
-    let names: Vec<String> = free_states(null_space)
+    let names: Vec<&str> = free_states(null_space)
         .into_iter()
-        .filter_map(|i| info.state_names.get(i).map(|n| format!("`{n}`")))
+        .filter_map(|i| info.state_names.get(i).copied())
         .collect();
-    match names.as_slice() {
-        [] => "a combination of states".into(),
-        [one] => one.clone(),
-        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    if names.is_empty() {
+        "a combination of states".into()
+    } else {
+        quoted_list(&names)
+    }
+}
+
+/// Names in backquotes, as a list in words: "`a`", "`a` and `b`", "`a`, `b` and `c`".
+fn quoted_list(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match quoted.as_slice() {
+        [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
+        _ => quoted.join(""),
     }
 }
 
@@ -36,13 +45,6 @@ pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
             velocities.push(coordinate.name);
         }
     }
-    let list = |names: &[&str]| {
-        let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
-        match quoted.as_slice() {
-            [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
-            _ => quoted.join(""),
-        }
-    };
     let mut parts = Vec::new();
     if !positions.is_empty() {
         let (what, verb, them) = match positions.len() {
@@ -53,7 +55,7 @@ pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
             "the {what} of {} {verb} free: nothing in the equations depends on {them} — declare \
              {them} `ignorable = true` in the spec's [coordinates] (the state then omits the \
              position), or add a stiffness (a spring term in V)",
-            list(&positions)
+            quoted_list(&positions)
         ));
     }
     if !velocities.is_empty() {
@@ -65,7 +67,7 @@ pub fn advice(info: &ModelInfo, null_space: &[Vec<f64>]) -> String {
             "the {what} of {} {verb} free: any steady motion is an equilibrium, because nothing \
              resists {them} — damp {them} (a force −c·dt(q) in [forces], or a damping parameter \
              above zero)",
-            list(&velocities)
+            quoted_list(&velocities)
         ));
     }
     if parts.is_empty() {

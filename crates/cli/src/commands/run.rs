@@ -119,6 +119,9 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
     refuse_escapes(studies, dir)?;
+    // Staged only to check that they can be written; dropped, they are removed. (No two
+    // studies write one file: the job was refused when read.)
+    let mut scratch = crate::files::Files::checking();
     for (k, study) in studies.iter().enumerate() {
         // A study that reads what an earlier one writes is checked when it runs.
         let written_before = studies[..k]
@@ -128,8 +131,6 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
         if written_before {
             continue;
         }
-        // Staged only to check that they can be written; dropped, they are removed.
-        let mut scratch = crate::files::Files::new();
         crate::check(&study.cli.command, &mut scratch).map_err(|f| study.locate(f))?;
     }
     Ok(())
@@ -237,7 +238,7 @@ const NOT_STUDY_KEYS: [(&str, &str); 3] = [
 
 /// Why `key = value` is not an option of the study's command, if it is not: an unknown name
 /// (with the nearest ones), a switch given a value, or an option given true/false.
-fn key_problem(command: &str, key: &str, value: &DeValue) -> Option<String> {
+fn key_problem(cli: &clap::Command, command: &str, key: &str, value: &DeValue) -> Option<String> {
     if let Some((_, why)) = NOT_STUDY_KEYS.iter().find(|(k, _)| *k == key) {
         return Some(why.to_string());
     }
@@ -251,7 +252,6 @@ fn key_problem(command: &str, key: &str, value: &DeValue) -> Option<String> {
              dashes and with `_` for `-` (`t_end`)"
         ));
     }
-    let cli = crate::Cli::command();
     let sub = cli.find_subcommand(command)?;
     let flag = key.replace('_', "-");
     let options: Vec<&clap::Arg> = sub
@@ -374,6 +374,8 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
     }
     let mut studies: Vec<Study> = Vec::new();
     let mut written: Vec<(PathBuf, String, String)> = Vec::new();
+    // The options of every command, for checking the keys (built once: it is not cheap).
+    let cli = crate::Cli::command();
     for (k, (span, table)) in study_tables.into_iter().enumerate() {
         let find = |name: &str| table.iter().find(|(key, _)| key.get_ref().as_ref() == name);
         let Some((_, command)) = find("command") else {
@@ -444,7 +446,7 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
             if OWN_KEYS.contains(&key_name) {
                 continue;
             }
-            if let Some(problem) = key_problem(&command_name, key_name, value.get_ref()) {
+            if let Some(problem) = key_problem(&cli, &command_name, key_name, value.get_ref()) {
                 return Err(fail(
                     key.span(),
                     format!("study `{name}` ({command_name}): {problem}"),

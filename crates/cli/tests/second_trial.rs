@@ -2,11 +2,11 @@
 //! second trial", T1–T23), each as the trial's command with what it must do now.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 mod common;
 
-use common::{arg, fails, json, scratch, slosh, stderr, stdout, temporaries};
+use common::{arg, fails, interrupt_a_sweep, json, scratch, slosh, stderr, stdout, temporaries};
 
 /// The largest real part among the eigenvalues of `trim` at `set`, and the stability.
 fn trim(set: &str) -> (f64, String) {
@@ -382,31 +382,7 @@ fn t21_a_terminated_sweep_keeps_the_old_file() {
     let dir = scratch("second-term");
     let keep = dir.join("keep.csv");
     std::fs::write(&keep, "precious\n").unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args([
-            "sweep",
-            "slosh_vehicle",
-            "--grid",
-            "eps=0:0.95:3000",
-            "--grid",
-            "beta=0:4:3000",
-            "--out",
-            &arg(&keep),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while temporaries(&dir).is_empty() && started.elapsed().as_secs() < 120 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    assert!(!temporaries(&dir).is_empty(), "the output is staged");
-    Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_eq!(interrupt_a_sweep(&keep, "TERM"), Some(130));
     assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious\n");
     assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
     let _ = std::fs::remove_dir_all(&dir);

@@ -3,11 +3,13 @@
 //! the trial's command, run on the binary, with what it must do now. Each failed before.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 mod common;
 
-use common::{arg, fails, scratch, slosh, stderr, stdout, succeeds, temporaries};
+use common::{
+    arg, fails, interrupt_a_sweep, scratch, slosh, stderr, stdout, succeeds, temporaries,
+};
 
 /// Text printed as JSON.
 fn json(text: &str) -> serde_json::Value {
@@ -304,35 +306,7 @@ fn d10_out_is_atomic() {
     let keep = dir.join("keep.csv");
     std::fs::write(&keep, "precious\n").unwrap();
     // A sweep far too long to finish, interrupted once it is writing its output.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args([
-            "sweep",
-            "slosh_vehicle",
-            "--grid",
-            "eps=0:0.95:3000",
-            "--grid",
-            "beta=0:4:3000",
-            "--out",
-            &arg(&keep),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while temporaries(&dir).is_empty() && started.elapsed().as_secs() < 120 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    assert!(
-        !temporaries(&dir).is_empty(),
-        "the output is staged beside its target"
-    );
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
+    assert_eq!(interrupt_a_sweep(&keep, "INT"), Some(130));
     assert_eq!(std::fs::read_to_string(&keep).unwrap(), "precious\n");
     assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
     // A run that fails (no partial result) leaves the old file too.

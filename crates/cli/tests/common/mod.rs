@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 pub fn slosh(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_slosh"))
@@ -67,4 +67,39 @@ pub fn temporaries(dir: &Path) -> Vec<String> {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".tmp"))
         .collect()
+}
+
+/// Starts a sweep far too long to finish with `--out target`, waits until its output is
+/// staged (a temporary file beside the target), sends it `signal` (`INT`, `TERM`) and returns
+/// its exit code.
+pub fn interrupt_a_sweep(target: &Path, signal: &str) -> Option<i32> {
+    let dir = target.parent().expect("a folder");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
+        .args([
+            "sweep",
+            "slosh_vehicle",
+            "--grid",
+            "eps=0:0.95:3000",
+            "--grid",
+            "beta=0:4:3000",
+            "--out",
+            &arg(target),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while temporaries(dir).is_empty() && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        !temporaries(dir).is_empty(),
+        "the output is staged beside its target"
+    );
+    Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap().code()
 }

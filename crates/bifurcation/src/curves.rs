@@ -146,6 +146,8 @@ pub struct CurvePoint {
     pub unstable: usize,
     pub neutral: usize,
     pub stability: Stability,
+    /// How far from the axis the eigenvalues counted on it may be (0 if none is).
+    pub resolution: f64,
     /// The defining function |g| (zero to the tolerance) and, for branch points, |a|.
     pub residual: f64,
     /// Arclength from the first point, in (x, μ₁, μ₂).
@@ -630,6 +632,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             eigenvalues: sorted(&s.eigenvalues),
             unstable: c.unstable,
             neutral: c.neutral,
+            resolution: c.resolution,
             stability: c.stability,
             residual,
             arclength,

@@ -55,6 +55,14 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     if sizes.frobenius.is_nan() {
         return Err(non_finite());
     }
+    // A state that no other state drives, or that drives none (a huge damping of a velocity
+    // nothing else depends on, say), has its diagonal entry as an eigenvalue exactly; taken
+    // out, it no longer sets the scale the others are computed to.
+    if (sizes.graded || !(1e-50..=1e50).contains(&sizes.frobenius))
+        && let Some(spectrum) = without_isolated(a)?
+    {
+        return Ok(spectrum);
+    }
     // Far from 1, scaled by a power of two to entries at most 1 (exact): nalgebra's Schur form
     // loses the eigenvalues of a matrix with entries near 1e-300 (its 2×2 blocks underflow),
     // its balancing never ends on entries near 1e300 (the squared norms overflow), and the
@@ -78,7 +86,10 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     let values = if n == 0 {
         Vec::new()
     } else {
-        solve(a, unit, sizes.balanced_norm, sizes.graded)?
+        // Off-diagonal entries far apart in size (a stiff spring) shrink when the matrix is
+        // balanced, and the solvers' errors with them; a large diagonal entry does not.
+        let balance = sizes.graded && sizes.frobenius > 1e3 * sizes.balanced_norm;
+        solve(a, unit, sizes.balanced_norm, sizes.graded, balance)?
     };
     Ok(Spectrum::of(
         a,
@@ -97,6 +108,7 @@ fn solve(
     unit: f64,
     size: f64,
     graded: bool,
+    balance: bool,
 ) -> Result<Vec<Complex<f64>>, EigenError> {
     let n = m.nrows();
     let scaled = || if unit == 1.0 { m.clone() } else { m / unit };
@@ -121,8 +133,24 @@ fn solve(
         }
     };
     // A graded matrix (a mode 1e10 faster than the others, say) first to faer: nalgebra's
-    // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08).
-    if graded
+    // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08);
+    // balanced first where that shrinks it (a pitch spring 1e20 stiff put 5e10 for ±9e9i).
+    if balance {
+        let mut balanced = scaled();
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+        if balanced.iter().all(|x| x.is_finite()) {
+            if let Some(values) =
+                crate::hessenberg_qr::eigenvalues(&balanced, 1.0).filter(|v| consistent(v))
+            {
+                return Ok(unscaled(values));
+            }
+            if let Ok(values) = faer_eigenvalues(&balanced, 1.0)
+                && consistent(&values)
+            {
+                return Ok(unscaled(values));
+            }
+        }
+    } else if graded
         && let Ok(values) = faer_eigenvalues(m, unit)
         && consistent(&values)
     {
@@ -154,6 +182,35 @@ fn solve(
         )));
     }
     Ok(unscaled(values))
+}
+
+/// The spectrum of `a` with the eigenvalues that a permutation isolates taken out first:
+/// repeatedly, a row or a column whose entries off the diagonal are all zero (among the rows
+/// and columns left) gives its diagonal entry; the rest is the spectrum of what remains.
+/// None if nothing is isolated.
+fn without_isolated(a: &DMatrix<f64>) -> Result<Option<Spectrum>, EigenError> {
+    let n = a.nrows();
+    let mut left: Vec<usize> = (0..n).collect();
+    let mut isolated = Vec::new();
+    while let Some(k) = left.iter().position(|&i| {
+        let row = left.iter().all(|&j| j == i || a[(i, j)] == 0.0);
+        let column = left.iter().all(|&j| j == i || a[(j, i)] == 0.0);
+        row || column
+    }) {
+        isolated.push(a[(left[k], left[k])]);
+        left.remove(k);
+    }
+    if isolated.is_empty() {
+        return Ok(None);
+    }
+    let rest = eigenvalues(&a.select_rows(&left).select_columns(&left))?;
+    // An isolated eigenvalue is exact: its scale is its own size.
+    let scales = isolated.iter().map(|x| x.abs()).chain(rest.scales);
+    let values = isolated.iter().map(|&x| Complex::new(x, 0.0));
+    Ok(Some(Spectrum {
+        eigenvalues: values.chain(rest.eigenvalues).collect(),
+        scales: scales.collect(),
+    }))
 }
 
 impl Spectrum {

@@ -100,6 +100,8 @@ pub struct Point {
     pub unstable: usize,
     pub neutral: usize,
     pub stability: Stability,
+    /// How far from the axis the eigenvalues counted on it may be (0 if none is).
+    pub resolution: f64,
     /// Whether the point is stable (no eigenvalue on the axis or right of it).
     pub stable: bool,
     /// Arclength from the first point.
@@ -400,6 +402,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             eigenvalues: sorted(&s.eigenvalues),
             unstable: c.unstable,
             neutral: c.neutral,
+            resolution: c.resolution,
             stability: c.stability,
             stable: c.stability == Stability::Stable,
             arclength,
@@ -670,8 +673,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                  {} after)",
                 a.classification.unstable,
                 b.classification.unstable,
-                a.u[self.n()],
-                b.u[self.n()],
+                short(a.u[self.n()]),
+                short(b.u[self.n()]),
                 describe(before),
                 describe(after)
             )
@@ -858,8 +861,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                         format!(
                             "not located: the corrector did not converge between parameter {} \
                              and {}; this is the nearer of the two points",
-                            a.u[self.n()],
-                            b.u[self.n()]
+                            short(a.u[self.n()]),
+                            short(b.u[self.n()])
                         )
                     })
                     .into_iter()
@@ -887,6 +890,15 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 Some((solved.tests[k], solved))
             })
         })
+    }
+}
+
+/// A parameter value for a message: exponent notation where the plain one has many digits.
+fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 

@@ -751,6 +751,7 @@ fn render(
                     "stability": pt.stability,
                     "unstable": pt.unstable,
                     "neutral": pt.neutral,
+                    "resolution": pt.resolution,
                     "eigenvalues": eigenvalues,
                 });
                 if let Some(omega) = pt.frequency {

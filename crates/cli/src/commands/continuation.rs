@@ -165,7 +165,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         Failure::runtime(format!(
             "cannot start at {}={}: {}",
             args.vary,
-            args.from,
+            crate::output::number(args.from),
             start_failure(info, &e)
         ))
     })?;
@@ -303,6 +303,7 @@ fn point_json(info: &ModelInfo, p: &[f64], index: usize, point: &Point) -> Value
         "stability": point.stability,
         "unstable": point.unstable,
         "neutral": point.neutral,
+        "resolution": point.resolution,
         "eigenvalues": point.eigenvalues.iter().map(|(re, im)| json!([re, im])).collect::<Vec<_>>(),
     })
 }

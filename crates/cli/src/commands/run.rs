@@ -123,6 +123,25 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
     // studies write one file: the job was refused when read.)
     let mut scratch = crate::files::Files::checking();
     for (k, study) in studies.iter().enumerate() {
+        // A file read that a later study writes would be read stale, or not be there.
+        for later in &studies[k + 1..] {
+            if let Some(path) = study
+                .reads
+                .iter()
+                .find(|read| later.outputs.iter().any(|(path, _, _)| path == *read))
+            {
+                return Err(Failure::input(format!(
+                    "{}: study `{}` reads {}, which the later study `{}` ({}) writes: put `{}` \
+                     first",
+                    study.at,
+                    study.name,
+                    path.display(),
+                    later.name,
+                    later.at,
+                    later.name
+                )));
+            }
+        }
         // A study that reads what an earlier one writes is checked when it runs.
         let written_before = studies[..k]
             .iter()

@@ -74,6 +74,20 @@ impl Steps {
                  finite ends",
             ));
         }
+        // Steps are a fiftieth of the range by default (a hundredth of a box's diagonal):
+        // one longer than the whole range would make the smallest step longer than it too.
+        let whole = 100.0 * default_max;
+        for (option, step) in [("--step", first), ("--max-step", given_max)] {
+            if let Some(step) = step.filter(|&step| step > whole) {
+                return Err(Failure::input(format!(
+                    "{option} {} is longer than the whole range of the run (about {}): give a \
+                     step within it",
+                    crate::output::number(step),
+                    crate::output::number(whole)
+                ))
+                .at(option));
+            }
+        }
         let max = match (given_max, first) {
             (Some(max), Some(first)) if first > max => {
                 return Err(Failure::input(format!(

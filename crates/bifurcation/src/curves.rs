@@ -224,6 +224,9 @@ struct Borders {
     x_prev: DVector<f64>,
 }
 
+/// The overlap |ψ·∂f/∂μ| (see `overlaps`) below which ∂f/∂μ is in the range of the Jacobian.
+const SYMMETRY_TOLERANCE: f64 = 1e-6;
+
 /// The defining system at a point: its m residuals and Jacobian rows (with one more, free row
 /// for the caller's arclength condition), f_x and the null vectors.
 #[derive(Clone)]
@@ -678,15 +681,38 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let (z0, eval, _) = self
             .correct(&z, &e2, 0.0, &borders, &options.newton)
             .map_err(StartError::NoEquilibrium)?;
+        let names = self.field.parameter_names();
+        let start = [z0[n], z0[n + 1]];
         if self.kind == CurveKind::BranchPoint {
             let a = z0[n + 2];
             if a.abs() > 1e-8 * (1.0 + eval.jx.norm()) {
-                return Err(StartError::Invalid(format!(
-                    "the start is not a branch point: the nearest solution of the branch-point \
-                     system has its unfolding term a = {a:.3e}, not 0"
-                )));
+                return Err(StartError::NotSpecial {
+                    message: format!(
+                        "the start is not a branch point: the nearest solution of the \
+                         branch-point system has its unfolding term a = {a:.3e}, not 0"
+                    ),
+                    start,
+                });
             }
-            self.check_symmetry(&z0, &eval)?;
+            let overlaps = self.overlaps(&z0, &eval)?;
+            if let Some(j) = (0..2).find(|&j| overlaps[j] > SYMMETRY_TOLERANCE) {
+                return Err(StartError::SymmetryBroken {
+                    parameter: names[self.indices[j]].clone(),
+                    value: z0[n + j],
+                    start,
+                });
+            }
+        }
+        if self.kind == CurveKind::Fold && self.overlaps(&z0, &eval)?[0] <= SYMMETRY_TOLERANCE {
+            let name = &names[self.indices[0]];
+            return Err(StartError::NotSpecial {
+                message: format!(
+                    "the start is a branch point, not a fold: ∂f/∂{name} is in the range of the \
+                     Jacobian there (at a fold it is not), so the curve from it is a branch-point \
+                     curve; trace it as one (BP)"
+                ),
+                start,
+            });
         }
         self.refresh(&z0, &eval, &mut borders);
         let mut direction = DVector::zeros(k);
@@ -805,27 +831,21 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     /// A branch point of a one-parameter family persists in a second parameter only if that
     /// parameter keeps the symmetry behind it: the left null vector ψ of f_x must stay
     /// orthogonal to ∂f/∂μ for both parameters (otherwise the point is a fold in that
-    /// parameter, and moving it unfolds the pitchfork into a fold with a cusp).
-    fn check_symmetry(&self, z: &DVector<f64>, eval: &Evaluated) -> Result<(), StartError> {
+    /// parameter, and moving it unfolds the pitchfork into a fold with a cusp). At a fold it
+    /// is not orthogonal for the free parameter. These are the overlaps |ψ·∂f/∂μⱼ|, relative
+    /// to |ψ| and to |∂f/∂μⱼ| or, where that is zero to rounding, the Jacobian's size.
+    fn overlaps(&self, z: &DVector<f64>, eval: &Evaluated) -> Result<[f64; 2], StartError> {
         let n = self.n();
         let p = self.params(z);
         let (_, _, jmu) = self
             .derivatives(&z.as_slice()[..n], &p)
             .map_err(StartError::Invalid)?;
         let psi = real(&eval.w);
-        for j in 0..2 {
+        let floor = 1e-8 * (1.0 + eval.jx.norm());
+        Ok([0, 1].map(|j| {
             let column: DVector<f64> = jmu.column(j).into();
-            let overlap = psi.dot(&column).abs();
-            if overlap > 1e-6 * psi.norm() * column.norm() {
-                let names = self.field.parameter_names();
-                return Err(StartError::SymmetryBroken {
-                    parameter: names[self.indices[j]].clone(),
-                    value: z[n + j],
-                    start: [z[n], z[n + 1]],
-                });
-            }
-        }
-        Ok(())
+            psi.dot(&column).abs() / (psi.norm() * column.norm().max(floor))
+        }))
     }
 
     /// Why a point of a branch-point curve is not one, if it is not: its unfolding term a and

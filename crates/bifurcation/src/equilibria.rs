@@ -213,6 +213,10 @@ pub enum StartError {
         value: f64,
         start: [f64; 2],
     },
+    /// The converged start of a curve is not the kind of point the curve is made of (a
+    /// branch point given as a fold, a point off the branch-point system); `start` holds the
+    /// two parameters' values there.
+    NotSpecial { message: String, start: [f64; 2] },
 }
 
 impl fmt::Display for StartError {
@@ -222,6 +226,7 @@ impl fmt::Display for StartError {
                 write!(f, "no equilibrium near the starting point: {e}")
             }
             StartError::Invalid(m) => f.write_str(m),
+            StartError::NotSpecial { message, .. } => f.write_str(message),
             StartError::NotIsolated {
                 from,
                 to,

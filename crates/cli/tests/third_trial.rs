@@ -159,3 +159,128 @@ fn f8_a_study_may_not_read_what_a_later_study_writes() {
     assert!(!out.join("bd.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn f5_an_edited_start_is_checked_for_its_kind_and_its_place() {
+    let dir = scratch("third-edited");
+    let file = dir.join("branch.json");
+    let o = slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+        "--format",
+        "json",
+        "--out",
+        &arg(&file),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let original: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let boundary = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = original.clone();
+        let bp = v["special_points"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .find(|s| s["kind"] == "BP")
+            .expect("a BP");
+        edit(bp);
+        let edited = dir.join("edited.json");
+        std::fs::write(&edited, v.to_string()).unwrap();
+        slosh(&[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0.05:4",
+            "--from-special",
+            &arg(&edited),
+        ])
+    };
+    // Moved by 1e-11: still the branch point (it was taken for a broken symmetry).
+    let o = boundary(&|bp| {
+        let eps = bp["params"]["eps"].as_f64().unwrap();
+        bp["params"]["eps"] = serde_json::json!(eps + 1e-11);
+    });
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Relabelled a fold: a branch point is not one.
+    let o = boundary(&|bp| bp["kind"] = serde_json::json!("LP"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the start is a branch point, not a fold"),
+        "{}",
+        stderr(&o)
+    );
+    // Moved off the branch in the state: exit 2 naming both points (it was exit 1).
+    let o = boundary(&|bp| bp["state"]["theta"] = serde_json::json!(0.1));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is not a BP at eps = 0.2538071065989847, beta = 1.5"),
+        "{}",
+        stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn f9_a_partial_simulation_keeps_its_last_good_step() {
+    // With outputs every 10 s, the solver stops at the step limit near t = 23.9: the last
+    // row is that step (it was t = 20, and the stretch after it was lost).
+    let o = fails(
+        &[
+            "simulate",
+            "slosh_vehicle",
+            "--init",
+            "theta=1e-3",
+            "--t-end",
+            "100",
+            "--every",
+            "10",
+            "--max-steps",
+            "300",
+            "--format",
+            "csv",
+        ],
+        1,
+        "accepted steps",
+    );
+    let text = common::stdout(&o);
+    let last = text
+        .lines()
+        .rfind(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .unwrap();
+    let t: f64 = last.split(',').next().unwrap().parse().unwrap();
+    assert!(t > 20.0 && t < 100.0, "{text}");
+    let stopped = format!("stopped at t = {t} after");
+    assert!(stderr(&o).contains(&stopped), "{}", stderr(&o));
+}
+
+#[test]
+fn f7_huge_and_tiny_values_are_short_in_messages() {
+    let o = slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "beta",
+        "--from",
+        "0",
+        "--to",
+        "4",
+        "--step",
+        "1e-300",
+        "--max-points",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("at beta=2.3000000000000003e-300"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -491,6 +491,17 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
         samples.times.truncate(k);
         samples.states.truncate(k);
     }
+    // A run that fails between two output times keeps its last good step as its last output,
+    // so that the trajectory written goes up to where the solver stopped.
+    let failed = result.is_err() || finite.is_some();
+    if failed
+        && let Some((t, y)) = &samples.last_step
+        && *t > samples.times.last().copied().unwrap_or(f64::NEG_INFINITY)
+        && y.iter().all(|v| v.is_finite())
+    {
+        samples.times.push(*t);
+        samples.states.push(y.clone());
+    }
     let end = match (result, finite) {
         (Ok(_), None) => stop.into_inner().unwrap_or(SimulationEnd::Finished),
         (outcome, _) => {
@@ -579,29 +590,38 @@ fn failure_reason<Y: StateVector>(
         Some(lambda) if lambda.norm() * span >= 1e3 && lambda.re <= -0.5 * lambda.norm() => {
             format!(
                 "; the problem looks stiff: its fastest mode (λ = {:.3e} 1/s) is strongly damped, yet \
-             it holds an explicit method to steps below about {:.1e} s, some {:.1e} steps to \
+             it holds an explicit method to steps below about {:.1e} s, some {} steps to \
              t = {}; raise --max-steps, shorten --t-end, or remove that mode from the model",
                 lambda.re,
                 3.0 / lambda.norm(),
-                lambda.norm() * options.t_end / 3.0,
+                count(lambda.norm() * options.t_end / 3.0),
                 shown(options.t_end)
             )
         }
         Some(lambda) if lambda.norm() * span >= 1e3 => format!(
             "; the fastest mode oscillates at {:.3e} rad/s, and the method resolves every one of \
-             its periods, some {:.1e} steps to t = {}; raise --max-steps or shorten --t-end",
+             its periods, some {} steps to t = {}; raise --max-steps or shorten --t-end",
             lambda.im.abs(),
-            lambda.norm() * options.t_end / 3.0,
+            count(lambda.norm() * options.t_end / 3.0),
             shown(options.t_end)
         ),
         _ => String::new(),
     };
     format!(
-        "the explicit method (Verner 9(8)) stopped at t = {} after {} steps: \
+        "the explicit method (Verner 9(8)) stopped at t = {} after {} accepted steps: \
          {what}{explanation}",
         shown(t_last),
         samples.steps
     )
+}
+
+/// A number of steps for a message, which may be past what a double holds.
+fn count(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.1e}")
+    } else {
+        "more than 1e308".into()
+    }
 }
 
 /// A number for a message: exponent notation where the plain form would be long.

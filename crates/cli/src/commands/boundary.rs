@@ -445,7 +445,11 @@ fn search(
         "no {what}{label} for {} in [{}, {}] at {}={} on the branch through the guess{stopped}: \
          no stability boundary of that kind crosses there (a --guess on another branch, or \
          --from-special, starts elsewhere)",
-        info.parameters[i1].name, b1.0, b1.1, info.parameters[i2].name, p[i2]
+        info.parameters[i1].name,
+        output::number(b1.0),
+        output::number(b1.1),
+        info.parameters[i2].name,
+        output::number(p[i2])
     )))
 }
 
@@ -518,11 +522,11 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                      finds is at ({}, {}){}",
                     kind.label(),
                     names[0],
-                    p[indices[0]],
+                    output::number(p[indices[0]]),
                     names[1],
-                    p[indices[1]],
-                    start[0],
-                    start[1],
+                    output::number(p[indices[1]]),
+                    output::number(start[0]),
+                    output::number(start[1]),
                     if outside { ", outside the box" } else { "" }
                 ))
                 .at(if plan.given.is_some() {
@@ -531,32 +535,51 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                     "--vary"
                 }))
             };
-            let c = curve.run(&state, &options).map_err(|e| {
-                if let StartError::SymmetryBroken { start, .. } = e
-                    && let Err(not_there) = verify(start)
-                {
-                    return not_there;
-                }
-                let hint = match e {
-                    StartError::SymmetryBroken { .. } => format!(
-                        " (--kind lp, with a --guess on a folding branch at {} ≠ its symmetric \
+            let c =
+                curve.run(&state, &options).map_err(|e| {
+                    if let StartError::SymmetryBroken { start, .. }
+                    | StartError::NotSpecial { start, .. } = e
+                        && let Err(not_there) = verify(start)
+                    {
+                        return not_there;
+                    }
+                    let hint = match e {
+                        StartError::SymmetryBroken { .. } => format!(
+                            " (--kind lp, with a --guess on a folding branch at {} ≠ its symmetric \
                          value, or --from-special with a fold point LP of `slosh continue ... \
                          --format json`)",
-                        names[1]
-                    ),
-                    _ => String::new(),
-                };
-                let message = format!(
-                    "cannot trace the boundary{label}: {}{hint}",
-                    super::continuation::start_failure(info, &e)
-                );
-                // Asking for a branch-point curve the parameters cannot have is a request to
-                // change, not a computation that failed.
-                match e {
-                    StartError::SymmetryBroken { .. } => Failure::input(message).at("--vary"),
+                            names[1]
+                        ),
+                        StartError::NotSpecial { .. } if plan.given.is_some() => {
+                            " (--kind, or the special point's `kind` in --from-special)".to_string()
+                        }
+                        _ => String::new(),
+                    };
+                    let message = format!(
+                        "cannot trace the boundary{label}: {}{hint}",
+                        super::continuation::start_failure(info, &e)
+                    );
+                    // Asking for a curve the start or the parameters cannot have is a request to
+                    // change, not a computation that failed; so is a given special point that
+                    // Newton finds no curve point near.
+                    let option = if plan.given.is_some() {
+                        "--from-special"
+                    } else {
+                        "--vary"
+                    };
+                    match e {
+                    StartError::SymmetryBroken { .. } | StartError::NotSpecial { .. } => {
+                        Failure::input(message).at(option)
+                    }
+                    StartError::NoEquilibrium(_) if plan.given.is_some() => Failure::input(format!(
+                        "{message}: the point of --from-special is not a {} of this model at \
+                         these parameters",
+                        kind.label()
+                    ))
+                    .at(option),
                     _ => Failure::runtime(message),
                 }
-            })?;
+                })?;
             if let Some(start) = c.points.first() {
                 verify([start.parameters[0], start.parameters[1]])?;
             }
@@ -564,7 +587,10 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                 c.points.last().map_or(String::new(), |q| {
                     format!(
                         " at ({}, {}) = ({}, {})",
-                        names[0], names[1], q.parameters[0], q.parameters[1]
+                        names[0],
+                        names[1],
+                        output::number(q.parameters[0]),
+                        output::number(q.parameters[1])
                     )
                 })
             };

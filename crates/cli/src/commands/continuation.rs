@@ -134,7 +134,7 @@ fn shortfall(
     match &branch.termination {
         Termination::Bound(_) => None,
         Termination::PointLimit => {
-            let last = branch.points.last().map_or(f64::NAN, |p| p.parameter);
+            let last = output::number(branch.points.last().map_or(f64::NAN, |p| p.parameter));
             Some(format!(
                 "branch {k} stopped at the point limit ({} points) at {name}={last}, before the \
                  bound: raise --max-points or --max-step",
@@ -147,7 +147,8 @@ fn shortfall(
             suggestion,
             ..
         } => Some(format!(
-            "continuation of branch {k} stopped at {name}={parameter}: {reason}; {suggestion}"
+            "continuation of branch {k} stopped at {name}={}: {reason}; {suggestion}",
+            output::number(*parameter)
         )),
     }
 }
@@ -201,7 +202,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                         Failure::runtime(format!(
                             "cannot switch branches at {}={}: {}",
                             args.vary,
-                            bp.point.parameter,
+                            output::number(bp.point.parameter),
                             start_failure(info, &e)
                         ))
                     })?;

@@ -695,10 +695,21 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 });
             }
             let overlaps = self.overlaps(&z0, &eval)?;
-            if let Some(j) = (0..2).find(|&j| overlaps[j] > SYMMETRY_TOLERANCE) {
+            if overlaps[0] > SYMMETRY_TOLERANCE {
+                let name = &names[self.indices[0]];
+                return Err(StartError::NotSpecial {
+                    message: format!(
+                        "the start is not a branch point: ∂f/∂{name} is not in the range of the \
+                         Jacobian at the point Newton finds (there it is a fold; trace it as one, \
+                         LP)"
+                    ),
+                    start,
+                });
+            }
+            if overlaps[1] > SYMMETRY_TOLERANCE {
                 return Err(StartError::SymmetryBroken {
-                    parameter: names[self.indices[j]].clone(),
-                    value: z0[n + j],
+                    parameter: names[self.indices[1]].clone(),
+                    value: z0[n + 1],
                     start,
                 });
             }
@@ -841,7 +852,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             .derivatives(&z.as_slice()[..n], &p)
             .map_err(StartError::Invalid)?;
         let psi = real(&eval.w);
-        let floor = 1e-8 * (1.0 + eval.jx.norm());
+        let floor = 1e-4 * (1.0 + eval.jx.norm());
         Ok([0, 1].map(|j| {
             let column: DVector<f64> = jmu.column(j).into();
             psi.dot(&column).abs() / (psi.norm() * column.norm().max(floor))

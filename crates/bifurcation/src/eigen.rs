@@ -58,16 +58,31 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     // A state that no other state drives, or that drives none (a huge damping of a velocity
     // nothing else depends on, say), has its diagonal entry as an eigenvalue exactly; taken
     // out, it no longer sets the scale the others are computed to.
-    if (sizes.graded || !(1e-50..=1e50).contains(&sizes.frobenius))
-        && let Some(spectrum) = without_isolated(a)?
-    {
-        return Ok(spectrum);
+    if sizes.graded || !(1e-50..=1e50).contains(&sizes.frobenius) {
+        if let Some(spectrum) = without_isolated(a)? {
+            return Ok(spectrum);
+        }
+        // Off-diagonal entries far apart in size (a stiff spring) come together when the
+        // matrix is balanced, and the solvers' errors shrink with them (a pitch spring 1e20
+        // stiff gave 5e10 for ±9e9i unbalanced); a large diagonal entry does not move.
+        if let Some(balanced) = balanced(a) {
+            return spectrum_of(&balanced, &Sizes::of(&balanced));
+        }
     }
+    spectrum_of(a, &sizes)
+}
+
+/// The spectrum of the square matrix `a` of sizes `sizes`, isolated and balanced already if
+/// that was to be done.
+fn spectrum_of(a: &DMatrix<f64>, sizes: &Sizes) -> Result<Spectrum, EigenError> {
+    let n = a.nrows();
+    let non_finite = || EigenError("the matrix has entries that are NaN or infinite".into());
     // Far from 1, scaled by a power of two to entries at most 1 (exact): nalgebra's Schur form
     // loses the eigenvalues of a matrix with entries near 1e-300 (its 2×2 blocks underflow),
     // its balancing never ends on entries near 1e300 (the squared norms overflow), and the
     // products of squared norms in `Sizes` must stay finite.
     // (A Frobenius norm of 0 may be squares that underflowed.)
+    let rescaled;
     let (sizes, unit) = if (1e-50..=1e50).contains(&sizes.frobenius) {
         (sizes, 1.0)
     } else {
@@ -79,17 +94,15 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             (sizes, 1.0)
         } else {
             let unit = 2f64.powi((largest.log2().ceil() as i32).clamp(-1074, 1023));
-            (Sizes::of(&(a / unit)), unit)
+            rescaled = Sizes::of(&(a / unit));
+            (&rescaled, unit)
         }
     };
     // nalgebra's Schur form of an empty matrix overflows a subtraction.
     let values = if n == 0 {
         Vec::new()
     } else {
-        // Off-diagonal entries far apart in size (a stiff spring) shrink when the matrix is
-        // balanced, and the solvers' errors with them; a large diagonal entry does not.
-        let balance = sizes.graded && sizes.frobenius > 1e3 * sizes.balanced_norm;
-        solve(a, unit, sizes.balanced_norm, sizes.graded, balance)?
+        solve(a, unit, sizes.balanced_norm, sizes.graded)?
     };
     Ok(Spectrum::of(
         a,
@@ -108,7 +121,6 @@ fn solve(
     unit: f64,
     size: f64,
     graded: bool,
-    balance: bool,
 ) -> Result<Vec<Complex<f64>>, EigenError> {
     let n = m.nrows();
     let scaled = || if unit == 1.0 { m.clone() } else { m / unit };
@@ -133,24 +145,8 @@ fn solve(
         }
     };
     // A graded matrix (a mode 1e10 faster than the others, say) first to faer: nalgebra's
-    // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08);
-    // balanced first where that shrinks it (a pitch spring 1e20 stiff put 5e10 for ±9e9i).
-    if balance {
-        let mut balanced = scaled();
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-        if balanced.iter().all(|x| x.is_finite()) {
-            if let Some(values) =
-                crate::hessenberg_qr::eigenvalues(&balanced, 1.0).filter(|v| consistent(v))
-            {
-                return Ok(unscaled(values));
-            }
-            if let Ok(values) = faer_eigenvalues(&balanced, 1.0)
-                && consistent(&values)
-            {
-                return Ok(unscaled(values));
-            }
-        }
-    } else if graded
+    // Schur form gets its slow eigenvalues wrong (1e-3 where faer and LAPACK agree on 1.08).
+    if graded
         && let Ok(values) = faer_eigenvalues(m, unit)
         && consistent(&values)
     {
@@ -182,6 +178,50 @@ fn solve(
         )));
     }
     Ok(unscaled(values))
+}
+
+/// `a` balanced: D⁻¹AD with D a diagonal of powers of two (exact), chosen so that each row's
+/// and column's largest entries off the diagonal are alike (Parlett & Reinsch, with maxima
+/// rather than sums, and the factors from exponents, so that nothing overflows). None where
+/// that shrinks the largest entry by less than a factor of 1e3 (a large diagonal entry does
+/// not move), or where an entry would leave the doubles.
+fn balanced(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let mut m = a.clone();
+    let mut moved = false;
+    for _ in 0..64 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut column, mut row) = (0.0f64, 0.0f64);
+            for j in (0..n).filter(|&j| j != i) {
+                column = column.max(m[(j, i)].abs());
+                row = row.max(m[(i, j)].abs());
+            }
+            if column == 0.0 || row == 0.0 {
+                continue;
+            }
+            // Row i divided by f and column i multiplied by f brings both to √(row·column).
+            let k = ((row.log2() - column.log2()) / 2.0)
+                .round()
+                .clamp(-1000.0, 1000.0) as i32;
+            if k == 0 {
+                continue;
+            }
+            let f = 2f64.powi(k);
+            for j in (0..n).filter(|&j| j != i) {
+                m[(j, i)] *= f;
+                m[(i, j)] /= f;
+            }
+            changed = true;
+        }
+        moved |= changed;
+        if !changed {
+            break;
+        }
+    }
+    let nonzero = |m: &DMatrix<f64>| m.iter().filter(|x| **x != 0.0).count();
+    let kept = m.iter().all(|x| x.is_finite()) && nonzero(&m) == nonzero(a);
+    (moved && kept && m.amax() * 1e3 < a.amax()).then_some(m)
 }
 
 /// The spectrum of `a` with the eigenvalues that a permutation isolates taken out first:
@@ -274,6 +314,9 @@ impl Sizes {
         };
         let (rows, columns) = squares.split_at_mut(n);
         let data = a.as_slice();
+        // An entry whose fourth power underflows leaves the comparison of scales below: its
+        // matrix is graded by more than any comparison of squares can see.
+        let tiny = data.iter().any(|&x| x != 0.0 && x.abs() < 1e-75);
         for j in 0..n {
             let column = &data[j * n..(j + 1) * n];
             let mut sum = 0.0;
@@ -302,7 +345,7 @@ impl Sizes {
         }
         Sizes {
             balanced_norm: norm.sqrt(),
-            graded: most > 1e24 * least,
+            graded: most > 1e24 * least || tiny,
             frobenius: total.sqrt(),
         }
     }

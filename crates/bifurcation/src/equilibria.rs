@@ -235,7 +235,9 @@ impl fmt::Display for StartError {
             } => write!(
                 f,
                 "the equilibria are not isolated: the Jacobian has a zero eigenvalue at every \
-                 point from {from} to {to}, so branch points cannot be detected; {}",
+                 point from {} to {}, so branch points cannot be detected; {}",
+                short(*from),
+                short(*to),
                 crate::continuum::continuum(null_space, states)
             ),
             StartError::SymmetryBroken {

@@ -284,3 +284,197 @@ fn f7_huge_and_tiny_values_are_short_in_messages() {
         stderr(&o)
     );
 }
+
+/// The largest real part among the eigenvalues of `trim` at `set`, and the stability.
+fn largest(set: &str) -> (f64, String) {
+    let (stability, eigenvalues) = spectrum("trim", set);
+    let re = eigenvalues
+        .iter()
+        .map(|e| e.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (re, stability)
+}
+
+#[test]
+fn g1_g2_extreme_stiffnesses_and_tiny_dampings_keep_the_verdict() {
+    // The largest real parts of the printed A by numpy and by mpmath at 400 digits (they
+    // agree): the vehicle is unstable at all of them; it was "stable" at the first, and
+    // "neutral" with all eigenvalues 0 at the third.
+    for (set, expected) in [
+        ("lambda=8.29e216,cx=3.53e18", 1.747e108),
+        ("lambda=1.1e228,cx=0.00326", 6.36e113),
+        ("lambda=1e16,cphi=1e-200", 6.067e7),
+        ("kbar=-1e200", 9.091e99),
+    ] {
+        let (re, stability) = largest(set);
+        assert_eq!(stability, "unstable", "{set}");
+        assert!(
+            (re / expected - 1.0).abs() < 1e-3,
+            "{set}: {re} vs {expected}"
+        );
+    }
+    // The branch in λ through the third is unstable, not "not isolated".
+    let v = json(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "lambda",
+        "--from",
+        "1e16",
+        "--to",
+        "2e16",
+        "--set",
+        "cphi=1e-200",
+        "--format",
+        "json",
+    ]);
+    let points = v["points"].as_array().unwrap();
+    assert!(points.iter().all(|p| p["stability"] == "unstable"));
+}
+
+#[test]
+fn g5_a_start_a_hair_off_the_branch_point_traces_and_one_further_is_refused() {
+    let dir = scratch("fourth-edited");
+    let file = dir.join("branch.json");
+    let o = slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+        "--format",
+        "json",
+        "--out",
+        &arg(&file),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    // Special points carry their resolution, like every point.
+    assert!(
+        v["special_points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["resolution"].is_number())
+    );
+    let mut run = |theta: f64| {
+        let bp = v["special_points"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .find(|s| s["kind"] == "BP")
+            .unwrap();
+        bp["state"]["theta"] = serde_json::json!(theta);
+        std::fs::write(&file, v.to_string()).unwrap();
+        slosh(&[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0.05:4",
+            "--from-special",
+            &arg(&file),
+        ])
+    };
+    assert!(run(1e-12).status.success());
+    let o = run(1e-6);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("the start is not a branch point"),
+        "{}",
+        stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[cfg(unix)]
+#[test]
+fn g7_the_order_of_studies_is_checked_whatever_the_path_says() {
+    let dir = scratch("fourth-order");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::os::unix::fs::symlink(&out, out.join("link")).unwrap();
+    std::fs::write(out.join("br.json"), "{}").unwrap();
+    let job = dir.join("job.toml");
+    for read in ["link/br.json", "../out/br.json", &arg(&out.join("br.json"))] {
+        std::fs::write(
+            &job,
+            format!(
+                "model = \"slosh_vehicle\"\n\
+                 [[study]]\nname = \"edge\"\ncommand = \"boundary\"\nvary = \"eps,beta\"\n\
+                 range = [\"beta=0.05:4\"]\nfrom_special = \"{read}\"\nout = \"bd.csv\"\n\
+                 [[study]]\nname = \"branch\"\ncommand = \"continue\"\nvary = \"eps\"\n\
+                 from = 0.05\nto = 0.6\nformat = \"json\"\nout = \"br.json\"\n"
+            ),
+        )
+        .unwrap();
+        let o = slosh(&["run", &arg(&job), "--out", &arg(&out)]);
+        assert_eq!(o.status.code(), Some(2), "{read}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("which the later study `branch`"),
+            "{read}: {}",
+            stderr(&o)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn g8_g9_messages_are_short_and_a_partial_simulation_counts_its_evaluations() {
+    let o = slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "beta",
+        "--from",
+        "1e-300",
+        "--to",
+        "2e-300",
+        "--set",
+        "cz=0",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("from 1e-300 to 2e-300"),
+        "{}",
+        stderr(&o)
+    );
+    let o = slosh(&[
+        "simulate",
+        "slosh_vehicle",
+        "--init",
+        "theta=1e-3",
+        "--t-end",
+        "1",
+        "--stop-when",
+        "theta=1e-300",
+    ]);
+    let text = format!("{}{}", common::stdout(&o), stderr(&o));
+    assert!(text.contains("reached 1e-300"), "{text}");
+    let o = slosh(&[
+        "simulate",
+        "slosh_vehicle",
+        "--init",
+        "theta=1e-3",
+        "--t-end",
+        "10",
+        "--max-steps",
+        "50",
+        "--every",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&common::stdout(&o)).unwrap();
+    assert!(
+        v["evaluations"].as_u64().unwrap() > 0,
+        "{}",
+        v["evaluations"]
+    );
+}

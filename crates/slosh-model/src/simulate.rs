@@ -151,10 +151,13 @@ struct Rhs<'a> {
     model: &'a dyn Model,
     parameters: &'a [f64],
     failure: RefCell<Option<(f64, Vec<f64>, String)>>,
+    /// Evaluations of f, counted here because a run the solver abandons reports none.
+    evaluations: std::cell::Cell<usize>,
 }
 
 impl<Y: StateVector> ODE<f64, Y> for Rhs<'_> {
     fn diff(&self, t: f64, y: &Y, dydt: &mut Y) {
+        self.evaluations.set(self.evaluations.get() + 1);
         if let Err(e) = self
             .model
             .rhs(y.values(), self.parameters, dydt.values_mut())
@@ -407,6 +410,7 @@ pub fn simulate(
         model,
         parameters,
         failure: RefCell::new(None),
+        evaluations: std::cell::Cell::new(0),
     };
     // The start itself must be a valid point.
     let mut f0 = vec![0.0; ny];
@@ -480,7 +484,7 @@ fn integrate<Y: StateVector>(rhs: &Rhs, y0: &[f64], options: &SimulationOptions)
             solution.steps.rejected,
             solution.evals.function,
         ),
-        Err(_) => (samples.steps, 0, 0),
+        Err(_) => (samples.steps, 0, rhs.evaluations.get()),
     };
     // Outputs interpolated past the last good step are not part of the answer.
     let finite = samples

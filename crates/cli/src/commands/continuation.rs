@@ -323,6 +323,7 @@ fn special_json(
         "state": state_map(info, &s.point.state),
         "stable": s.point.stable,
         "stability": s.point.stability,
+        "resolution": s.point.resolution,
         "coefficient": s.coefficient,
         "coefficient_error": s.coefficient_error,
         "criticality": s.criticality,

@@ -123,13 +123,15 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
     // studies write one file: the job was refused when read.)
     let mut scratch = crate::files::Files::checking();
     for (k, study) in studies.iter().enumerate() {
-        // A file read that a later study writes would be read stale, or not be there.
+        // A file read that a later study writes would be read stale, or not be there (the
+        // same file however its path is written: through a link, `..` or absolutely).
         for later in &studies[k + 1..] {
-            if let Some(path) = study
-                .reads
-                .iter()
-                .find(|read| later.outputs.iter().any(|(path, _, _)| path == *read))
-            {
+            if let Some(path) = study.reads.iter().find(|read| {
+                later
+                    .outputs
+                    .iter()
+                    .any(|(path, _, _)| resolved(path) == resolved(read))
+            }) {
                 return Err(Failure::input(format!(
                     "{}: study `{}` reads {}, which the later study `{}` ({}) writes: put `{}` \
                      first",
@@ -153,6 +155,14 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
         crate::check(&study.cli.command, &mut scratch).map_err(|f| study.locate(f))?;
     }
     Ok(())
+}
+
+/// Where `path` leads: its folder resolved (links, `..`), with its name.
+fn resolved(path: &Path) -> PathBuf {
+    match (path.parent().map(Path::canonicalize), path.file_name()) {
+        (Some(Ok(folder)), Some(name)) => folder.join(name),
+        _ => path.to_path_buf(),
+    }
 }
 
 /// A job's files must stay inside its folder also through symbolic links: the nearest

@@ -276,12 +276,15 @@ fn stop_reason(info: &slosh_model::ModelInfo, run: &slosh_model::Trajectory) -> 
     match &run.end {
         SimulationEnd::Finished => None,
         SimulationEnd::Stopped { state, bound, time } => Some(format!(
-            "|{}| reached {bound} at t = {time}",
-            info.state_names[*state]
+            "|{}| reached {} at t = {}",
+            info.state_names[*state],
+            crate::output::number(*bound),
+            crate::output::number(*time)
         )),
-        SimulationEnd::Failed { time, reason } => {
-            Some(format!("failed after t = {time}: {reason}"))
-        }
+        SimulationEnd::Failed { time, reason } => Some(format!(
+            "failed after t = {}: {reason}",
+            crate::output::number(*time)
+        )),
     }
 }
 

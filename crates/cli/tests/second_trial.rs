@@ -21,11 +21,12 @@ fn trim(set: &str) -> (f64, String) {
 }
 
 #[test]
-fn t1_t2_a_stiff_heave_spring_leaves_the_slow_eigenvalues_right() {
-    // With the heave spring cz stiff, z freezes and the unstable slosh–pitch eigenvalue tends
-    // to a limit as λ(cz) = λ∞ + c/cz + O(1/cz²). The two moderate stiffnesses, where the
-    // matrix is well scaled, give λ∞ and c; every stiffer one must lie on that line (the
-    // graded matrices of cz ≥ 1e8 lost the eigenvalue: 1e-3 instead of 1.08, or "stable").
+fn t1_t2_a_large_transverse_damping_leaves_the_slow_eigenvalues_right() {
+    // With the transverse damping cz large, z_dot dies out at once and the unstable
+    // eigenvalue tends to a limit as λ(cz) = λ∞ + c/cz + O(1/cz²). The two moderate dampings,
+    // where the matrix is well scaled, give λ∞ and c; every larger one must lie on that line
+    // (the graded matrices of cz ≥ 1e8 lost the eigenvalue: 1e-3 instead of 1.08, or
+    // "stable").
     let (at4, _) = trim("eps=0.3,cz=1e4");
     let (at5, _) = trim("eps=0.3,cz=1e5");
     let c = (at4 - at5) / (1e-4 - 1e-5);

@@ -316,17 +316,16 @@ impl Sizes {
         let data = a.as_slice();
         // An entry whose fourth power underflows leaves the comparison of scales below: its
         // matrix is graded by more than any comparison of squares can see.
-        let tiny = data.iter().any(|&x| x != 0.0 && x.abs() < 1e-75);
+        let mut tiny = false;
         for j in 0..n {
             let column = &data[j * n..(j + 1) * n];
             let mut sum = 0.0;
-            for (i, &x) in column.iter().enumerate().take(j) {
-                rows[i] += x * x;
-                sum += x * x;
-            }
-            for (i, &x) in column.iter().enumerate().skip(j + 1) {
-                rows[i] += x * x;
-                sum += x * x;
+            for (i, &x) in column.iter().enumerate() {
+                let square = x * x;
+                tiny |= (x != 0.0) & (square < 1e-150);
+                let off = if i == j { 0.0 } else { square };
+                rows[i] += off;
+                sum += off;
             }
             columns[j] = sum;
         }

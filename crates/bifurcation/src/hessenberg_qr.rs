@@ -236,23 +236,36 @@ fn iterate(h: &mut [f64], n: usize, real: &mut [f64], imaginary: &mut [f64]) -> 
                 let z = r / s;
                 q /= p;
                 r /= p;
-                for j in k..=end {
-                    let mut f = h[at(k, j)] + q * h[at(k + 1, j)];
-                    if k != end - 1 {
-                        f += r * h[at(k + 2, j)];
-                        h[at(k + 2, j)] -= f * z;
+                // The reflection from the left on rows k..k+2 (k..k+1 at the bottom), and from
+                // the right on columns k..k+2, on slices so that the loops run unchecked.
+                let (upper, lower) = h.split_at_mut((k + 1) * n);
+                let row_k = &mut upper[k * n + k..k * n + end + 1];
+                let (next, after) = lower.split_at_mut(n);
+                let row_k1 = &mut next[k..end + 1];
+                if k != end - 1 {
+                    let row_k2 = &mut after[k..end + 1];
+                    for ((a, b), c) in row_k.iter_mut().zip(row_k1.iter_mut()).zip(row_k2) {
+                        let f = *a + q * *b + r * *c;
+                        *c -= f * z;
+                        *b -= f * y;
+                        *a -= f * x;
                     }
-                    h[at(k + 1, j)] -= f * y;
-                    h[at(k, j)] -= f * x;
+                } else {
+                    for (a, b) in row_k.iter_mut().zip(row_k1.iter_mut()) {
+                        let f = *a + q * *b;
+                        *b -= f * y;
+                        *a -= f * x;
+                    }
                 }
                 for i in first..=end.min(k + 3) {
-                    let mut f = x * h[at(i, k)] + y * h[at(i, k + 1)];
+                    let row = &mut h[i * n + k..i * n + k + 3.min(n - k)];
+                    let mut f = x * row[0] + y * row[1];
                     if k != end - 1 {
-                        f += z * h[at(i, k + 2)];
-                        h[at(i, k + 2)] -= f * r;
+                        f += z * row[2];
+                        row[2] -= f * r;
                     }
-                    h[at(i, k + 1)] -= f * q;
-                    h[at(i, k)] -= f;
+                    row[1] -= f * q;
+                    row[0] -= f;
                 }
             }
         }

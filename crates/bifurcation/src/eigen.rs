@@ -58,7 +58,10 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     // A state that no other state drives, or that drives none (a huge damping of a velocity
     // nothing else depends on, say), has its diagonal entry as an eigenvalue exactly; taken
     // out, it no longer sets the scale the others are computed to.
-    if sizes.graded || !(1e-50..=1e50).contains(&sizes.frobenius) {
+    // Graded, far from balanced (its norm far above the balanced one: a stiff spring) or far
+    // from 1 in size.
+    let unbalanced = sizes.frobenius > 1e3 * sizes.balanced_norm;
+    if sizes.graded || unbalanced || !(1e-50..=1e50).contains(&sizes.frobenius) {
         if let Some(spectrum) = without_isolated(a)? {
             return Ok(spectrum);
         }

@@ -478,3 +478,20 @@ fn g8_g9_messages_are_short_and_a_partial_simulation_counts_its_evaluations() {
         v["evaluations"]
     );
 }
+
+#[test]
+fn g4_a_stiff_spring_with_a_large_damping_counts_its_unstable_eigenvalues() {
+    // numpy and mpmath on the printed A: one eigenvalue right of the axis, 8.0056e8; it was
+    // three (286, 1116 and 3.4e9), the matrix unbalanced but not graded.
+    let v = json(&[
+        "linearize",
+        "slosh_vehicle_2modes",
+        "--set",
+        "lambda=1.79e18,cz=2.06e11",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["unstable"], 1, "{}", v["eigenvalues"]);
+    let largest = v["eigenvalues"][0][0].as_f64().unwrap();
+    assert!((largest / 8.0056e8 - 1.0).abs() < 1e-4, "{largest}");
+}

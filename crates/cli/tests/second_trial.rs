@@ -6,7 +6,9 @@ use std::process::Command;
 
 mod common;
 
-use common::{arg, fails, interrupt_a_sweep, json, scratch, slosh, stderr, stdout, temporaries};
+use common::{
+    arg, branch_to, fails, interrupt_a_sweep, json, scratch, slosh, stderr, stdout, temporaries,
+};
 
 /// The largest real part among the eigenvalues of `trim` at `set`, and the stability.
 fn trim(set: &str) -> (f64, String) {
@@ -153,26 +155,6 @@ fn t10_a_switch_with_no_branch_point_in_the_range_is_partial() {
         text.contains("# partial: --switch: branch 1 has no branch point (BP) to switch at"),
         "{text}"
     );
-}
-
-/// The branch of the paper in ε as JSON, written to `path`.
-fn branch_to(path: &Path) -> serde_json::Value {
-    let o = slosh(&[
-        "continue",
-        "slosh_vehicle",
-        "--vary",
-        "eps",
-        "--from",
-        "0.05",
-        "--to",
-        "0.6",
-        "--format",
-        "json",
-        "--out",
-        &arg(path),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 #[test]

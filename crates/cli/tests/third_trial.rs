@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{arg, fails, json, scratch, slosh, stderr};
+use common::{arg, boundary_from_special, branch_to, fails, json, scratch, slosh, stderr};
 
 /// The stability and the eigenvalues of `command` (trim or linearize) at `set`.
 fn spectrum(command: &str, set: &str) -> (String, Vec<(f64, f64)>) {
@@ -163,24 +163,7 @@ fn f8_a_study_may_not_read_what_a_later_study_writes() {
 #[test]
 fn f5_an_edited_start_is_checked_for_its_kind_and_its_place() {
     let dir = scratch("third-edited");
-    let file = dir.join("branch.json");
-    let o = slosh(&[
-        "continue",
-        "slosh_vehicle",
-        "--vary",
-        "eps",
-        "--from",
-        "0.05",
-        "--to",
-        "0.6",
-        "--format",
-        "json",
-        "--out",
-        &arg(&file),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let original: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let original = branch_to(&dir.join("branch.json"));
     let boundary = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut v = original.clone();
         let bp = v["special_points"]
@@ -192,16 +175,7 @@ fn f5_an_edited_start_is_checked_for_its_kind_and_its_place() {
         edit(bp);
         let edited = dir.join("edited.json");
         std::fs::write(&edited, v.to_string()).unwrap();
-        slosh(&[
-            "boundary",
-            "slosh_vehicle",
-            "--vary",
-            "eps,beta",
-            "--range",
-            "beta=0.05:4",
-            "--from-special",
-            &arg(&edited),
-        ])
+        boundary_from_special(&edited)
     };
     // Moved by 1e-11: still the branch point (it was taken for a broken symmetry).
     let o = boundary(&|bp| {
@@ -336,23 +310,7 @@ fn g1_g2_extreme_stiffnesses_and_tiny_dampings_keep_the_verdict() {
 fn g5_a_start_a_hair_off_the_branch_point_traces_and_one_further_is_refused() {
     let dir = scratch("fourth-edited");
     let file = dir.join("branch.json");
-    let o = slosh(&[
-        "continue",
-        "slosh_vehicle",
-        "--vary",
-        "eps",
-        "--from",
-        "0.05",
-        "--to",
-        "0.6",
-        "--format",
-        "json",
-        "--out",
-        &arg(&file),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let mut v = branch_to(&file);
     // Special points carry their resolution, like every point.
     assert!(
         v["special_points"]
@@ -370,16 +328,7 @@ fn g5_a_start_a_hair_off_the_branch_point_traces_and_one_further_is_refused() {
             .unwrap();
         bp["state"]["theta"] = serde_json::json!(theta);
         std::fs::write(&file, v.to_string()).unwrap();
-        slosh(&[
-            "boundary",
-            "slosh_vehicle",
-            "--vary",
-            "eps,beta",
-            "--range",
-            "beta=0.05:4",
-            "--from-special",
-            &arg(&file),
-        ])
+        boundary_from_special(&file)
     };
     assert!(run(1e-12).status.success());
     let o = run(1e-6);

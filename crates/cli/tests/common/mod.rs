@@ -103,3 +103,37 @@ pub fn interrupt_a_sweep(target: &Path, signal: &str) -> Option<i32> {
         .unwrap();
     child.wait().unwrap().code()
 }
+
+/// The paper's branch in ε (0.05 to 0.6) as JSON, written to `path` and read back.
+pub fn branch_to(path: &Path) -> serde_json::Value {
+    let o = slosh(&[
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+        "--format",
+        "json",
+        "--out",
+        &arg(path),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The branch-point boundary in (ε, β) from the special point in `path`.
+pub fn boundary_from_special(path: &Path) -> Output {
+    slosh(&[
+        "boundary",
+        "slosh_vehicle",
+        "--vary",
+        "eps,beta",
+        "--range",
+        "beta=0.05:4",
+        "--from-special",
+        &arg(path),
+    ])
+}

@@ -444,3 +444,15 @@ fn g4_a_stiff_spring_with_a_large_damping_counts_its_unstable_eigenvalues() {
     let largest = v["eigenvalues"][0][0].as_f64().unwrap();
     assert!((largest / 8.0056e8 - 1.0).abs() < 1e-4, "{largest}");
 }
+
+#[test]
+fn f2_a_huge_damping_on_the_diagonal_leaves_the_point_neutral_with_its_band() {
+    // Open: no QR solver here resolves the slow eigenvalues beside such a damping (LAPACK
+    // does not either); the point is neutral, with a band wide enough to cover their error,
+    // never a verdict on them.
+    for set in ["ctheta=1e20", "cphi=1e20", "cz=1e33", "cz=1e40"] {
+        let v = json(&["trim", "slosh_vehicle", "--set", set, "--format", "json"]);
+        assert_eq!(v["stability"], "neutral", "{set}: {v}");
+        assert!(v["resolution"].as_f64().unwrap() > 1e6, "{set}: {v}");
+    }
+}

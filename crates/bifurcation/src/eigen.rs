@@ -7,7 +7,9 @@
 //! comes first; where it gives up, nalgebra's Schur form with a capped number of iterations,
 //! on the matrix and then on the matrix balanced (a diagonal similarity, which keeps the
 //! eigenvalues); and faer's eigenvalue solver (itself capped) last, and first on graded
-//! matrices. Only a failure of all is an error; every answer is checked against the trace.
+//! matrices. A matrix graded, far from balanced or far from 1 in size loses first the rows
+//! and columns a permutation isolates, and is balanced where that shrinks it. Only a failure
+//! of all is an error; every answer is checked against the trace.
 //! Every decomposition the crate uses goes through here.
 
 use nalgebra::{Complex, ComplexField, DMatrix, Dyn, SVD};
@@ -50,16 +52,15 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
             a.ncols()
         )));
     }
-    let non_finite = || EigenError("the matrix has entries that are NaN or infinite".into());
     let sizes = Sizes::of(a);
     if sizes.frobenius.is_nan() {
         return Err(non_finite());
     }
-    // A state that no other state drives, or that drives none (a huge damping of a velocity
-    // nothing else depends on, say), has its diagonal entry as an eigenvalue exactly; taken
-    // out, it no longer sets the scale the others are computed to.
-    // Graded, far from balanced (its norm far above the balanced one: a stiff spring) or far
-    // from 1 in size.
+    // A matrix graded, far from balanced (its norm far above the balanced one: a stiff
+    // spring) or far from 1 in size is prepared first. A state that no other state drives,
+    // or that drives none (a huge damping of a velocity nothing else depends on, say), has
+    // its diagonal entry as an eigenvalue exactly; taken out, it no longer sets the scale
+    // the others are computed to.
     let unbalanced = sizes.frobenius > 1e3 * sizes.balanced_norm;
     if sizes.graded || unbalanced || !(1e-50..=1e50).contains(&sizes.frobenius) {
         if let Some(spectrum) = without_isolated(a)? {
@@ -79,7 +80,6 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
 /// that was to be done.
 fn spectrum_of(a: &DMatrix<f64>, sizes: &Sizes) -> Result<Spectrum, EigenError> {
     let n = a.nrows();
-    let non_finite = || EigenError("the matrix has entries that are NaN or infinite".into());
     // Far from 1, scaled by a power of two to entries at most 1 (exact): nalgebra's Schur form
     // loses the eigenvalues of a matrix with entries near 1e-300 (its 2×2 blocks underflow),
     // its balancing never ends on entries near 1e300 (the squared norms overflow), and the
@@ -164,12 +164,9 @@ fn solve(
     if let Some(values) = schur(scaled()) {
         return Ok(unscaled(values));
     }
-    let mut balanced = scaled();
-    if n > 1 {
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-        if balanced.iter().any(|x| !x.is_finite()) {
-            balanced = scaled();
-        }
+    let mut balanced = balance(&scaled());
+    if balanced.iter().any(|x| !x.is_finite()) {
+        balanced = scaled();
     }
     if let Some(values) = schur(balanced.clone()) {
         return Ok(unscaled(values));
@@ -183,15 +180,22 @@ fn solve(
     Ok(unscaled(values))
 }
 
-/// `a` balanced: D⁻¹AD with D a diagonal of powers of two (exact), chosen so that each row's
-/// and column's largest entries off the diagonal are alike (Parlett & Reinsch, with maxima
-/// rather than sums, and the factors from exponents, so that nothing overflows). None where
-/// that shrinks the largest entry by less than a factor of 1e3 (a large diagonal entry does
-/// not move), or where an entry would leave the doubles.
+/// `a` balanced where that shrinks its largest entry by a factor of 1e3 or more (a large
+/// diagonal entry does not move) and no entry leaves the doubles; None otherwise.
 fn balanced(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = balance(a);
+    let nonzero = |m: &DMatrix<f64>| m.iter().filter(|x| **x != 0.0).count();
+    let kept = m.iter().all(|x| x.is_finite()) && nonzero(&m) == nonzero(a);
+    (kept && m.amax() * 1e3 < a.amax()).then_some(m)
+}
+
+/// D⁻¹AD with D a diagonal of powers of two (exact unless an entry leaves the doubles),
+/// chosen so that each row's and column's largest entries off the diagonal are alike
+/// (Parlett & Reinsch, with maxima rather than sums, and the factors from exponents, so that
+/// nothing overflows on the way: nalgebra's balancing never ends on entries near 1e300).
+fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
     let n = a.nrows();
     let mut m = a.clone();
-    let mut moved = false;
     for _ in 0..64 {
         let mut changed = false;
         for i in 0..n {
@@ -217,14 +221,11 @@ fn balanced(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
             }
             changed = true;
         }
-        moved |= changed;
         if !changed {
             break;
         }
     }
-    let nonzero = |m: &DMatrix<f64>| m.iter().filter(|x| **x != 0.0).count();
-    let kept = m.iter().all(|x| x.is_finite()) && nonzero(&m) == nonzero(a);
-    (moved && kept && m.amax() * 1e3 < a.amax()).then_some(m)
+    m
 }
 
 /// The spectrum of `a` with the eigenvalues that a permutation isolates taken out first:
@@ -281,6 +282,11 @@ impl Spectrum {
             scales,
         }
     }
+}
+
+/// The error for a matrix with NaN or infinite entries.
+fn non_finite() -> EigenError {
+    EigenError("the matrix has entries that are NaN or infinite".into())
 }
 
 /// The two sizes of a matrix that the solvers' errors go with, from the scales of its rows

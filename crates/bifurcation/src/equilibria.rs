@@ -236,8 +236,8 @@ impl fmt::Display for StartError {
                 f,
                 "the equilibria are not isolated: the Jacobian has a zero eigenvalue at every \
                  point from {} to {}, so branch points cannot be detected; {}",
-                short(*from),
-                short(*to),
+                crate::text::number(*from),
+                crate::text::number(*to),
                 crate::continuum::continuum(null_space, states)
             ),
             StartError::SymmetryBroken {
@@ -680,8 +680,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                  {} after)",
                 a.classification.unstable,
                 b.classification.unstable,
-                short(a.u[self.n()]),
-                short(b.u[self.n()]),
+                crate::text::number(a.u[self.n()]),
+                crate::text::number(b.u[self.n()]),
                 describe(before),
                 describe(after)
             )
@@ -868,8 +868,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                         format!(
                             "not located: the corrector did not converge between parameter {} \
                              and {}; this is the nearer of the two points",
-                            short(a.u[self.n()]),
-                            short(b.u[self.n()])
+                            crate::text::number(a.u[self.n()]),
+                            crate::text::number(b.u[self.n()])
                         )
                     })
                     .into_iter()
@@ -897,15 +897,6 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 Some((solved.tests[k], solved))
             })
         })
-    }
-}
-
-/// A parameter value for a message: exponent notation where the plain one has many digits.
-fn short(x: f64) -> String {
-    if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
     }
 }
 

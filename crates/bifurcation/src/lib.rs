@@ -18,6 +18,7 @@ pub mod roots;
 mod sensitivity;
 pub mod stability;
 mod step;
+pub mod text;
 
 pub use curves::{
     Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,

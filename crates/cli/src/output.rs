@@ -14,15 +14,7 @@ pub enum Format {
     Json,
 }
 
-/// A number as text: the shortest form that reads back to the same double (so CSV and
-/// tables lose nothing), in scientific notation when very small or large.
-pub fn number(x: f64) -> String {
-    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub use bifurcation::text::number;
 
 /// A complex number as `re+imi` (a real one as `re`).
 pub fn complex(z: &nalgebra::Complex<f64>) -> String {

@@ -149,11 +149,5 @@ impl fmt::Display for ParameterError {
 
 impl std::error::Error for ParameterError {}
 
-/// A number for a message: exponent notation where the plain form would be long.
-pub(crate) fn shown(x: f64) -> String {
-    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+/// A number for a message, written as everywhere else.
+pub(crate) use bifurcation::text::number as shown;

@@ -9,6 +9,7 @@
 //! gives up) keeps the trajectory up to the failure and says why in terms of the problem — in
 //! particular when the problem looks stiff for an explicit method.
 
+use crate::error::shown;
 use crate::model::Model;
 use bifurcation::roots;
 use differential_equations::prelude::*;
@@ -626,11 +627,6 @@ fn count(x: f64) -> String {
     } else {
         "more than 1e308".into()
     }
-}
-
-/// A number for a message: exponent notation where the plain form would be long.
-fn shown(x: f64) -> String {
-    crate::error::shown(x)
 }
 
 /// When and why the solver gave up.

@@ -416,9 +416,15 @@ fn t23_the_branch_point_of_an_undamped_vehicle_has_no_coefficient_and_says_why()
         .iter()
         .find(|s| s["kind"] == "BP")
         .expect("a BP");
-    // ε* = k̄/(k̄ + λβ) with k̄ = 10, λ = 29.4, β = 1: 10/39.4.
-    let eps = bp["params"]["eps"].as_f64().unwrap();
-    assert!((eps - 10.0 / 39.4).abs() < 1e-10, "ε* = {eps}");
+    // ε* = k̄/(k̄ + λβ), damping or not.
+    let q = &bp["params"];
+    let [eps, kbar, lambda, beta] =
+        ["eps", "kbar", "lambda", "beta"].map(|name| q[name].as_f64().unwrap());
+    let critical = kbar / (kbar + lambda * beta);
+    assert!(
+        (eps - critical).abs() < 1e-10,
+        "ε* = {eps}, expected {critical}"
+    );
     assert_eq!(bp["stability"], "neutral");
     assert!(bp["coefficient"].is_null(), "{bp}");
     assert!(

@@ -34,6 +34,8 @@ static INFO: ModelInfo = ModelInfo {
     derived: &[],
     state_names: &STATES,
     equations: "",
+    equations_latex: "",
+    equations_json: "",
     source: "",
 };
 

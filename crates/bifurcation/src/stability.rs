@@ -77,12 +77,40 @@ fn modulus(lambda: nalgebra::Complex<f64>) -> f64 {
     big * (1.0 + ratio * ratio).sqrt()
 }
 
+/// How close, relative to the scale of their rounding, two eigenvalues are taken for the
+/// split of one multiple eigenvalue: rounding of ε·s splits a double eigenvalue with a Jordan
+/// block by about √ε·s ≈ 1.5e-8·s (a branch point of the undamped vehicle: ±3.4e-8 at a
+/// balanced norm of about 30).
+pub const CLUSTER_TOLERANCE: f64 = 1e-7;
+
 impl Spectrum {
+    /// The distance from eigenvalue `i` to the farthest other one close enough to be, with
+    /// it, the split of one multiple eigenvalue on the axis (their mean on it), else 0: then
+    /// rounding has placed each only to within that distance of their mean (a defective zero
+    /// eigenvalue comes out as ±3e-8, real or imaginary), and no side of the axis is decided
+    /// within it.
+    fn cluster_spread(&self, i: usize) -> f64 {
+        let (lambda, scale) = (self.eigenvalues[i], self.scales[i]);
+        self.eigenvalues
+            .iter()
+            .zip(&self.scales)
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, (&other, &s))| (other, scale.max(s)))
+            .filter(|&(other, s)| {
+                let mean = (lambda + other) / 2.0;
+                modulus(lambda - other) <= CLUSTER_TOLERANCE * s && mean.re.abs() <= band(mean, s)
+            })
+            .fold(0.0, |widest, (other, _)| {
+                widest.max(modulus(lambda - other))
+            })
+    }
+
     /// The stability that the eigenvalues give.
     pub fn classify(&self) -> Classification {
         let (mut unstable, mut neutral, mut resolution) = (0, 0, 0.0f64);
-        for (&lambda, &scale) in self.eigenvalues.iter().zip(&self.scales) {
-            let band = band(lambda, scale);
+        for (i, (&lambda, &scale)) in self.eigenvalues.iter().zip(&self.scales).enumerate() {
+            let band = band(lambda, scale).max(self.cluster_spread(i));
             if lambda.re > band {
                 unstable += 1;
             } else if lambda.re.abs() <= band {
@@ -149,5 +177,23 @@ mod tests {
             (c.stability, c.neutral, c.unstable),
             (Stability::Unstable, 1, 1)
         );
+    }
+
+    #[test]
+    fn a_split_double_eigenvalue_decides_nothing_within_its_spread() {
+        // A Jordan block at zero, rounded: ±3.4e-8, real (it may as well come out imaginary).
+        let c = spectrum(&[(-1.0, 0.0), (3.4e-8, 0.0), (-3.4e-8, 0.0)]).classify();
+        assert_eq!(
+            (c.stability, c.neutral, c.unstable),
+            (Stability::Neutral, 2, 0)
+        );
+        assert!(
+            c.resolution >= 6.8e-8 && c.resolution < 7e-8,
+            "{}",
+            c.resolution
+        );
+        // Two close eigenvalues well right of the axis stay unstable.
+        let c = spectrum(&[(1e-3, 0.0), (1e-3 + 1e-9, 0.0)]).classify();
+        assert_eq!((c.stability, c.unstable), (Stability::Unstable, 2));
     }
 }

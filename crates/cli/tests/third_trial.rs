@@ -195,7 +195,8 @@ fn f5_an_edited_start_is_checked_for_its_kind_and_its_place() {
     let o = boundary(&|bp| bp["state"]["theta"] = serde_json::json!(0.1));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("is not a BP at eps = 0.2538071065989847, beta = 1.5"),
+        // eps = 10/39.4 (S = 0), to the last digits rounding leaves.
+        stderr(&o).contains("is not a BP at eps = 0.253807106598984"),
         "{}",
         stderr(&o)
     );
@@ -450,9 +451,13 @@ fn f2_a_huge_damping_on_the_diagonal_leaves_the_point_neutral_with_its_band() {
     // Open: no QR solver here resolves the slow eigenvalues beside such a damping (LAPACK
     // does not either); the point is neutral, with a band wide enough to cover their error,
     // never a verdict on them.
+    // The band must cover the slow eigenvalues it cannot resolve: in the limit of each
+    // damping they tend to those of the system with that motion frozen, |λ| ≈ 1.08 for z
+    // (`t1_t2_...`), 2.1 for φ (pitch with the pendulum locked: ω² = 4.06/0.922) and 5.3
+    // for θ (the pendulum on a vehicle that does not pitch: ω² = λ/(1 − ε) = 28).
     for set in ["ctheta=1e20", "cphi=1e20", "cz=1e33", "cz=1e40"] {
         let v = json(&["trim", "slosh_vehicle", "--set", set, "--format", "json"]);
         assert_eq!(v["stability"], "neutral", "{set}: {v}");
-        assert!(v["resolution"].as_f64().unwrap() > 1e6, "{set}: {v}");
+        assert!(v["resolution"].as_f64().unwrap() > 6.0, "{set}: {v}");
     }
 }

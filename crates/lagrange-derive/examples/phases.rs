@@ -21,7 +21,7 @@ fn main() {
         }
         let t3 = Instant::now();
         for eq in &eqs {
-            bytes += lagrange_derive::codegen::equations_text(eq).len();
+            bytes += lagrange_derive::readable::equations_text(eq).len();
         }
         let t4 = Instant::now();
         let nodes: usize = eqs.iter().map(|e| e.graph.len()).sum();

@@ -1026,44 +1026,6 @@ fn format_tokens(tokens: TokenStream) -> String {
     prettyplease::unparse(&file)
 }
 
-/// The readable equations of a variant, one row per coordinate, for `slosh model NAME --equations`.
-pub fn equations_text(eq: &Equations) -> String {
-    let g = &eq.graph;
-    let nq = eq.nq();
-    let mut out = String::new();
-    if let (Some(t), Some(v)) = (eq.kinetic, eq.potential) {
-        out.push_str(&format!("T = {}\nV = {}\n", g.display(t), g.display(v)));
-    } else {
-        out.push_str(&format!("L = {}\n", g.display(eq.lagrangian)));
-    }
-    for (d, e) in &eq.derived {
-        out.push_str(&format!("{} = {}\n", d.name.text, g.display(*e)));
-    }
-    out.push_str("\nM(q) q̈ = F(q, q̇):\n");
-    for (i, c) in eq.coordinates.iter().enumerate() {
-        let mut lhs = Vec::new();
-        for (j, cj) in eq.coordinates.iter().enumerate() {
-            let m = eq.mass[i * nq + j];
-            if !g.is_zero(m) {
-                lhs.push(match g.as_const(m) {
-                    Some(one) if one.is_one() => format!("{}_ddot", cj.name),
-                    _ => format!("({})*{}_ddot", g.display(m), cj.name),
-                });
-            }
-        }
-        let scale = eq.row_scale[i]
-            .as_ref()
-            .map_or_else(String::new, |s| format!("   [row scaled by {s}]"));
-        out.push_str(&format!(
-            "[{}]{scale}\n    {}\n  = {}\n",
-            c.name,
-            lhs.join("\n    + "),
-            g.display(eq.forcing[i])
-        ));
-    }
-    out
-}
-
 /// The folder, in the output folder, of the files generated for each model; the registry
 /// (`models.rs`) is beside it, so that no model's file can be the registry.
 pub const MODELS_FOLDER: &str = "models";
@@ -1078,9 +1040,10 @@ pub fn functions_file_name(eq: &Equations) -> String {
     format!("{MODELS_FOLDER}/{}.rs", eq.model_name)
 }
 
-/// Where a variant's readable equations go: `models/<model>.equations.txt`.
-pub fn equations_file_name(eq: &Equations) -> String {
-    format!("{MODELS_FOLDER}/{}.equations.txt", eq.model_name)
+/// Where a variant's readable equations go: `models/<model>.equations.<extension>` (`txt`,
+/// `tex`, `json`).
+pub fn equations_file_name(eq: &Equations, extension: &str) -> String {
+    format!("{MODELS_FOLDER}/{}.equations.{extension}", eq.model_name)
 }
 
 /// Where a generated model is in the registry (module path).
@@ -1089,7 +1052,8 @@ pub struct RegistryEntry<'a> {
     pub spec_file: &'a str,
     pub equations: &'a Equations,
     pub functions_file: String,
-    pub equations_file: String,
+    /// The readable equations as text, LaTeX and JSON.
+    pub equations_files: [String; 3],
 }
 
 /// The registry: a module per spec with a submodule per variant (the functions included from
@@ -1119,7 +1083,8 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
             let np = Literal::usize_unsuffixed(eq.np());
             let nd = Literal::usize_unsuffixed(eq.derived.len());
             let functions_file = format!("/{}", e.functions_file);
-            let equations_file = format!("/{}", e.equations_file);
+            let [equations_file, latex_file, json_file] =
+                e.equations_files.clone().map(|f| format!("/{f}"));
             let name = &eq.model_name;
             let variant = &eq.variant;
             let spec_file = e.spec_file;
@@ -1163,6 +1128,8 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                             derived: &[#(#derived),*],
                             state_names: &[#(#states),*],
                             equations: include_str!(concat!(env!("OUT_DIR"), #equations_file)),
+                            equations_latex: include_str!(concat!(env!("OUT_DIR"), #latex_file)),
+                            equations_json: include_str!(concat!(env!("OUT_DIR"), #json_file)),
                             source: include_str!(concat!(env!("OUT_DIR"), #functions_file)),
                         },
                         mass_forcing,

@@ -11,9 +11,6 @@ use indexmap::IndexSet;
 use rustc_hash::{FxBuildHasher, FxHashMap};
 use std::collections::HashMap;
 
-/// The longest readable rendering of an expression ([`Graph::display`]).
-pub const MAX_DISPLAY_LENGTH: usize = 200_000;
-
 /// Index of a node in a [`Graph`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
 pub struct ExprId(u32);
@@ -145,7 +142,7 @@ pub enum Exhaustion {
 pub const MAX_EXPONENT: i64 = i32::MAX as i64;
 
 /// The arena of nodes, the symbol table and the derivative cache.
-#[derive(Default, Debug)]
+#[derive(Default, Debug, Clone)]
 pub struct Graph {
     /// The nodes; a node's position in the set is its id.
     nodes: IndexSet<Node, FxBuildHasher>,
@@ -213,6 +210,11 @@ impl Graph {
     /// growth came from.
     pub fn set_origin(&mut self, origin: u32) {
         self.origin = origin;
+    }
+
+    /// The origin new nodes get now (see [`Graph::set_origin`]).
+    pub fn current_origin(&self) -> u32 {
+        self.origin
     }
 
     /// The origin of a node (see [`Graph::set_origin`]).
@@ -688,6 +690,13 @@ impl Graph {
         self.intern(Node::Func(f, a))
     }
 
+    /// The node `f(a)` if the graph holds it, without creating it.
+    pub fn find_func(&self, f: Func, a: ExprId) -> Option<ExprId> {
+        self.nodes
+            .get_index_of(&Node::Func(f, a))
+            .map(|i| ExprId(i as u32))
+    }
+
     /// If `a` is `-b` with b in canonical form (a product with a negative coefficient, or a sum
     /// whose first term has a negative coefficient and whose constant is not positive), returns b.
     fn negated(&mut self, a: ExprId) -> Option<ExprId> {
@@ -937,171 +946,6 @@ impl Graph {
         }
         roots.iter().map(|r| value[r]).collect()
     }
-
-    /// A readable infix rendering (`m*l^2*phi_ddot + 2*sin(theta)`), cut after
-    /// [`MAX_DISPLAY_LENGTH`] characters: it writes shared subexpressions out each time, so
-    /// it can be exponentially longer than the graph (`d1 = sin(d0) + cos(d0)`, `d2 = ...`).
-    pub fn display(&self, e: ExprId) -> String {
-        let mut out = String::new();
-        self.write(e, 0, &mut out);
-        if out.len() > MAX_DISPLAY_LENGTH {
-            let mut end = MAX_DISPLAY_LENGTH;
-            while !out.is_char_boundary(end) {
-                end -= 1;
-            }
-            out.truncate(end);
-            out.push_str(" … (cut: the expression is longer than this)");
-        }
-        out
-    }
-
-    /// Writes `e` in infix form; `context` is the binding strength of the surrounding operator
-    /// (0 none, 1 sum, 2 product, 3 power) so that parentheses appear only where needed.
-    /// Nothing is written once `out` is longer than [`MAX_DISPLAY_LENGTH`].
-    fn write(&self, e: ExprId, context: u8, out: &mut String) {
-        if out.len() > MAX_DISPLAY_LENGTH {
-            return;
-        }
-        match self.node(e) {
-            Node::Const(c) => {
-                let text = format_rational(c);
-                let needs = (c.is_negative() && context >= 1) || (!c.is_integer() && context >= 2);
-                paren(needs, out, |out| out.push_str(&text));
-            }
-            Node::Symbol(s) => out.push_str(self.symbol_name(*s)),
-            Node::Pi => out.push_str("pi"),
-            Node::Undefined => out.push_str("undefined"),
-            Node::Add(c, terms) => {
-                self.write_sum(c, terms.iter().map(|(w, t)| (*w, *t)), context, out)
-            }
-            Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(self.node(*t), Node::Add(..))) =>
-            {
-                // c·(a + b) reads best distributed: 2*a + 2*b, 1 - eps.
-                let Node::Add(k, terms) = self.node(factors[0].0) else {
-                    unreachable!("matched a sum")
-                };
-                self.write_sum(
-                    &(c * k),
-                    terms.iter().map(|(w, t)| (c * w, *t)),
-                    context,
-                    out,
-                );
-            }
-            Node::Mul(c, factors) => {
-                let negative = c.is_negative();
-                paren(context >= 2 && negative || context >= 3, out, |out| {
-                    if negative {
-                        out.push('-');
-                    }
-                    let magnitude = c.abs();
-                    let numerator: Vec<_> = factors.iter().filter(|(_, n)| *n > 0).collect();
-                    let denominator: Vec<_> = factors.iter().filter(|(_, n)| *n < 0).collect();
-                    let mut first = true;
-                    if magnitude.numer() != 1 || numerator.is_empty() {
-                        out.push_str(&magnitude.numer().to_string());
-                        first = false;
-                    }
-                    for (b, n) in numerator {
-                        if !first {
-                            out.push('*');
-                        }
-                        self.write_power(*b, *n, out);
-                        first = false;
-                    }
-                    // Written straight into `out`, so that the length bound covers them.
-                    let integer = (magnitude.denom() != 1).then(|| magnitude.denom().to_string());
-                    let count = usize::from(integer.is_some()) + denominator.len();
-                    if count > 0 {
-                        out.push('/');
-                        paren(count > 1, out, |out| {
-                            let mut first = true;
-                            if let Some(integer) = &integer {
-                                out.push_str(integer);
-                                first = false;
-                            }
-                            for (b, n) in denominator {
-                                if !first {
-                                    out.push('*');
-                                }
-                                self.write_power(*b, -n, out);
-                                first = false;
-                            }
-                        });
-                    }
-                });
-            }
-            Node::Func(f, a) => {
-                out.push_str(f.name());
-                out.push('(');
-                self.write(*a, 0, out);
-                out.push(')');
-            }
-            Node::Pow(a, b) => paren(context >= 3, out, |out| {
-                self.write(*a, 3, out);
-                out.push('^');
-                self.write(*b, 3, out);
-            }),
-        }
-    }
-
-    fn write_sum(
-        &self,
-        c: &Rational,
-        terms: impl Iterator<Item = (Rational, ExprId)>,
-        context: u8,
-        out: &mut String,
-    ) {
-        paren(context >= 2, out, |out| {
-            let mut first = true;
-            for (w, t) in terms {
-                let negative = w.is_negative();
-                if first {
-                    if negative {
-                        out.push('-');
-                    }
-                } else {
-                    out.push_str(if negative { " - " } else { " + " });
-                }
-                let magnitude = w.abs();
-                if !magnitude.is_one() {
-                    out.push_str(&format_rational(&magnitude));
-                    out.push('*');
-                    self.write(t, 2, out);
-                } else {
-                    self.write(t, 1, out);
-                }
-                first = false;
-            }
-            if !c.is_zero() {
-                out.push_str(if c.is_negative() { " - " } else { " + " });
-                out.push_str(&format_rational(&c.abs()));
-            }
-        })
-    }
-
-    fn write_power(&self, base: ExprId, n: i64, out: &mut String) {
-        if n == 1 {
-            self.write(base, 2, out);
-        } else {
-            self.write(base, 3, out);
-            out.push('^');
-            out.push_str(&n.to_string());
-        }
-    }
-}
-
-fn paren(needed: bool, out: &mut String, body: impl FnOnce(&mut String)) {
-    if needed {
-        out.push('(');
-    }
-    body(out);
-    if needed {
-        out.push(')');
-    }
-}
-
-fn format_rational(r: &Rational) -> String {
-    r.to_string()
 }
 
 /// `c^n` for an integer n; `None` for zero to a negative power.

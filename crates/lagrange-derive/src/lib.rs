@@ -11,8 +11,12 @@ pub mod codegen;
 pub mod error;
 pub mod expr;
 pub mod mechanics;
+pub mod op_count;
 pub mod parse;
 pub mod rational;
+pub mod readable;
+pub mod render;
+pub mod simplify;
 pub mod spec;
 
 pub use error::{Location, SpecError};
@@ -33,8 +37,10 @@ pub struct GeneratedVariant {
     pub equations: Equations,
     /// Rust source of its functions.
     pub functions: String,
-    /// The equations, readable.
+    /// The equations, readable: text, LaTeX (an `align` environment) and JSON.
     pub equations_text: String,
+    pub equations_latex: String,
+    pub equations_json: String,
 }
 
 /// Parses, derives and emits one spec given as text. `file` names it in messages; the model
@@ -45,17 +51,25 @@ pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, Spe
     let emitted = parallel_map(&derived, |equations| {
         (
             codegen::functions_source(equations),
-            codegen::equations_text(equations),
+            [
+                readable::equations_text(equations),
+                readable::equations_latex(equations),
+                readable::equations_json(equations),
+            ],
         )
     });
     let variants = derived
         .into_iter()
         .zip(emitted)
         .map(
-            |(equations, (functions, equations_text))| GeneratedVariant {
-                functions,
-                equations_text,
-                equations,
+            |(equations, (functions, [equations_text, equations_latex, equations_json]))| {
+                GeneratedVariant {
+                    functions,
+                    equations_text,
+                    equations_latex,
+                    equations_json,
+                    equations,
+                }
             },
         )
         .collect();
@@ -176,19 +190,19 @@ pub fn generate_dir(
     for (file, g) in &generated {
         for v in &g.variants {
             let functions_file = codegen::functions_file_name(&v.equations);
-            let equations_file = codegen::equations_file_name(&v.equations);
             outputs.push(Output::new(&functions_file, v.functions.clone(), &g.spec));
-            outputs.push(Output::new(
-                &equations_file,
-                v.equations_text.clone(),
-                &g.spec,
-            ));
+            let texts = [&v.equations_text, &v.equations_latex, &v.equations_json];
+            let equations_files = ["txt", "tex", "json"]
+                .map(|extension| codegen::equations_file_name(&v.equations, extension));
+            for (file, text) in equations_files.iter().zip(texts) {
+                outputs.push(Output::new(file, text.clone(), &g.spec));
+            }
             entries.push(codegen::RegistryEntry {
                 spec_name: &g.spec.name,
                 spec_file: file,
                 equations: &v.equations,
                 functions_file,
-                equations_file,
+                equations_files,
             });
         }
     }

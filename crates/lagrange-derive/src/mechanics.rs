@@ -9,6 +9,7 @@
 use crate::error::{Location, SpecError};
 use crate::expr::{Exhaustion, ExprId, Graph, SymbolId};
 use crate::parse::{Scope, parse_expression};
+use crate::simplify::Simplifier;
 use crate::spec::{Definition, Energy, Parameter, Source, Spec, closest};
 use std::collections::HashMap;
 
@@ -369,6 +370,7 @@ impl EquationsSize {
 
 fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut graph = Graph::new();
+    let mut simplifier = Simplifier::new();
     let mut origins = Origins::default();
     let mut coordinates = Vec::new();
     for c in &spec.coordinates {
@@ -436,7 +438,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         let e = origins.parse(spec, &mut graph, &d.value, &mut parameter_scope)?;
         parameter_scope.unavailable.remove(&d.name.text);
         parameter_scope.names.insert(d.name.text.clone(), e);
-        derived.push((d.clone(), e));
+        derived.push((d.clone(), simplifier.simplify(&mut graph, e)));
     }
 
     // The conversion from the model's own parameters (own symbols `_base_NAME`, so that they
@@ -524,6 +526,11 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         }
         Energy::Lagrangian(l) => (None, None, parse(&mut graph, l)?, l),
     };
+    let (kinetic, potential, lagrangian) = (
+        kinetic.map(|t| simplifier.simplify(&mut graph, t)),
+        potential.map(|v| simplifier.simplify(&mut graph, v)),
+        simplifier.simplify(&mut graph, lagrangian),
+    );
     let mut generalized_forces = vec![graph.int(0); coordinates.len()];
     for (target, source) in &spec.forces {
         let i = coordinates
@@ -532,6 +539,9 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             .expect("force targets are checked when the spec is read");
         let q = parse(&mut graph, source)?;
         generalized_forces[i] = graph.add(generalized_forces[i], q);
+    }
+    for q in &mut generalized_forces {
+        *q = simplifier.simplify(&mut graph, *q);
     }
     for (i, q) in generalized_forces.iter().enumerate() {
         let accel = graph
@@ -567,7 +577,8 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut mass = Vec::with_capacity(nq * nq);
     for (i, &p) in momenta.iter().enumerate() {
         for &v in &velocities {
-            mass.push(graph.diff(p, v));
+            let m = graph.diff(p, v);
+            mass.push(simplifier.simplify(&mut graph, m));
         }
         let what = format!("the mass matrix row of `{}`", coordinates[i].name);
         check_growth(spec, &graph, &origins, &what, &at)?;
@@ -601,7 +612,8 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
                 terms.push(graph.neg(t));
             }
         }
-        forcing.push(graph.sum(&terms));
+        let f = graph.sum(&terms);
+        forcing.push(simplifier.simplify(&mut graph, f));
         let what = format!("the forcing of `{}`", coordinates[i].name);
         check_growth(spec, &graph, &origins, &what, &at)?;
     }
@@ -633,9 +645,11 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             .expect("scale targets are checked when the spec is read");
         let factor = origins.parse(spec, &mut graph, source, &mut parameter_scope)?;
         for j in 0..nq {
-            mass[i * nq + j] = graph.scale_distributed(factor, mass[i * nq + j]);
+            let m = graph.mul(factor, mass[i * nq + j]);
+            mass[i * nq + j] = simplifier.simplify(&mut graph, m);
         }
-        forcing[i] = graph.scale_distributed(factor, forcing[i]);
+        let f = graph.mul(factor, forcing[i]);
+        forcing[i] = simplifier.simplify(&mut graph, f);
         row_scale[i] = Some(source.text.clone());
     }
     check_growth(spec, &graph, &origins, "the scaled rows", &at)?;
@@ -664,14 +678,14 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
     let mut residual_p = Vec::with_capacity(nq * parameter_symbols.len());
     for (i, &r) in residual.iter().enumerate() {
         let mut row = Vec::with_capacity(2 * nq + parameter_symbols.len());
-        for c in &coordinates {
-            row.push(graph.diff(r, c.position));
-        }
-        for c in &coordinates {
-            row.push(graph.diff(r, c.velocity));
-        }
-        for &p in &parameter_symbols {
-            row.push(graph.diff(r, p));
+        let wrt = coordinates
+            .iter()
+            .map(|c| c.position)
+            .chain(coordinates.iter().map(|c| c.velocity))
+            .chain(parameter_symbols.iter().copied());
+        for s in wrt {
+            let d = graph.diff(r, s);
+            row.push(simplifier.simplify(&mut graph, d));
         }
         let what = format!("the Jacobian row of `{}`", coordinates[i].name);
         check_growth(spec, &graph, &origins, &what, &at)?;
@@ -687,6 +701,7 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         jacobi.push(graph.mul(*p, v));
     }
     let energy = graph.sum(&jacobi);
+    let energy = simplifier.simplify(&mut graph, energy);
 
     let equations = Equations {
         graph,

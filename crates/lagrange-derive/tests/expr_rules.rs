@@ -293,7 +293,9 @@ fn division_by_exact_zero_is_undefined() {
 fn display() {
     let cases = [
         ("2*x + 2*y", "2*x + 2*y"),
-        ("1 - y", "-y + 1"),
+        ("1 - y", "1 - y"),
+        ("y - 1", "y - 1"),
+        ("-a*(y - 1)", "a*(1 - y)"),
         ("x.powi(2)*y/z", "x^2*y/z"),
         ("-sin(x)", "-sin(x)"),
         ("x.powf(y)", "x^y"),
@@ -303,5 +305,37 @@ fn display() {
         let mut g = graph();
         let e = parse(&mut g, text);
         assert_eq!(g.display(e), shown, "display of `{text}`");
+    }
+}
+
+/// The same renderings in LaTeX, and the names of a spec as symbols.
+#[test]
+fn latex() {
+    let cases = [
+        ("1 - y", "1 - y"),
+        ("-a*(y - 1)", r"a\,\left(1 - y\right)"),
+        ("0.5*x", r"\frac{x}{2}"),
+        ("x/(y*z)", r"\frac{x}{y\,z}"),
+        ("sin(x).powi(2)", r"\sin^{2}\left(x\right)"),
+        ("sqrt(x)", r"\sqrt{x}"),
+        ("x.powf(y)", "x^{y}"),
+    ];
+    for (text, shown) in cases {
+        let mut g = graph();
+        let e = parse(&mut g, text);
+        assert_eq!(g.latex(e), shown, "LaTeX of `{text}`");
+    }
+    for (name, shown) in [
+        ("eps", r"\varepsilon"),
+        ("kbar", r"\bar{k}"),
+        ("theta_dot", r"\dot{\theta}"),
+        ("phi2_ddot", r"\ddot{\phi_{2}}"),
+        ("c_phi", r"c_{\phi}"),
+        ("Fz", "F_{z}"),
+        ("cphi", r"c_{\phi}"),
+        ("mass", r"\mathrm{mass}"),
+        ("m0", "m_{0}"),
+    ] {
+        assert_eq!(lagrange_derive::render::latex_name(name), shown, "{name}");
     }
 }

@@ -241,11 +241,12 @@ const GROWTH_HELP: &str = "\n  help: the product rule turns a product of n facto
 fn d16_expression_blowup_fails_fast() {
     // 30 factors build (11 s with rustc, the trial found).
     generate_str("t.toml", "t", &blowup(30)).unwrap_or_else(|e| panic!("{e}"));
-    // 100 factors would be 5 MB of Rust: the equations are too large.
+    // 100 factors would be 5 MB of Rust: the simplified derivatives (their terms multiplied
+    // out) pass the graph's budget before the equations reach the budget of generated code.
     assert_eq!(
         error(&blowup(100)),
         format!(
-            "t.toml:11:5: error: the equations of `t` grew past the generator's budget for generated code (120000 nodes and operands, 1.2 to 2 MB of Rust, which rustc would need several GB to compile) with the Jacobian row of `theta`, the largest part from this expression{GROWTH_HELP}"
+            "t.toml:11:5: error: the derivatives of this expression grew past the generator's budget (2000000 nodes and operands) while deriving the Jacobian row of `theta` of `t`{GROWTH_HELP}"
         )
     );
     // More: the derivation stops at a budget (of the generated code, or of the graph itself,

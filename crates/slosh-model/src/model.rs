@@ -97,6 +97,10 @@ pub struct ModelInfo {
     pub state_names: &'static [&'static str],
     /// The derived equations, readable.
     pub equations: &'static str,
+    /// The same as a LaTeX `align` environment.
+    pub equations_latex: &'static str,
+    /// The same as JSON: every entry of M and F as text and as LaTeX.
+    pub equations_json: &'static str,
     /// The generated Rust source of the equations.
     pub source: &'static str,
 }

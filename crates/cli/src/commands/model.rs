@@ -9,9 +9,13 @@ use slosh_model::ModelInfo;
 pub struct Args {
     /// Model name (see `slosh models`).
     name: String,
-    /// Print the derived equations M(q) q̈ = F(q, q̇).
+    /// Print the derived equations M(q) q̈ = F(q, q̇) (with `--format json`: every entry of M
+    /// and F as text and LaTeX).
     #[arg(long, conflicts_with = "code")]
     equations: bool,
+    /// Print the derived equations as a LaTeX `align` environment (amsmath).
+    #[arg(long, conflicts_with_all = ["code", "equations"])]
+    latex: bool,
     /// Print the generated Rust source of the equations.
     #[arg(long)]
     code: bool,
@@ -27,6 +31,12 @@ pub fn run(args: &Args, io: &mut crate::Io) -> Result<(), Failure> {
 
 fn text(args: &Args) -> Result<String, Failure> {
     let info = super::find_model(&args.name)?.info();
+    if args.latex {
+        return Ok(info.equations_latex.to_string());
+    }
+    if args.equations && args.format == Format::Json {
+        return Ok(info.equations_json.to_string());
+    }
     if args.equations {
         return Ok(format!(
             "# {} ({})\n{}",

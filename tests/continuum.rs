@@ -36,6 +36,7 @@ static INFO: ModelInfo = ModelInfo {
     equations: "",
     equations_latex: "",
     equations_json: "",
+    spec_text: "",
     source: "",
 };
 

@@ -1040,6 +1040,11 @@ pub fn functions_file_name(eq: &Equations) -> String {
     format!("{MODELS_FOLDER}/{}.rs", eq.model_name)
 }
 
+/// Where the text of a spec goes: `models/<spec>.spec.toml`.
+pub fn spec_copy_name(spec: &str) -> String {
+    format!("{MODELS_FOLDER}/{spec}.spec.toml")
+}
+
 /// Where a variant's readable equations go: `models/<model>.equations.<extension>` (`txt`,
 /// `tex`, `json`).
 pub fn equations_file_name(eq: &Equations, extension: &str) -> String {
@@ -1050,6 +1055,8 @@ pub fn equations_file_name(eq: &Equations, extension: &str) -> String {
 pub struct RegistryEntry<'a> {
     pub spec_name: &'a str,
     pub spec_file: &'a str,
+    /// Where the spec's text is, relative to the output folder ([`spec_copy_name`]).
+    pub spec_copy: String,
     pub equations: &'a Equations,
     pub functions_file: String,
     /// The readable equations as text, LaTeX and JSON.
@@ -1088,6 +1095,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
             let name = &eq.model_name;
             let variant = &eq.variant;
             let spec_file = e.spec_file;
+            let spec_copy = format!("/{}", e.spec_copy);
             let model_doc = &eq.doc;
             let coordinates = eq.coordinates.iter().map(|c| {
                 let (n, d, u, ig) = (&c.name, &c.doc, &c.unit, c.ignorable);
@@ -1131,6 +1139,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                             equations_latex: include_str!(concat!(env!("OUT_DIR"), #latex_file)),
                             equations_json: include_str!(concat!(env!("OUT_DIR"), #json_file)),
                             source: include_str!(concat!(env!("OUT_DIR"), #functions_file)),
+                            spec_text: include_str!(concat!(env!("OUT_DIR"), #spec_copy)),
                         },
                         mass_forcing,
                         accelerations,
@@ -1143,6 +1152,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                         generalized_forces,
                         derived_parameters,
                         from_base,
+                        higher: ::std::sync::OnceLock::new(),
                     };
                 }
             });

@@ -18,6 +18,7 @@ pub mod readable;
 pub mod render;
 pub mod simplify;
 pub mod spec;
+pub mod tape;
 
 pub use error::{Location, SpecError};
 pub use mechanics::Equations;
@@ -116,6 +117,26 @@ pub(crate) fn parallel_map<'a, T: Sync, R: Send>(
     })
 }
 
+/// Parses and derives one spec given as text (no code is emitted): the equations of the
+/// model named `model` (`name` for the default variant, `name.variant` for another).
+pub fn derive_model(
+    file: &str,
+    name: &str,
+    text: &str,
+    model: &str,
+) -> Result<Equations, SpecError> {
+    let spec = spec::parse_spec(file, name, text)?;
+    mechanics::derive_all(&spec)?
+        .into_iter()
+        .find(|e| e.model_name == model)
+        .ok_or_else(|| {
+            SpecError::new(
+                spec.location.clone(),
+                format!("the spec has no model `{model}`"),
+            )
+        })
+}
+
 /// Parses, derives and emits one spec file; the model is named after the file stem.
 pub fn generate_file(path: &Path) -> Result<Generated, SpecError> {
     let file = path.display().to_string();
@@ -174,6 +195,7 @@ pub fn generate_dir(
         .collect();
     specs.sort();
     let mut generated = Vec::new();
+    let mut texts = Vec::new();
     for path in &specs {
         let shown = path.strip_prefix(display_root).unwrap_or(path);
         let file = shown.display().to_string();
@@ -184,10 +206,14 @@ pub fn generate_dir(
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
         generated.push((file.clone(), generate_str(&file, &name, &text)?));
+        texts.push(text);
     }
     let mut outputs = Vec::new();
     let mut entries = Vec::new();
-    for (file, g) in &generated {
+    for ((file, g), text) in generated.iter().zip(&texts) {
+        // The spec itself, for what derives it again at run time (exact higher derivatives).
+        let spec_file = codegen::spec_copy_name(&g.spec.name);
+        outputs.push(Output::new(&spec_file, text.clone(), &g.spec));
         for v in &g.variants {
             let functions_file = codegen::functions_file_name(&v.equations);
             outputs.push(Output::new(&functions_file, v.functions.clone(), &g.spec));
@@ -200,6 +226,7 @@ pub fn generate_dir(
             entries.push(codegen::RegistryEntry {
                 spec_name: &g.spec.name,
                 spec_file: file,
+                spec_copy: spec_file.clone(),
                 equations: &v.equations,
                 functions_file,
                 equations_files,

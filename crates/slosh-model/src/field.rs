@@ -2,7 +2,7 @@
 
 use crate::model::Model;
 use bifurcation::{FieldError, VectorField};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// The first-order system ẏ = f(y, p) of a model, for continuation.
 pub struct ModelField<'a> {
@@ -69,6 +69,43 @@ impl VectorField for ModelField<'_> {
         self.model
             .jacobians(x, p, out, jx, Some(jp))
             .map_err(field_error)
+    }
+
+    fn exact_higher_derivatives(&self) -> bool {
+        self.model.higher_derivatives().is_some()
+    }
+
+    fn hessian_product(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        match self.model.higher_derivatives() {
+            Some(h) => h
+                .second(x, p, u, v)
+                .map(DVector::from_vec)
+                .map_err(field_error),
+            None => bifurcation::field::hessian_by_differences(self, x, p, u, v, 1.0),
+        }
+    }
+
+    fn third_derivative(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> Result<DVector<f64>, FieldError> {
+        match self.model.higher_derivatives() {
+            Some(h) => h
+                .third(x, p, u, v, w)
+                .map(DVector::from_vec)
+                .map_err(field_error),
+            None => bifurcation::field::third_by_differences(self, x, p, u, v, w, 1.0),
+        }
     }
 
     fn parameter_jacobian(

@@ -8,10 +8,12 @@
 pub mod continuum;
 pub mod error;
 pub mod field;
+pub mod higher;
 pub mod linear;
 pub mod lu;
 pub mod model;
 pub mod paper;
+pub mod runtime;
 pub mod simulate;
 pub mod sweep;
 pub mod trim;
@@ -23,6 +25,7 @@ pub use model::{
     CoordinateInfo, DerivedInfo, Energies, FixedJacobians, GeneratedModel, Model, ModelInfo,
     ParameterInfo,
 };
+pub use runtime::RuntimeModel;
 pub use simulate::{
     Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };

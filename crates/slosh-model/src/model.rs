@@ -3,6 +3,7 @@
 //! the rest of the workspace uses any model without knowing its size.
 
 use crate::error::{EvalError, ParameterError};
+use crate::higher::HigherDerivatives;
 use crate::lu::Lu;
 use nalgebra::DMatrix;
 
@@ -103,6 +104,8 @@ pub struct ModelInfo {
     pub equations_json: &'static str,
     /// The generated Rust source of the equations.
     pub source: &'static str,
+    /// The text of the spec the model comes from.
+    pub spec_text: &'static str,
 }
 
 impl ModelInfo {
@@ -259,6 +262,9 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub generalized_forces: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [f64; NQ]),
     /// Derived parameters from the parameters.
     pub derived_parameters: fn(&[f64; NP]) -> [f64; ND],
+    /// The exact higher derivatives, derived from the spec's text when first asked for
+    /// (`Err` with the reason if that failed).
+    pub higher: std::sync::OnceLock<Result<HigherDerivatives, String>>,
 }
 
 /// A factorization of the mass matrix: the generated one that exploits its structure, or the
@@ -467,6 +473,11 @@ pub trait Model: Sync {
         jy: &mut DMatrix<f64>,
         jp: Option<&mut DMatrix<f64>>,
     ) -> Result<(), EvalError>;
+
+    /// The exact second and third derivatives of f, where the model has them.
+    fn higher_derivatives(&self) -> Option<&HigherDerivatives> {
+        None
+    }
 }
 
 fn array<const N: usize>(x: &[f64], what: &'static str) -> Result<[f64; N], EvalError> {
@@ -478,6 +489,23 @@ fn array<const N: usize>(x: &[f64], what: &'static str) -> Result<[f64; N], Eval
 }
 
 impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel<NQ, NP, ND> {
+    fn higher_derivatives(&self) -> Option<&HigherDerivatives> {
+        let info = &self.info;
+        self.higher
+            .get_or_init(|| {
+                let equations = lagrange_derive::derive_model(
+                    info.spec_file,
+                    info.spec,
+                    info.spec_text,
+                    info.name,
+                )
+                .map_err(|e| e.to_string())?;
+                HigherDerivatives::new(&equations)
+            })
+            .as_ref()
+            .ok()
+    }
+
     fn info(&self) -> &ModelInfo {
         &self.info
     }

@@ -55,7 +55,33 @@ pub fn draw(
 
 /// The model of this name, or an input error naming the closest ones.
 pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
+    if is_spec_path(name) {
+        return runtime_model(name);
+    }
     slosh_model::find(name).map_err(|e| Failure::input(e).at("MODEL"))
+}
+
+/// Whether a MODEL argument names a spec file rather than a registered model: it ends in
+/// `.toml` (registered names never contain a dot before a `.toml`).
+pub fn is_spec_path(name: &str) -> bool {
+    name.ends_with(".toml")
+}
+
+/// The model of a spec file read, derived and compiled to tapes now (a few milliseconds);
+/// every spec error comes with its file, line and column. The model lives until the process
+/// ends (a command works with one).
+fn runtime_model(path: &str) -> Result<&'static dyn Model, Failure> {
+    static LOADED: std::sync::Mutex<Vec<(String, &'static slosh_model::RuntimeModel)>> =
+        std::sync::Mutex::new(Vec::new());
+    let mut loaded = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, model)) = loaded.iter().find(|(p, _)| p == path) {
+        return Ok(*model);
+    }
+    let model = slosh_model::RuntimeModel::from_file(std::path::Path::new(path))
+        .map_err(|e| Failure::input(e).at("MODEL"))?;
+    let model: &'static slosh_model::RuntimeModel = Box::leak(Box::new(model));
+    loaded.push((path.to_string(), model));
+    Ok(model)
 }
 
 /// The parameters of a model on the command line.

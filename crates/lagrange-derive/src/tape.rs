@@ -1,0 +1,134 @@
+//! Expressions compiled to a tape: a list of operations in topological order, evaluated at
+//! run time over any scalar of `num-dual` (f64, or the hyper-dual numbers whose infinitesimal
+//! parts carry exact second and third directional derivatives).
+//!
+//! It evaluates the same simplified expressions the generated code evaluates, without a
+//! compiler: for specs read at run time, and for the higher derivatives of compiled models.
+
+use crate::expr::{ExprId, Func, Graph, Node, SymbolId, rational_to_f64};
+use num_dual::DualNum;
+use std::collections::HashMap;
+
+/// One operation; operands are earlier slots.
+#[derive(Clone, Debug)]
+enum Op {
+    Input(usize),
+    Const(f64),
+    /// constant + Σ wᵢ·slotᵢ over `terms[start..end]`.
+    Sum(f64, usize, usize),
+    /// coefficient · Π slotᵢ^nᵢ over `factors[start..end]`.
+    Product(f64, usize, usize),
+    Func(Func, usize),
+    Pow(usize, usize),
+}
+
+/// A compiled set of expressions of the same inputs.
+#[derive(Clone, Debug)]
+pub struct Tape {
+    ops: Vec<Op>,
+    terms: Vec<(f64, usize)>,
+    factors: Vec<(usize, i32)>,
+    outputs: Vec<usize>,
+    inputs: usize,
+}
+
+impl Tape {
+    /// The tape of `roots`, whose symbols must all be among `inputs` (the order in which
+    /// [`Tape::eval`] takes their values); else the name of one that is not.
+    pub fn new(graph: &Graph, roots: &[ExprId], inputs: &[SymbolId]) -> Result<Tape, String> {
+        let position: HashMap<SymbolId, usize> =
+            inputs.iter().enumerate().map(|(i, &s)| (s, i)).collect();
+        let mut slot: HashMap<ExprId, usize> = HashMap::new();
+        let mut tape = Tape {
+            ops: Vec::new(),
+            terms: Vec::new(),
+            factors: Vec::new(),
+            outputs: Vec::new(),
+            inputs: inputs.len(),
+        };
+        for id in graph.reachable(roots) {
+            let op = match graph.node(id) {
+                Node::Const(c) => Op::Const(rational_to_f64(c)),
+                Node::Pi => Op::Const(std::f64::consts::PI),
+                Node::Undefined => Op::Const(f64::NAN),
+                Node::Symbol(s) => match position.get(s) {
+                    Some(&i) => Op::Input(i),
+                    None => return Err(graph.symbol_name(*s).to_string()),
+                },
+                Node::Add(c, terms) => {
+                    let start = tape.terms.len();
+                    tape.terms
+                        .extend(terms.iter().map(|(w, t)| (rational_to_f64(w), slot[t])));
+                    Op::Sum(rational_to_f64(c), start, tape.terms.len())
+                }
+                Node::Mul(c, factors) => {
+                    let start = tape.factors.len();
+                    tape.factors
+                        .extend(factors.iter().map(|(b, n)| (slot[b], *n as i32)));
+                    Op::Product(rational_to_f64(c), start, tape.factors.len())
+                }
+                Node::Func(f, a) => Op::Func(*f, slot[a]),
+                Node::Pow(a, b) => Op::Pow(slot[a], slot[b]),
+            };
+            slot.insert(id, tape.ops.len());
+            tape.ops.push(op);
+        }
+        tape.outputs = roots.iter().map(|r| slot[r]).collect();
+        Ok(tape)
+    }
+
+    /// Number of values [`Tape::eval`] takes.
+    pub fn inputs(&self) -> usize {
+        self.inputs
+    }
+
+    /// Number of values [`Tape::eval`] writes.
+    pub fn outputs(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// Evaluates every root at `inputs` into `out`; `values` is scratch space (reused
+    /// between calls to save the allocation).
+    pub fn eval<T: DualNum<f64> + Copy>(&self, inputs: &[T], values: &mut Vec<T>, out: &mut [T]) {
+        assert_eq!(inputs.len(), self.inputs, "one value per input");
+        values.clear();
+        values.reserve(self.ops.len());
+        for op in &self.ops {
+            let v = match *op {
+                Op::Input(i) => inputs[i],
+                Op::Const(c) => T::from(c),
+                Op::Sum(c, start, end) => self.terms[start..end]
+                    .iter()
+                    .fold(T::from(c), |acc, &(w, s)| acc + values[s] * w),
+                Op::Product(c, start, end) => {
+                    let mut acc = T::from(c);
+                    for &(s, n) in &self.factors[start..end] {
+                        acc *= match n {
+                            1 => values[s],
+                            -1 => values[s].recip(),
+                            2 => values[s] * values[s],
+                            _ => values[s].powi(n),
+                        };
+                    }
+                    acc
+                }
+                Op::Func(f, a) => {
+                    let a = values[a];
+                    match f {
+                        Func::Sin => a.sin(),
+                        Func::Cos => a.cos(),
+                        Func::Tan => a.tan(),
+                        Func::Exp => a.exp(),
+                        Func::Ln => a.ln(),
+                        Func::Sqrt => a.sqrt(),
+                    }
+                }
+                Op::Pow(a, b) => (values[b] * values[a].ln()).exp(),
+            };
+            values.push(v);
+        }
+        for (o, &s) in out.iter_mut().zip(&self.outputs) {
+            *o = values[s];
+        }
+    }
+}

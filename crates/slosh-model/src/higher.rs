@@ -1,0 +1,191 @@
+//! Exact second and third derivatives of a model's first-order field, B(u, v) = D²f[u, v]
+//! and C(u, v, w) = D³f[u, v, w], for the normal forms of bifurcations.
+//!
+//! M(q) and F(q, q̇) are evaluated on a tape of the model's simplified equations
+//! ([`lagrange_derive::tape`]) in hyper-dual numbers whose infinitesimal parts are the
+//! directions: M̃ = M + ε₁ D M[u] + ε₂ D M[v] + ε₁ε₂ D² M[u, v], and F̃ likewise. The
+//! accelerations a = M⁻¹F then follow by differentiating M a = F: D_u a = M⁻¹(F_u − M_u a),
+//! D_uv a = M⁻¹(F_uv − M_uv a − M_u a_v − M_v a_u), and the third derivative alike, each a
+//! solve with the one factorization of M. No step size, so no truncation error: they are
+//! exact up to rounding.
+
+use crate::error::EvalError;
+use lagrange_derive::mechanics::Equations;
+use lagrange_derive::tape::Tape;
+use nalgebra::{DMatrix, DVector};
+use num_dual::{HyperDual64, HyperHyperDual64};
+
+/// Per coordinate of a model: its position's index in the first-order state (none if it is
+/// ignorable) and its velocity's.
+pub(crate) fn layout(eq: &Equations) -> Vec<(Option<usize>, usize)> {
+    let mut next = 0;
+    eq.coordinates
+        .iter()
+        .map(|c| {
+            let position = (!c.ignorable).then_some(next);
+            next += usize::from(!c.ignorable);
+            next += 1;
+            (position, next - 1)
+        })
+        .collect()
+}
+
+/// The tape of M and F of one model, and where its coordinates are in the state.
+pub struct HigherDerivatives {
+    tape: Tape,
+    nq: usize,
+    np: usize,
+    /// Per coordinate: its position's index in the state (none if ignorable) and its
+    /// velocity's.
+    layout: Vec<(Option<usize>, usize)>,
+}
+
+impl HigherDerivatives {
+    /// From a model's derived equations; an error names a symbol M or F uses that is not a
+    /// coordinate, velocity or parameter.
+    pub fn new(eq: &Equations) -> Result<HigherDerivatives, String> {
+        let mut inputs: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
+        inputs.extend(eq.coordinates.iter().map(|c| c.velocity));
+        inputs.extend(&eq.parameter_symbols);
+        let mut roots = eq.mass.clone();
+        roots.extend(&eq.forcing);
+        let tape = Tape::new(&eq.graph, &roots, &inputs)
+            .map_err(|s| format!("M or F depends on `{s}`, which is no input"))?;
+        let layout = layout(eq);
+        Ok(HigherDerivatives {
+            tape,
+            nq: eq.nq(),
+            np: eq.np(),
+            layout,
+        })
+    }
+
+    /// Size of the first-order state.
+    pub fn dim(&self) -> usize {
+        self.layout.last().map_or(0, |&(_, v)| v + 1)
+    }
+
+    fn check(&self, y: &[f64], p: &[f64], directions: &[&[f64]]) -> Result<(), EvalError> {
+        let dimension = |what, expected, found| EvalError::Dimension {
+            what,
+            expected,
+            found,
+        };
+        if y.len() != self.dim() {
+            return Err(dimension("state", self.dim(), y.len()));
+        }
+        if p.len() != self.np {
+            return Err(dimension("parameters", self.np, p.len()));
+        }
+        for d in directions {
+            if d.len() != self.dim() {
+                return Err(dimension("direction", self.dim(), d.len()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The tape's inputs (positions, velocities, parameters) for the state `y`, with each
+    /// state entry made by `seed` from its index.
+    fn inputs<T: Copy + From<f64>>(&self, p: &[f64], seed: impl Fn(usize) -> T) -> Vec<T> {
+        let mut inputs = Vec::with_capacity(2 * self.nq + self.np);
+        for &(position, _) in &self.layout {
+            inputs.push(position.map_or(T::from(0.0), &seed));
+        }
+        for &(_, velocity) in &self.layout {
+            inputs.push(seed(velocity));
+        }
+        inputs.extend(p.iter().map(|&x| T::from(x)));
+        inputs
+    }
+
+    /// The first-order field's derivative from the accelerations' one: zero in the position
+    /// rows (ẋ = v is linear), the accelerations in the velocity rows.
+    fn state(&self, accelerations: &DVector<f64>) -> Result<Vec<f64>, EvalError> {
+        let mut out = vec![0.0; self.dim()];
+        for (k, &(_, velocity)) in self.layout.iter().enumerate() {
+            out[velocity] = accelerations[k];
+        }
+        if out.iter().all(|x| x.is_finite()) {
+            Ok(out)
+        } else {
+            Err(EvalError::NonFinite)
+        }
+    }
+
+    /// M and F of one infinitesimal part of a tape's values.
+    fn part<T>(&self, values: &[T], part: impl Fn(&T) -> f64) -> (DMatrix<f64>, DVector<f64>) {
+        let n = self.nq;
+        let mass = DMatrix::from_fn(n, n, |i, j| part(&values[i * n + j]));
+        let forcing = DVector::from_fn(n, |i, _| part(&values[n * n + i]));
+        (mass, forcing)
+    }
+
+    /// B(u, v) = D²f(y)[u, v].
+    pub fn second(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<Vec<f64>, EvalError> {
+        self.check(y, p, &[u, v])?;
+        let inputs = self.inputs(p, |i| HyperDual64::new(y[i], u[i], v[i], 0.0));
+        let mut out = vec![HyperDual64::from(0.0); self.tape.outputs()];
+        self.tape.eval(&inputs, &mut Vec::new(), &mut out);
+        let (m0, f0) = self.part(&out, |x| x.re);
+        let (m1, f1) = self.part(&out, |x| x.eps1);
+        let (m2, f2) = self.part(&out, |x| x.eps2);
+        let (m12, f12) = self.part(&out, |x| x.eps1eps2);
+        let lu = m0.lu();
+        let solve = |b: DVector<f64>| lu.solve(&b).ok_or(EvalError::SingularMass);
+        let a = solve(f0)?;
+        let a1 = solve(f1 - &m1 * &a)?;
+        let a2 = solve(f2 - &m2 * &a)?;
+        let a12 = solve(f12 - &m12 * &a - &m1 * &a2 - &m2 * &a1)?;
+        self.state(&a12)
+    }
+
+    /// C(u, v, w) = D³f(y)[u, v, w].
+    pub fn third(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> Result<Vec<f64>, EvalError> {
+        self.check(y, p, &[u, v, w])?;
+        let inputs = self.inputs(p, |i| {
+            HyperHyperDual64::new(y[i], u[i], v[i], w[i], 0.0, 0.0, 0.0, 0.0)
+        });
+        let mut out = vec![HyperHyperDual64::from(0.0); self.tape.outputs()];
+        self.tape.eval(&inputs, &mut Vec::new(), &mut out);
+        let (m0, f0) = self.part(&out, |x| x.re);
+        let (m1, f1) = self.part(&out, |x| x.eps1);
+        let (m2, f2) = self.part(&out, |x| x.eps2);
+        let (m3, f3) = self.part(&out, |x| x.eps3);
+        let (m12, f12) = self.part(&out, |x| x.eps1eps2);
+        let (m13, f13) = self.part(&out, |x| x.eps1eps3);
+        let (m23, f23) = self.part(&out, |x| x.eps2eps3);
+        let (m123, f123) = self.part(&out, |x| x.eps1eps2eps3);
+        let lu = m0.lu();
+        let solve = |b: DVector<f64>| lu.solve(&b).ok_or(EvalError::SingularMass);
+        let a = solve(f0)?;
+        let a1 = solve(f1 - &m1 * &a)?;
+        let a2 = solve(f2 - &m2 * &a)?;
+        let a3 = solve(f3 - &m3 * &a)?;
+        let a12 = solve(f12 - &m12 * &a - &m1 * &a2 - &m2 * &a1)?;
+        let a13 = solve(f13 - &m13 * &a - &m1 * &a3 - &m3 * &a1)?;
+        let a23 = solve(f23 - &m23 * &a - &m2 * &a3 - &m3 * &a2)?;
+        let rest = f123
+            - &m123 * &a
+            - &m12 * &a3
+            - &m13 * &a2
+            - &m23 * &a1
+            - &m1 * &a23
+            - &m2 * &a13
+            - &m3 * &a12;
+        self.state(&solve(rest)?)
+    }
+}

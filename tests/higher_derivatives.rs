@@ -1,0 +1,128 @@
+//! Exact second and third derivatives B(u, v) = D²f[u, v] and C(u, v, w) = D³f[u, v, w]
+//! (hyper-dual numbers on a tape of the simplified equations, `slosh_model::higher`):
+//! against central differences of the exact Jacobian and of B at random points of every
+//! registered model; and the first Lyapunov coefficient of the van der Pol oscillator written
+//! as a mechanical spec, l₁ = −1/4 (⟨q, q⟩ = 1, ω = 1: Kuznetsov's formula by hand, the cubic
+//! term −x²ẋ alone contributing), and l₁ = −c/4 for a cubic damping c down to 1e-12, where
+//! nested differences (an absolute floor near 1e-10) lose the sign.
+
+use bifurcation::VectorField;
+use nalgebra::{DMatrix, DVector};
+use slosh_model::{Model, ModelField, RuntimeModel, models};
+use slosh_suite::{Rng, random_parameters};
+
+fn random_state(model: &dyn Model, rng: &mut Rng) -> Vec<f64> {
+    let mut y = vec![0.0; model.info().ny()];
+    for (position, velocity) in model.info().state_layout() {
+        if let Some(k) = position {
+            y[k] = rng.uniform(-1.5, 1.5);
+        }
+        y[velocity] = rng.uniform(-2.0, 2.0);
+    }
+    y
+}
+
+/// J(y)·v by the exact Jacobian.
+fn jacobian_times(field: &ModelField, y: &[f64], p: &[f64], v: &[f64]) -> DVector<f64> {
+    let n = y.len();
+    let mut jy = DMatrix::zeros(n, n);
+    let mut f = vec![0.0; n];
+    field.jacobian(y, p, &mut f, &mut jy).expect("Jacobian");
+    jy * DVector::from_column_slice(v)
+}
+
+fn shifted(y: &[f64], u: &[f64], h: f64) -> Vec<f64> {
+    y.iter().zip(u).map(|(a, b)| a + h * b).collect()
+}
+
+fn relative(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    (a - b).amax() / (1.0 + b.amax())
+}
+
+#[test]
+fn b_and_c_match_differences_of_the_exact_jacobian_for_every_model() {
+    for &model in models() {
+        let field = ModelField::new(model);
+        assert!(field.exact_higher_derivatives(), "{}", model.info().name);
+        let mut rng = Rng::new(13);
+        for _ in 0..10 {
+            let p = random_parameters(model, &mut rng);
+            let y = random_state(model, &mut rng);
+            let n = y.len();
+            let [u, v, w] = [0, 1, 2].map(|_| rng.vector(n, -1.0, 1.0));
+            let b = field.hessian_product(&y, &p, &u, &v).unwrap();
+            let h = 1e-5;
+            let difference = (jacobian_times(&field, &shifted(&y, &u, h), &p, &v)
+                - jacobian_times(&field, &shifted(&y, &u, -h), &p, &v))
+                / (2.0 * h);
+            let name = model.info().name;
+            assert!(
+                relative(&b, &difference) < 1e-6,
+                "{name}: B {b} against {difference}"
+            );
+            let swapped = field.hessian_product(&y, &p, &v, &u).unwrap();
+            assert!(relative(&b, &swapped) < 1e-12, "{name}: B not symmetric");
+            let c = field.third_derivative(&y, &p, &u, &v, &w).unwrap();
+            let difference = (field
+                .hessian_product(&shifted(&y, &w, h), &p, &u, &v)
+                .unwrap()
+                - field
+                    .hessian_product(&shifted(&y, &w, -h), &p, &u, &v)
+                    .unwrap())
+                / (2.0 * h);
+            assert!(
+                relative(&c, &difference) < 1e-6,
+                "{name}: C {c} against {difference}"
+            );
+            let swapped = field.third_derivative(&y, &p, &w, &u, &v).unwrap();
+            assert!(relative(&c, &swapped) < 1e-12, "{name}: C not symmetric");
+        }
+    }
+}
+
+/// ẍ + x = μẋ − c x² ẋ as a spec read at run time.
+fn van_der_pol(c: f64) -> RuntimeModel {
+    let text = format!(
+        r#"[coordinates]
+x = {{}}
+
+[parameters]
+mu = {{ default = 0.0 }}
+
+[energy]
+T = "0.5*dt(x).powi(2)"
+V = "0.5*x.powi(2)"
+
+[forces]
+x = "mu*dt(x) - {c:e}*x.powi(2)*dt(x)"
+"#
+    );
+    RuntimeModel::from_text("vdp.toml", "vdp", &text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn lyapunov(model: &RuntimeModel) -> bifurcation::Estimate {
+    let field = ModelField::new(model);
+    let (x, p) = ([0.0, 0.0], [0.0]);
+    let mut jx = DMatrix::zeros(2, 2);
+    field.jacobian(&x, &p, &mut [0.0; 2], &mut jx).unwrap();
+    bifurcation::normal_forms::hopf(&field, &x, &p, &jx, 1.0).unwrap()
+}
+
+#[test]
+fn the_van_der_pol_oscillator_has_l1_of_minus_a_quarter() {
+    let l1 = lyapunov(&van_der_pol(1.0));
+    assert!((l1.value + 0.25).abs() < 1e-12, "{l1:?}");
+    assert!(l1.error < 1e-12, "{l1:?}");
+}
+
+#[test]
+fn l1_keeps_its_sign_and_size_down_to_a_damping_of_1e_minus_12() {
+    for c in [1e-3, 1e-6, 1e-9, 1e-12] {
+        let l1 = lyapunov(&van_der_pol(c));
+        assert!(l1.decided() && l1.value < 0.0, "c = {c:e}: {l1:?}");
+        assert!(
+            (l1.value / (-c / 4.0) - 1.0).abs() < 1e-10,
+            "c = {c:e}: {l1:?}"
+        );
+    }
+}

@@ -10,7 +10,7 @@ use crate::error::{Location, SpecError};
 use crate::expr::{Exhaustion, ExprId, Graph, SymbolId};
 use crate::parse::{Scope, parse_expression};
 use crate::simplify::Simplifier;
-use crate::spec::{Definition, Energy, Parameter, Source, Spec, closest};
+use crate::spec::{Definition, Energy, LoadKind, Parameter, Source, Spec, closest};
 use std::collections::HashMap;
 
 /// The largest size of the equations a variant's code evaluates: the mass matrix and forcing,
@@ -540,6 +540,44 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         let q = parse(&mut graph, source)?;
         generalized_forces[i] = graph.add(generalized_forces[i], q);
     }
+    if let Some(source) = &spec.dissipation {
+        let r = parse(&mut graph, source)?;
+        for (i, c) in coordinates.iter().enumerate() {
+            let d = graph.diff(r, c.velocity);
+            generalized_forces[i] = graph.sub(generalized_forces[i], d);
+        }
+    }
+    for load in &spec.loads {
+        // Virtual work: the generalized force of F at r(q) is F·∂r/∂qᵢ, of M on ψ(q) M ∂ψ/∂qᵢ.
+        let pairs: Vec<(&Source, &Source)> = match &load.kind {
+            LoadKind::Force { at, force } => at.iter().zip(force).collect(),
+            LoadKind::Moment { angle, moment } => vec![(angle, moment)],
+        };
+        for (place, value) in pairs {
+            let r = parse(&mut graph, place)?;
+            if let Some(s) = graph
+                .free_symbols(&[r])
+                .into_iter()
+                .find(|s| velocities.contains(s))
+            {
+                return Err(SpecError::new(
+                    place.location.clone(),
+                    format!(
+                        "the point or angle of the load `{}` depends on the velocity `{}`",
+                        load.name.text,
+                        graph.symbol_name(s)
+                    ),
+                )
+                .help("a point or an angle is a function of the coordinates; velocities go into the force or moment"));
+            }
+            let f = parse(&mut graph, value)?;
+            for (i, &q) in positions.iter().enumerate() {
+                let dr = graph.diff(r, q);
+                let work = graph.mul(f, dr);
+                generalized_forces[i] = graph.add(generalized_forces[i], work);
+            }
+        }
+    }
     for q in &mut generalized_forces {
         *q = simplifier.simplify(&mut graph, *q);
     }
@@ -549,14 +587,14 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             .into_iter()
             .find(|s| accelerations.contains(s));
         if let Some(s) = accel {
-            let source = &spec
+            // From [forces] if it is there, else from a load or the dissipation.
+            let location = spec
                 .forces
                 .iter()
                 .find(|(t, _)| t.text == coordinates[i].name)
-                .expect("force")
-                .1;
+                .map_or(spec.location.clone(), |(_, source)| source.location.clone());
             return Err(SpecError::new(
-                source.location.clone(),
+                location,
                 format!(
                     "the force on `{}` contains the acceleration `{}`",
                     coordinates[i].name,

@@ -5,7 +5,7 @@
 //! functions (`sin(x)`, `powi(x, 2)`), `pi` (also `PI`, `std::f64::consts::PI`), and `dt(e)`
 //! for the total time derivative. Anything else is an error that points at the offending part.
 
-use crate::expr::{ExprId, Func, Graph, Rational};
+use crate::expr::{ExprId, Func, Graph, Node, Rational};
 use proc_macro2::{Span, TokenStream, TokenTree};
 use syn::spanned::Spanned;
 use syn::{BinOp, Expr, Lit, UnOp};
@@ -68,7 +68,7 @@ pub const MAX_OPERATOR_RUN: usize = 8;
 
 /// What the parser says about syntax outside the expression language, and about operators
 /// other than `+ - * /`.
-const UNSUPPORTED_EXPRESSION: &str = "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt";
+const UNSUPPORTED_EXPRESSION: &str = "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt, diff";
 const UNSUPPORTED_OPERATOR: &str =
     "unsupported operator: use + - * / and the functions sin, cos, tan, exp, ln, sqrt, powi, powf";
 
@@ -378,6 +378,9 @@ impl Builder<'_> {
                         .map_err(|m| ExprError::at(span, m))?;
                     return self.grown(value, span);
                 }
+                if name == "diff" {
+                    return self.partial_derivative(span, args);
+                }
                 if args.is_empty() {
                     return Err(ExprError::at(span, format!("`{name}` needs an argument")));
                 }
@@ -392,6 +395,26 @@ impl Builder<'_> {
             .with_help("remove the `as ...`")),
             other => Err(ExprError::at(other.span(), UNSUPPORTED_EXPRESSION)),
         }
+    }
+
+    /// `diff(e, q)`: the partial derivative of `e` with respect to the coordinate, velocity
+    /// or parameter `q`.
+    fn partial_derivative(&mut self, span: Span, mut args: Vec<Expr>) -> Result<ExprId, ExprError> {
+        const USE: &str = "`diff` takes an expression and a name: diff(expr, q)";
+        if args.len() != 2 {
+            return Err(ExprError::at(span, USE));
+        }
+        let wrt = args.pop().expect("two arguments");
+        let wrt_span = wrt.span();
+        let inner = self.build(args.pop().expect("two arguments"))?;
+        let symbol = self.build(wrt)?;
+        let Node::Symbol(s) = *self.graph.node(symbol) else {
+            return Err(ExprError::at(wrt_span, USE).with_help(
+                "differentiate with respect to a coordinate, a velocity (`x_dot`) or a parameter, not an expression or a definition",
+            ));
+        };
+        let value = self.graph.diff(inner, s);
+        self.grown(value, span)
     }
 
     /// Applies a named function to `receiver` and the remaining `args`; `offset` is how many

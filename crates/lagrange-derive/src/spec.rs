@@ -21,8 +21,29 @@ struct RawSpec {
     energy: Spanned<RawEnergy>,
     #[serde(default)]
     forces: IndexMap<Spanned<String>, Spanned<String>>,
+    dissipation: Option<Spanned<RawDissipation>>,
+    #[serde(default)]
+    loads: IndexMap<Spanned<String>, Spanned<RawLoad>>,
     #[serde(default)]
     parameterizations: IndexMap<Spanned<String>, Spanned<RawParameterization>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct RawDissipation {
+    R: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLoad {
+    #[serde(default)]
+    doc: String,
+    at: Option<Vec<Spanned<String>>>,
+    force: Option<Vec<Spanned<String>>>,
+    angle: Option<Spanned<String>>,
+    moment: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -229,6 +250,22 @@ pub struct Parameter {
     pub range: Range,
 }
 
+/// A force at a point or a moment on a body ([loads]).
+#[derive(Debug, Clone)]
+pub struct Load {
+    pub name: Name,
+    pub doc: String,
+    pub kind: LoadKind,
+}
+
+/// What a load is: Qᵢ += F·∂r/∂qᵢ for a force F at the point r(q), Qᵢ += M ∂ψ/∂qᵢ for a
+/// moment M on a body at the angle ψ(q).
+#[derive(Debug, Clone)]
+pub enum LoadKind {
+    Force { at: Vec<Source>, force: Vec<Source> },
+    Moment { angle: Source, moment: Source },
+}
+
 /// A named expression.
 #[derive(Debug, Clone)]
 pub struct Definition {
@@ -278,6 +315,10 @@ pub struct Spec {
     pub energy: Energy,
     /// Generalized forces by coordinate.
     pub forces: Vec<(Name, Source)>,
+    /// The Rayleigh dissipation function R(q, q̇): Qᵢ += −∂R/∂q̇ᵢ.
+    pub dissipation: Option<Source>,
+    /// Forces at points and moments on bodies, whose generalized forces are their virtual work.
+    pub loads: Vec<Load>,
     pub parameterizations: Vec<Parameterization>,
     /// The parameterization that takes the spec's name, if any.
     pub default: Option<String>,
@@ -525,6 +566,60 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
         forces.push((name, reader.expression(value)));
     }
 
+    let dissipation = raw
+        .dissipation
+        .as_ref()
+        .map(|d| reader.expression(&d.get_ref().R));
+    let mut loads = Vec::new();
+    for (key, value) in &raw.loads {
+        let name = reader.name(key);
+        let load = value.get_ref();
+        let list = |items: &[Spanned<String>]| {
+            items
+                .iter()
+                .map(|e| reader.expression(e))
+                .collect::<Vec<_>>()
+        };
+        let kind = match (&load.at, &load.force, &load.angle, &load.moment) {
+            (Some(at), Some(force), None, None)
+                if at.len() == force.len() && (1..=3).contains(&at.len()) =>
+            {
+                LoadKind::Force {
+                    at: list(at),
+                    force: list(force),
+                }
+            }
+            (Some(at), Some(force), None, None) => {
+                return Err(SpecError::new(
+                    name.location.clone(),
+                    format!(
+                        "the load `{}` has a point of {} components and a force of {}",
+                        name.text,
+                        at.len(),
+                        force.len()
+                    ),
+                )
+                .help("give both as 1 to 3 components in the same axes: at = [\"x_p\", \"z_p\"], force = [\"Fx\", \"Fz\"]"));
+            }
+            (None, None, Some(angle), Some(moment)) => LoadKind::Moment {
+                angle: reader.expression(angle),
+                moment: reader.expression(moment),
+            },
+            _ => {
+                return Err(SpecError::new(
+                    name.location.clone(),
+                    format!("the load `{}` is neither a force nor a moment", name.text),
+                )
+                .help("a force has `at` (the point) and `force` (its components); a moment has `angle` (of the body) and `moment`"));
+            }
+        };
+        loads.push(Load {
+            name,
+            doc: load.doc.clone(),
+            kind,
+        });
+    }
+
     let mut parameterizations = Vec::new();
     for (key, raw_p) in &raw.parameterizations {
         let name = reader.name(key);
@@ -719,6 +814,8 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
         definitions,
         energy,
         forces,
+        dissipation,
+        loads,
         parameterizations,
         default,
         base,

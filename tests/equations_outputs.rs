@@ -150,11 +150,29 @@ fn the_latex_checker_finds_what_breaks_latex() {
 #[test]
 fn the_paper_model_reads_as_eqs_12_to_15() {
     let info = slosh_model::find("slosh_vehicle").unwrap().info();
-    // Eq. (15) in LaTeX, row by row as the writer puts it.
+    // Eq. (15) in LaTeX: the left-hand side as the writer puts it, the right-hand side's
+    // three terms in any order.
     let latex = info.equations_latex;
+    let row = latex
+        .lines()
+        .filter(|l| l.contains("&="))
+        .next_back()
+        .unwrap_or_else(|| panic!("{latex}"));
     assert!(
-        latex.contains(r"\cos\left(\theta + \phi\right)\,\ddot{z} + \sin\left(\theta + \phi\right)\,\ddot{x} + \left(1 - \beta\,\cos\left(\phi\right)\right)\ddot{\theta} + \ddot{\phi} &= \beta\,\dot{\theta}^{2}\,\sin\left(\phi\right) - \lambda\,\sin\left(\theta + \phi\right) - c_{\phi}\,\dot{\phi}"),
-        "{latex}"
+        row.trim_start().starts_with(r"\cos\left(\theta + \phi\right)\,\ddot{z} + \sin\left(\theta + \phi\right)\,\ddot{x} + \left(1 - \beta\,\cos\left(\phi\right)\right)\ddot{\theta} + \ddot{\phi} &= "),
+        "{row}"
+    );
+    for term in [
+        r"\beta\,\dot{\theta}^{2}\,\sin\left(\phi\right)",
+        r"\lambda\,\sin\left(\theta + \phi\right)",
+        r"\mathrm{cphi}\,\dot{\phi}",
+    ] {
+        assert!(row.contains(term), "{term} in {row}");
+    }
+    assert_eq!(
+        row.matches(" - ").count() + row.matches(" + ").count(),
+        3 + 2,
+        "{row}"
     );
     let json: serde_json::Value = serde_json::from_str(info.equations_json).unwrap();
     let mass = json["mass"].as_array().unwrap();

@@ -24,9 +24,15 @@ pub fn check(bytes: f64, count: f64, what: &str, option: &str) -> Result<(), Fai
     }
     Err(Failure::input(format!(
         "{option}: {count:.3e} {what} would need about {} of memory, more than half of the \
-         {} available; lower {option}",
+         {} available; {} {option}",
         size(bytes),
-        size(available)
+        size(available),
+        // A spacing gives fewer items when it is larger; a count, when it is smaller.
+        if option == "--every" {
+            "raise"
+        } else {
+            "lower"
+        }
     ))
     .at(option))
 }

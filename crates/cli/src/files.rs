@@ -94,6 +94,11 @@ impl Files {
         if self.position(target).is_some() {
             return Err(fail("is written twice by this run".into()));
         }
+        if let Ok(canonical) = target.canonicalize()
+            && crate::commands::specs_read().contains(&canonical)
+        {
+            return Err(fail("is the spec this run reads".into()));
+        }
         // A symbolic link is followed: its target is the file written, the link stays.
         let resolved = match std::fs::symlink_metadata(target) {
             Ok(m) if m.file_type().is_symlink() => target

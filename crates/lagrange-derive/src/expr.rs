@@ -844,9 +844,16 @@ impl Graph {
                 }
             }
             Node::Pow(a, b) => {
-                // d(a^b) = a^b (b' ln a + b a'/a)
+                // d(a^b) = a^b (b' ln a + b a'/a), and b a^(b−1) a' for a constant b, which is
+                // also defined at a = 0 (x^4 has the derivative 0 there, not 0/0).
                 let da = self.diff(a, s);
                 let db = self.diff(b, s);
+                if self.is_zero(db) {
+                    let one = self.int(1);
+                    let lowered = self.sub(b, one);
+                    let power = self.pow(a, lowered);
+                    return self.product(&[b, power, da]);
+                }
                 let ln_a = self.func(Func::Ln, a);
                 let first = self.mul(db, ln_a);
                 let inv_a = self.powi(a, -1);

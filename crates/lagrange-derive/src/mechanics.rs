@@ -683,10 +683,10 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
             .expect("scale targets are checked when the spec is read");
         let factor = origins.parse(spec, &mut graph, source, &mut parameter_scope)?;
         for j in 0..nq {
-            let m = graph.mul(factor, mass[i * nq + j]);
+            let m = graph.scale_distributed(factor, mass[i * nq + j]);
             mass[i * nq + j] = simplifier.simplify(&mut graph, m);
         }
-        let f = graph.mul(factor, forcing[i]);
+        let f = graph.scale_distributed(factor, forcing[i]);
         forcing[i] = simplifier.simplify(&mut graph, f);
         row_scale[i] = Some(source.text.clone());
     }

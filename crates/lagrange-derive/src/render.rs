@@ -55,9 +55,9 @@ pub fn render(graph: &Graph, e: ExprId, style: Style) -> String {
 }
 
 /// The LaTeX of a spec name: Greek letter names become letters, a trailing `bar` a bar,
-/// `_dot` and `_ddot` dots, what follows `_` (or trailing digits, or a second letter or Greek
-/// name after a first letter) a subscript: `eps` → ε, `kbar` → k̄, `theta_dot` → θ̇, `c_phi`
-/// and `cphi` → c_φ, `Fz` → F_z, `phi2` → φ₂; other names are upright.
+/// `_dot` and `_ddot` dots, what follows `_` (or trailing digits) a subscript: `eps` → ε,
+/// `kbar` → k̄, `theta_dot` → θ̇, `c_phi` → c_φ, `phi2` → φ₂; other names are upright (`cz`).
+/// Distinct names of one model are distinct symbols (`cz` and `c_z` are not both c_z).
 pub fn latex_name(name: &str) -> String {
     if let Some(base) = name.strip_suffix("_ddot") {
         return format!(r"\ddot{{{}}}", latex_name(base));
@@ -83,18 +83,10 @@ pub fn latex_name(name: &str) -> String {
     if let Some(letter) = greek(name) {
         return letter.to_string();
     }
-    let mut chars = name.chars();
-    match (chars.next(), chars.as_str()) {
-        (Some(_), "") => name.to_string(),
-        // `Fz` → F_z, `cphi` → c_φ: a letter with a letter or a Greek name after it.
-        (Some(first), rest)
-            if first.is_ascii_alphabetic()
-                && (greek(rest).is_some()
-                    || (rest.len() == 1 && rest.chars().all(|c| c.is_ascii_alphabetic()))) =>
-        {
-            format!("{first}_{{{}}}", latex_name(rest))
-        }
-        _ => format!(r"\mathrm{{{}}}", name.replace('_', r"\_")),
+    if name.chars().count() == 1 {
+        name.to_string()
+    } else {
+        format!(r"\mathrm{{{}}}", name.replace('_', r"\_"))
     }
 }
 
@@ -106,7 +98,8 @@ fn greek(name: &str) -> Option<&'static str> {
         "Gamma" => r"\Gamma",
         "delta" => r"\delta",
         "Delta" => r"\Delta",
-        "eps" | "epsilon" => r"\varepsilon",
+        "eps" => r"\varepsilon",
+        "epsilon" => r"\epsilon",
         "zeta" => r"\zeta",
         "eta" => r"\eta",
         "theta" => r"\theta",

@@ -93,6 +93,7 @@ impl Tape {
         assert_eq!(inputs.len(), self.inputs, "one value per input");
         values.clear();
         values.reserve(self.ops.len());
+        // Every operand is an earlier slot (ids are a topological order).
         for op in &self.ops {
             let v = match *op {
                 Op::Input(i) => inputs[i],

@@ -227,7 +227,7 @@ derivative! {
     d_sqrt: d/x "sqrt(x)" => "0.5/sqrt(x)";
     d_sin_squared: d/x "sin(x).powi(2)" => "2*sin(x)*cos(x)";
     d_sin_chain: d/x "sin(x*y)" => "y*cos(x*y)";
-    d_powf_base: d/x "x.powf(y)" => "y*x.powf(y)/x";
+    d_powf_base: d/x "x.powf(y)" => "y*x.powf(y - 1)";
     d_powf_exponent: d/y "x.powf(y)" => "x.powf(y)*ln(x)";
     d_pi: d/x "pi*x" => "pi";
 }
@@ -331,8 +331,9 @@ fn latex() {
         ("theta_dot", r"\dot{\theta}"),
         ("phi2_ddot", r"\ddot{\phi_{2}}"),
         ("c_phi", r"c_{\phi}"),
-        ("Fz", "F_{z}"),
-        ("cphi", r"c_{\phi}"),
+        ("Fz", r"\mathrm{Fz}"),
+        ("cphi", r"\mathrm{cphi}"),
+        ("epsilon", r"\epsilon"),
         ("mass", r"\mathrm{mass}"),
         ("m0", "m_{0}"),
     ] {

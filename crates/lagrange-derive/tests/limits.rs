@@ -119,7 +119,7 @@ fn prefix_operators_closures_and_keywords_are_refused_before_parsing() {
         (
             format!("{}theta", "return ".repeat(2_800)),
             0,
-            "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt",
+            "unsupported expression: use numbers, names, + - * /, parentheses, and the functions sin, cos, tan, exp, ln, sqrt, powi, powf, dt, diff",
         ),
     ] {
         let e = error(&with_potential(&format!("({term})")));

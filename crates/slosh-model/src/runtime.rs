@@ -222,26 +222,37 @@ impl RuntimeModel {
         Ok((q, v))
     }
 
-    /// M, F and the LU factors of M.
-    fn solved(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Solved, EvalError> {
+    /// M (row-major) and F.
+    fn evaluated(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
         let inputs = self.inputs(q, v, p)?;
         let n = self.nq;
         let mut out = vec![0.0; n * n + n];
-        self.mass_forcing.eval(&inputs, &mut Vec::new(), &mut out);
+        SCRATCH.with_borrow_mut(|values| self.mass_forcing.eval(&inputs, values, &mut out));
         finite(&out)?;
-        let m = DMatrix::from_row_slice(n, n, &out[..n * n]);
-        let f = DVector::from_column_slice(&out[n * n..]);
-        let lu = m.clone().lu();
-        Ok((m, f, lu))
+        Ok(out)
+    }
+
+    /// The LU factors of M, and F.
+    fn factored(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        p: &[f64],
+    ) -> Result<(Factors, DVector<f64>), EvalError> {
+        let out = self.evaluated(q, v, p)?;
+        let n = self.nq;
+        let lu = DMatrix::from_row_slice(n, n, &out[..n * n]).lu();
+        Ok((lu, DVector::from_column_slice(&out[n * n..])))
     }
 }
 
-/// M, F and the LU factors of M.
-type Solved = (
-    DMatrix<f64>,
-    DVector<f64>,
-    nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-);
+thread_local! {
+    /// The values of a tape's operations, kept between calls on this thread.
+    static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The LU factors of M.
+type Factors = nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>;
 
 fn finite(x: &[f64]) -> Result<(), EvalError> {
     if x.iter().all(|x| x.is_finite()) {
@@ -262,12 +273,16 @@ impl Model for RuntimeModel {
         v: &[f64],
         p: &[f64],
     ) -> Result<(DMatrix<f64>, Vec<f64>), EvalError> {
-        let (m, f, _) = self.solved(q, v, p)?;
-        Ok((m, f.as_slice().to_vec()))
+        let out = self.evaluated(q, v, p)?;
+        let n = self.nq;
+        Ok((
+            DMatrix::from_row_slice(n, n, &out[..n * n]),
+            out[n * n..].to_vec(),
+        ))
     }
 
     fn accelerations(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
-        let (_, f, lu) = self.solved(q, v, p)?;
+        let (lu, f) = self.factored(q, v, p)?;
         let a = lu.solve(&f).ok_or(EvalError::SingularMass)?;
         finite(a.as_slice())?;
         Ok(a.as_slice().to_vec())
@@ -346,7 +361,7 @@ impl Model for RuntimeModel {
                 found: jy.nrows(),
             });
         }
-        let (_, forcing, lu) = self.solved(&q, &v, p)?;
+        let (lu, forcing) = self.factored(&q, &v, p)?;
         let a = lu.solve(&forcing).ok_or(EvalError::SingularMass)?;
         let (n, np) = (self.nq, self.np);
         let inputs: Vec<f64> = q
@@ -357,7 +372,7 @@ impl Model for RuntimeModel {
             .copied()
             .collect();
         let mut out = vec![0.0; self.residual.outputs()];
-        self.residual.eval(&inputs, &mut Vec::new(), &mut out);
+        SCRATCH.with_borrow_mut(|values| self.residual.eval(&inputs, values, &mut out));
         let d_q = lu
             .solve(&DMatrix::from_row_slice(n, n, &out[..n * n]))
             .ok_or(EvalError::SingularMass)?;
@@ -388,6 +403,7 @@ impl Model for RuntimeModel {
                     jp[(velocity, col)] = d_p[(i, col)];
                 }
             }
+            finite(jp.as_slice())?;
         }
         finite(f)?;
         finite(jy.as_slice())

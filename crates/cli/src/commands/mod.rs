@@ -62,10 +62,17 @@ pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
 }
 
 /// Whether a MODEL argument names a spec file rather than a registered model: it ends in
-/// `.toml` (registered names never contain a dot before a `.toml`).
+/// `.toml` (in any case) or has a folder in it; registered names have neither.
 pub fn is_spec_path(name: &str) -> bool {
-    name.ends_with(".toml")
+    name.to_ascii_lowercase().ends_with(".toml") || name.contains('/') || name.contains('\\')
 }
+
+/// The spec files read by this run (canonical paths), which no output may write over.
+pub fn specs_read() -> Vec<std::path::PathBuf> {
+    SPECS_READ.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+static SPECS_READ: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
 
 /// The model of a spec file read, derived and compiled to tapes now (a few milliseconds);
 /// every spec error comes with its file, line and column. The model lives until the process
@@ -77,8 +84,20 @@ fn runtime_model(path: &str) -> Result<&'static dyn Model, Failure> {
     if let Some((_, model)) = loaded.iter().find(|(p, _)| p == path) {
         return Ok(*model);
     }
+    if !path.to_ascii_lowercase().ends_with(".toml") {
+        return Err(Failure::input(format!(
+            "{path}: a spec file's name ends in `.toml` (or give a registered model's name, see `slosh models`)"
+        ))
+        .at("MODEL"));
+    }
     let model = slosh_model::RuntimeModel::from_file(std::path::Path::new(path))
         .map_err(|e| Failure::input(e).at("MODEL"))?;
+    if let Ok(canonical) = std::path::Path::new(path).canonicalize() {
+        SPECS_READ
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(canonical);
+    }
     let model: &'static slosh_model::RuntimeModel = Box::leak(Box::new(model));
     loaded.push((path.to_string(), model));
     Ok(model)

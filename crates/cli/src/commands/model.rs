@@ -14,7 +14,7 @@ pub struct Args {
     #[arg(long, conflicts_with = "code")]
     equations: bool,
     /// Print the derived equations as a LaTeX `align` environment (amsmath).
-    #[arg(long, conflicts_with_all = ["code", "equations"])]
+    #[arg(long, conflicts_with_all = ["code", "equations", "format"])]
     latex: bool,
     /// Print the generated Rust source of the equations.
     #[arg(long)]
@@ -36,6 +36,12 @@ fn text(args: &Args) -> Result<String, Failure> {
     }
     if args.equations && args.format == Format::Json {
         return Ok(info.equations_json.to_string());
+    }
+    if args.equations && args.format != Format::Table {
+        return Err(Failure::input(
+            "--equations prints text, or JSON with --format json; for LaTeX use --latex",
+        )
+        .at("--format"));
     }
     if args.equations {
         return Ok(format!(

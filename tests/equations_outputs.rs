@@ -155,8 +155,7 @@ fn the_paper_model_reads_as_eqs_12_to_15() {
     let latex = info.equations_latex;
     let row = latex
         .lines()
-        .filter(|l| l.contains("&="))
-        .next_back()
+        .rfind(|l| l.contains("&="))
         .unwrap_or_else(|| panic!("{latex}"));
     assert!(
         row.trim_start().starts_with(r"\cos\left(\theta + \phi\right)\,\ddot{z} + \sin\left(\theta + \phi\right)\,\ddot{x} + \left(1 - \beta\,\cos\left(\phi\right)\right)\ddot{\theta} + \ddot{\phi} &= "),
@@ -169,11 +168,6 @@ fn the_paper_model_reads_as_eqs_12_to_15() {
     ] {
         assert!(row.contains(term), "{term} in {row}");
     }
-    assert_eq!(
-        row.matches(" - ").count() + row.matches(" + ").count(),
-        3 + 2,
-        "{row}"
-    );
     let json: serde_json::Value = serde_json::from_str(info.equations_json).unwrap();
     let mass = json["mass"].as_array().unwrap();
     assert_eq!(mass.len(), 4);

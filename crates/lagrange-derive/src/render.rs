@@ -204,10 +204,7 @@ impl Writer<'_> {
             } else {
                 "undefined"
             }),
-            Node::Add(c, terms) => {
-                let terms: Vec<_> = terms.clone();
-                self.write_sum(c, &terms, context);
-            }
+            Node::Add(c, terms) => self.write_sum(c, terms, context),
             Node::Mul(c, factors) if matches!(factors.as_slice(), [(t, 1)] if matches!(graph.node(*t), Node::Add(..))) =>
             {
                 // c·(a + b) reads best distributed: 2*a + 2*b, 1 - eps.

@@ -17,7 +17,7 @@ use num_dual::{HyperDual64, HyperHyperDual64};
 
 /// Per coordinate of a model: its position's index in the first-order state (none if it is
 /// ignorable) and its velocity's.
-pub(crate) fn layout(eq: &Equations) -> Vec<(Option<usize>, usize)> {
+fn layout(eq: &Equations) -> Vec<(Option<usize>, usize)> {
     let mut next = 0;
     eq.coordinates
         .iter()
@@ -58,6 +58,16 @@ impl HigherDerivatives {
             np: eq.np(),
             layout,
         })
+    }
+
+    /// The tape of M (row-major) and F over (q, q̇, p).
+    pub fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
+    /// Per coordinate: its position's index in the state (none if ignorable), its velocity's.
+    pub fn layout(&self) -> &[(Option<usize>, usize)] {
+        &self.layout
     }
 
     /// Size of the first-order state.

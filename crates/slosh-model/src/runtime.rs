@@ -16,8 +16,6 @@ pub struct RuntimeModel {
     info: ModelInfo,
     nq: usize,
     np: usize,
-    /// (q, v, p) → M (row-major), F.
-    mass_forcing: Tape,
     /// (q, v, q̈, p) → ∂R/∂q, ∂R/∂q̇ (row-major), ∂R/∂p (row-major NQ × NP).
     residual: Tape,
     /// (q, v, p) → the Jacobi integral, Q, and T and V if the spec gives them apart.
@@ -26,9 +24,8 @@ pub struct RuntimeModel {
     derived: Tape,
     /// The base model's parameters → this one's, if the spec says how.
     from_base: Option<Tape>,
+    /// The tape of M and F over (q, v, p), the state's layout, and the higher derivatives.
     higher: HigherDerivatives,
-    /// Per coordinate: its position's index in the state (none if ignorable), its velocity's.
-    layout: Vec<(Option<usize>, usize)>,
 }
 
 fn leak(s: &str) -> &'static str {
@@ -96,9 +93,6 @@ impl RuntimeModel {
             .chain(&eq.parameter_symbols)
             .copied()
             .collect();
-        let mut roots = eq.mass.clone();
-        roots.extend(&eq.forcing);
-        let mass_forcing = tape(eq, &roots, &state_inputs)?;
         let residual_inputs: Vec<_> = positions
             .iter()
             .chain(&velocities)
@@ -175,18 +169,15 @@ impl RuntimeModel {
             source: "(a spec read at run time has no generated code: it runs on a tape)",
             spec_text: text,
         };
-        let layout = crate::higher::layout(eq);
         Ok(RuntimeModel {
             info,
             nq,
             np,
-            mass_forcing,
             residual,
             energies_forces,
             derived,
             from_base,
             higher,
-            layout,
         })
     }
 
@@ -213,7 +204,7 @@ impl RuntimeModel {
         self.check("state", y, self.info.ny())?;
         let mut q = vec![0.0; self.nq];
         let mut v = vec![0.0; self.nq];
-        for (i, &(position, velocity)) in self.layout.iter().enumerate() {
+        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
             if let Some(k) = position {
                 q[i] = y[k];
             }
@@ -227,7 +218,7 @@ impl RuntimeModel {
         let inputs = self.inputs(q, v, p)?;
         let n = self.nq;
         let mut out = vec![0.0; n * n + n];
-        SCRATCH.with_borrow_mut(|values| self.mass_forcing.eval(&inputs, values, &mut out));
+        SCRATCH.with_borrow_mut(|values| self.higher.tape().eval(&inputs, values, &mut out));
         finite(&out)?;
         Ok(out)
     }
@@ -334,7 +325,7 @@ impl Model for RuntimeModel {
         let (q, v) = self.split(y)?;
         self.check("output vector", f, y.len())?;
         let a = self.accelerations(&q, &v, p)?;
-        for (i, &(position, velocity)) in self.layout.iter().enumerate() {
+        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
             if let Some(k) = position {
                 f[k] = v[i];
             }
@@ -380,13 +371,13 @@ impl Model for RuntimeModel {
             .solve(&DMatrix::from_row_slice(n, n, &out[n * n..2 * n * n]))
             .ok_or(EvalError::SingularMass)?;
         jy.fill(0.0);
-        for (i, &(position, velocity)) in self.layout.iter().enumerate() {
+        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
             if let Some(k) = position {
                 f[k] = v[i];
                 jy[(k, velocity)] = 1.0;
             }
             f[velocity] = a[i];
-            for (k, &(pk, vk)) in self.layout.iter().enumerate() {
+            for (k, &(pk, vk)) in self.higher.layout().iter().enumerate() {
                 if let Some(pk) = pk {
                     jy[(velocity, pk)] = d_q[(i, k)];
                 }
@@ -398,7 +389,7 @@ impl Model for RuntimeModel {
                 .solve(&DMatrix::from_row_slice(n, np, &out[2 * n * n..]))
                 .ok_or(EvalError::SingularMass)?;
             jp.fill(0.0);
-            for (i, &(_, velocity)) in self.layout.iter().enumerate() {
+            for (i, &(_, velocity)) in self.higher.layout().iter().enumerate() {
                 for col in 0..np {
                     jp[(velocity, col)] = d_p[(i, col)];
                 }

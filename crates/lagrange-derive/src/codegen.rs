@@ -685,6 +685,7 @@ fn doc(text: &str) -> TokenStream {
 /// The source of the functions of one variant: `mass_forcing`, `factor_mass`, the residual Jacobians,
 /// `energies`, `generalized_forces` and `derived_parameters`, over fixed-size arrays.
 pub fn functions_source(eq: &Equations) -> String {
+    let eq = &crate::factor::for_code(eq);
     let g = &eq.graph;
     let nq = eq.nq();
     let np = eq.np();

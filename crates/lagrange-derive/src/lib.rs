@@ -10,6 +10,7 @@
 pub mod codegen;
 pub mod error;
 pub mod expr;
+pub mod factor;
 pub mod mechanics;
 pub mod op_count;
 pub mod parse;

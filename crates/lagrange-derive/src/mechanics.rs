@@ -23,6 +23,7 @@ use std::collections::HashMap;
 pub const MAX_EQUATIONS_SIZE: usize = 120_000;
 
 /// The equations of one variant of a spec, as expressions in one graph.
+#[derive(Clone)]
 pub struct Equations {
     pub graph: Graph,
     /// Name of the model this variant is known by (`slosh_vehicle`, `slosh_vehicle.dimensional`).

@@ -340,3 +340,33 @@ fn latex() {
         assert_eq!(lagrange_derive::render::latex_name(name), shown, "{name}");
     }
 }
+
+// ----- factored for the code (`factor.rs`) -------------------------------------------------
+
+#[test]
+fn common_factors_move_out_for_the_code_and_the_value_stays() {
+    use lagrange_derive::factor::Factoring;
+    let mut g = Graph::new();
+    let e = parse(
+        &mut g,
+        "e*w*w*b*t.sin() + e*w*w*(t + f).sin() + e*k*x + 3.0",
+    );
+    let factored = Factoring::default().factored(&mut g, &[e])[0];
+    assert_eq!(
+        g.display(factored),
+        "3 + e*(w^2*(sin(t + f) + b*sin(t)) + k*x)"
+    );
+    let symbols: Vec<f64> = (0..g.symbol_count())
+        .map(|i| 0.3 + 0.7 * i as f64)
+        .collect();
+    let (a, b) = (g.eval(&[e], &symbols)[0], g.eval(&[factored], &symbols)[0]);
+    assert!((a - b).abs() <= 1e-14 * a.abs(), "{a} against {b}");
+}
+
+#[test]
+fn a_sum_without_shared_factors_is_not_factored() {
+    use lagrange_derive::factor::Factoring;
+    let mut g = Graph::new();
+    let e = parse(&mut g, "a*b + c*d + 1.0");
+    assert_eq!(Factoring::default().factored(&mut g, &[e]), vec![e]);
+}

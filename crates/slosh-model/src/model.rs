@@ -500,7 +500,7 @@ impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel
                     info.name,
                 )
                 .map_err(|e| e.to_string())?;
-                HigherDerivatives::new(&equations)
+                HigherDerivatives::new(&lagrange_derive::factor::for_code(&equations))
             })
             .as_ref()
             .ok()

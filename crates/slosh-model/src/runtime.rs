@@ -75,13 +75,16 @@ impl RuntimeModel {
         RuntimeModel::new(&eq, file, leak(name), leak(&base), leak(text))
     }
 
+    /// `shown` are the equations as derived (for `--equations`); the tapes evaluate their
+    /// factored form, as the generated code does.
     fn new(
-        eq: &Equations,
+        shown: &Equations,
         file: &str,
         spec: &'static str,
         base: &'static str,
         text: &'static str,
     ) -> Result<RuntimeModel, String> {
+        let eq = &lagrange_derive::factor::for_code(shown);
         let nq = eq.nq();
         let np = eq.np();
         let positions: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
@@ -163,9 +166,9 @@ impl RuntimeModel {
             parameters: leak_slice(parameters),
             derived: leak_slice(derived_info),
             state_names: leak_slice(state_names),
-            equations: leak(&lagrange_derive::readable::equations_text(eq)),
-            equations_latex: leak(&lagrange_derive::readable::equations_latex(eq)),
-            equations_json: leak(&lagrange_derive::readable::equations_json(eq)),
+            equations: leak(&lagrange_derive::readable::equations_text(shown)),
+            equations_latex: leak(&lagrange_derive::readable::equations_latex(shown)),
+            equations_json: leak(&lagrange_derive::readable::equations_json(shown)),
             source: "(a spec read at run time has no generated code: it runs on a tape)",
             spec_text: text,
         };

@@ -9,16 +9,18 @@ use crate::expr::{ExprId, Func, Graph, Node, SymbolId, rational_to_f64};
 use num_dual::DualNum;
 use std::collections::HashMap;
 
-/// One operation; operands are earlier slots.
-#[derive(Clone, Debug)]
-enum Op {
+/// One operation; its value is the next slot, its operands are earlier slots.
+#[derive(Clone, Copy, Debug)]
+pub enum Op {
+    /// The i-th input.
     Input(usize),
     Const(f64),
-    /// constant + Σ wᵢ·slotᵢ over `terms[start..end]`.
+    /// constant + Σ wᵢ·slotᵢ over [`Tape::terms`]`[start..end]`.
     Sum(f64, usize, usize),
-    /// coefficient · Π slotᵢ^nᵢ over `factors[start..end]`.
+    /// coefficient · Π slotᵢ^nᵢ over [`Tape::factors`]`[start..end]`.
     Product(f64, usize, usize),
     Func(Func, usize),
+    /// base^exponent.
     Pow(usize, usize),
 }
 
@@ -85,6 +87,26 @@ impl Tape {
     /// Number of values [`Tape::eval`] writes.
     pub fn outputs(&self) -> usize {
         self.outputs.len()
+    }
+
+    /// The operations, in the order they are evaluated (for a compiler of the tape).
+    pub fn ops(&self) -> &[Op] {
+        &self.ops
+    }
+
+    /// The (weight, slot) terms the sums index.
+    pub fn terms(&self) -> &[(f64, usize)] {
+        &self.terms
+    }
+
+    /// The (slot, exponent) factors the products index.
+    pub fn factors(&self) -> &[(usize, i32)] {
+        &self.factors
+    }
+
+    /// The slot of each output.
+    pub fn output_slots(&self) -> &[usize] {
+        &self.outputs
     }
 
     /// Evaluates every root at `inputs` into `out`; `values` is scratch space (reused

@@ -12,6 +12,7 @@ pub mod higher;
 pub mod linear;
 pub mod lu;
 pub mod model;
+pub mod native_tape;
 pub mod paper;
 pub mod runtime;
 pub mod simulate;

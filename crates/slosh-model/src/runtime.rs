@@ -1,14 +1,17 @@
 //! A model from a spec read at run time: derived in milliseconds by `lagrange-derive` and
-//! evaluated on tapes of the same simplified expressions the generated code evaluates
-//! ([`lagrange_derive::tape`]), so that a spec runs in every command without a rebuild.
-//! A model in `models/` stays the compiled, faster path.
+//! evaluated on tapes of the same expressions the generated code evaluates
+//! ([`lagrange_derive::tape`]), compiled to machine code ([`crate::native_tape`]), so that a
+//! spec runs in every command without a rebuild. A model in `models/` stays the compiled path.
 
 use crate::error::EvalError;
 use crate::higher::HigherDerivatives;
+use crate::lu;
 use crate::model::{CoordinateInfo, DerivedInfo, Energies, Model, ModelInfo, ParameterInfo};
+use crate::native_tape::NativeTape;
 use lagrange_derive::mechanics::Equations;
 use lagrange_derive::tape::Tape;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
+use std::cell::RefCell;
 use std::path::Path;
 
 /// The tapes of one model.
@@ -16,16 +19,55 @@ pub struct RuntimeModel {
     info: ModelInfo,
     nq: usize,
     np: usize,
+    /// (q, v, p) → M (row-major) and F.
+    mass_forcing: Evaluator,
     /// (q, v, q̈, p) → ∂R/∂q, ∂R/∂q̇ (row-major), ∂R/∂p (row-major NQ × NP).
-    residual: Tape,
+    residual: Evaluator,
     /// (q, v, p) → the Jacobi integral, Q, and T and V if the spec gives them apart.
-    energies_forces: Tape,
+    energies_forces: Evaluator,
     /// p → the derived parameters.
-    derived: Tape,
+    derived: Evaluator,
     /// The base model's parameters → this one's, if the spec says how.
-    from_base: Option<Tape>,
-    /// The tape of M and F over (q, v, p), the state's layout, and the higher derivatives.
+    from_base: Option<Evaluator>,
+    /// The tape of M and F over (q, v, p) in dual numbers, the state's layout, and the higher
+    /// derivatives.
     higher: HigherDerivatives,
+}
+
+/// A tape over `f64`: run as machine code where this machine allows, else interpreted.
+struct Evaluator {
+    tape: Tape,
+    native: Option<NativeTape>,
+}
+
+impl Evaluator {
+    fn new(tape: Tape) -> Evaluator {
+        let native = NativeTape::compile(&tape).ok();
+        Evaluator { tape, native }
+    }
+
+    fn outputs(&self) -> usize {
+        self.tape.outputs()
+    }
+
+    fn inputs(&self) -> usize {
+        self.tape.inputs()
+    }
+
+    /// Evaluates into `out`; `values` is the interpreter's scratch.
+    fn eval(&self, inputs: &[f64], values: &mut Vec<f64>, out: &mut [f64]) {
+        match &self.native {
+            Some(native) => native.eval(inputs, out),
+            None => self.tape.eval(inputs, values, out),
+        }
+    }
+
+    /// The outputs at `inputs`, in a new vector.
+    fn values(&self, inputs: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.outputs()];
+        self.eval(inputs, &mut Vec::new(), &mut out);
+        out
+    }
 }
 
 fn leak(s: &str) -> &'static str {
@@ -40,8 +82,9 @@ fn tape(
     eq: &Equations,
     roots: &[lagrange_derive::expr::ExprId],
     inputs: &[lagrange_derive::expr::SymbolId],
-) -> Result<Tape, String> {
+) -> Result<Evaluator, String> {
     Tape::new(&eq.graph, roots, inputs)
+        .map(Evaluator::new)
         .map_err(|s| format!("an equation depends on `{s}`, which is no input"))
 }
 
@@ -120,6 +163,7 @@ impl RuntimeModel {
             .then(|| tape(eq, &eq.from_base, &eq.base_symbols))
             .transpose()?;
         let higher = HigherDerivatives::new(eq)?;
+        let mass_forcing = Evaluator::new(higher.tape().clone());
         let coordinates = eq
             .coordinates
             .iter()
@@ -169,13 +213,18 @@ impl RuntimeModel {
             equations: leak(&lagrange_derive::readable::equations_text(shown)),
             equations_latex: leak(&lagrange_derive::readable::equations_latex(shown)),
             equations_json: leak(&lagrange_derive::readable::equations_json(shown)),
-            source: "(a spec read at run time has no generated code: it runs on a tape)",
+            source: if mass_forcing.native.is_some() {
+                "(a spec read at run time has no generated code: its tapes are compiled to machine code when it is read)"
+            } else {
+                "(a spec read at run time has no generated code: its tapes are interpreted, this processor has no code generator)"
+            },
             spec_text: text,
         };
         Ok(RuntimeModel {
             info,
             nq,
             np,
+            mass_forcing,
             residual,
             energies_forces,
             derived,
@@ -203,50 +252,70 @@ impl RuntimeModel {
         Ok(q.iter().chain(v).chain(p).copied().collect())
     }
 
-    fn split(&self, y: &[f64]) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
+    /// (q, v, p) of the state `y` into `inputs`: ignorable positions are zero (M and F do not
+    /// depend on them).
+    fn load_state(&self, y: &[f64], p: &[f64], inputs: &mut Vec<f64>) -> Result<(), EvalError> {
         self.check("state", y, self.info.ny())?;
-        let mut q = vec![0.0; self.nq];
-        let mut v = vec![0.0; self.nq];
-        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
-            if let Some(k) = position {
-                q[i] = y[k];
-            }
-            v[i] = y[velocity];
+        self.check("parameters", p, self.np)?;
+        let layout = self.higher.layout();
+        inputs.clear();
+        inputs.extend(
+            layout
+                .iter()
+                .map(|&(position, _)| position.map_or(0.0, |k| y[k])),
+        );
+        inputs.extend(layout.iter().map(|&(_, velocity)| y[velocity]));
+        inputs.extend_from_slice(p);
+        Ok(())
+    }
+
+    /// M and F at `s.inputs` into `s.mass`, M factored in place, and q̈ into `s.a`.
+    fn accelerations_into(&self, s: &mut Scratch) -> Result<(), EvalError> {
+        let n = self.nq;
+        s.mass.resize(n * n + n, 0.0);
+        self.mass_forcing
+            .eval(&s.inputs, &mut s.values, &mut s.mass);
+        finite(&s.mass)?;
+        s.perm.resize(n, 0);
+        s.inv.resize(n, 0.0);
+        s.a.resize(n, 0.0);
+        let (m, forcing) = s.mass.split_at_mut(n * n);
+        if !lu::factor(m, n, &mut s.perm, &mut s.inv) {
+            return Err(EvalError::SingularMass);
         }
-        Ok((q, v))
+        lu::solve(m, &s.perm, &s.inv, forcing, &mut s.a, 1);
+        finite(&s.a)
     }
 
     /// M (row-major) and F.
     fn evaluated(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
-        let inputs = self.inputs(q, v, p)?;
-        let n = self.nq;
-        let mut out = vec![0.0; n * n + n];
-        SCRATCH.with_borrow_mut(|values| self.higher.tape().eval(&inputs, values, &mut out));
+        let out = self.mass_forcing.values(&self.inputs(q, v, p)?);
         finite(&out)?;
         Ok(out)
     }
+}
 
-    /// The LU factors of M, and F.
-    fn factored(
-        &self,
-        q: &[f64],
-        v: &[f64],
-        p: &[f64],
-    ) -> Result<(Factors, DVector<f64>), EvalError> {
-        let out = self.evaluated(q, v, p)?;
-        let n = self.nq;
-        let lu = DMatrix::from_row_slice(n, n, &out[..n * n]).lu();
-        Ok((lu, DVector::from_column_slice(&out[n * n..])))
-    }
+/// Buffers of the evaluations, kept between calls on a thread so that they allocate nothing.
+#[derive(Default)]
+struct Scratch {
+    /// The tapes' inputs.
+    inputs: Vec<f64>,
+    /// M (row-major, factored in place) and F.
+    mass: Vec<f64>,
+    perm: Vec<usize>,
+    inv: Vec<f64>,
+    /// q̈.
+    a: Vec<f64>,
+    /// ∂R/∂q, ∂R/∂q̇, ∂R/∂p, and their solves.
+    residual: Vec<f64>,
+    solved: Vec<f64>,
+    /// The interpreter's values.
+    values: Vec<f64>,
 }
 
 thread_local! {
-    /// The values of a tape's operations, kept between calls on this thread.
-    static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
-
-/// The LU factors of M.
-type Factors = nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>;
 
 fn finite(x: &[f64]) -> Result<(), EvalError> {
     if x.iter().all(|x| x.is_finite()) {
@@ -276,17 +345,16 @@ impl Model for RuntimeModel {
     }
 
     fn accelerations(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
-        let (lu, f) = self.factored(q, v, p)?;
-        let a = lu.solve(&f).ok_or(EvalError::SingularMass)?;
-        finite(a.as_slice())?;
-        Ok(a.as_slice().to_vec())
+        let inputs = self.inputs(q, v, p)?;
+        SCRATCH.with_borrow_mut(|s| {
+            s.inputs = inputs;
+            self.accelerations_into(s)?;
+            Ok(s.a.clone())
+        })
     }
 
     fn energies(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Energies, EvalError> {
-        let inputs = self.inputs(q, v, p)?;
-        let mut out = vec![0.0; self.energies_forces.outputs()];
-        self.energies_forces
-            .eval(&inputs, &mut Vec::new(), &mut out);
+        let out = self.energies_forces.values(&self.inputs(q, v, p)?);
         let split = out.get(1 + self.nq..).filter(|tv| tv.len() == 2);
         Ok(Energies {
             kinetic: split.map_or(f64::NAN, |tv| tv[0]),
@@ -296,23 +364,17 @@ impl Model for RuntimeModel {
     }
 
     fn generalized_forces(&self, q: &[f64], v: &[f64], p: &[f64]) -> Result<Vec<f64>, EvalError> {
-        let inputs = self.inputs(q, v, p)?;
-        let mut out = vec![0.0; self.energies_forces.outputs()];
-        self.energies_forces
-            .eval(&inputs, &mut Vec::new(), &mut out);
+        let out = self.energies_forces.values(&self.inputs(q, v, p)?);
         Ok(out[1..1 + self.nq].to_vec())
     }
 
     fn derived_parameters(&self, p: &[f64]) -> Result<Vec<f64>, EvalError> {
         self.check("parameters", p, self.np)?;
-        let mut out = vec![0.0; self.derived.outputs()];
-        self.derived.eval(p, &mut Vec::new(), &mut out);
-        Ok(out)
+        Ok(self.derived.values(p))
     }
 
     fn parameters_from_base(&self, base: &[f64]) -> Option<Result<Vec<f64>, EvalError>> {
         let tape = self.from_base.as_ref()?;
-        let mut out = vec![0.0; tape.outputs()];
         if base.len() != tape.inputs() {
             return Some(Err(EvalError::Dimension {
                 what: "base parameters",
@@ -320,21 +382,23 @@ impl Model for RuntimeModel {
                 found: base.len(),
             }));
         }
-        tape.eval(base, &mut Vec::new(), &mut out);
+        let out = tape.values(base);
         Some(finite(&out).map(|()| out))
     }
 
     fn rhs(&self, y: &[f64], p: &[f64], f: &mut [f64]) -> Result<(), EvalError> {
-        let (q, v) = self.split(y)?;
         self.check("output vector", f, y.len())?;
-        let a = self.accelerations(&q, &v, p)?;
-        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
-            if let Some(k) = position {
-                f[k] = v[i];
+        SCRATCH.with_borrow_mut(|s| {
+            self.load_state(y, p, &mut s.inputs)?;
+            self.accelerations_into(s)?;
+            for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
+                if let Some(k) = position {
+                    f[k] = y[velocity];
+                }
+                f[velocity] = s.a[i];
             }
-            f[velocity] = a[i];
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     fn jacobians(
@@ -345,7 +409,6 @@ impl Model for RuntimeModel {
         jy: &mut DMatrix<f64>,
         jp: Option<&mut DMatrix<f64>>,
     ) -> Result<(), EvalError> {
-        let (q, v) = self.split(y)?;
         let ny = y.len();
         self.check("output vector", f, ny)?;
         if jy.shape() != (ny, ny) || jp.as_ref().is_some_and(|jp| jp.shape() != (ny, self.np)) {
@@ -355,52 +418,62 @@ impl Model for RuntimeModel {
                 found: jy.nrows(),
             });
         }
-        let (lu, forcing) = self.factored(&q, &v, p)?;
-        let a = lu.solve(&forcing).ok_or(EvalError::SingularMass)?;
         let (n, np) = (self.nq, self.np);
-        let inputs: Vec<f64> = q
-            .iter()
-            .chain(&v)
-            .chain(a.iter())
-            .chain(p)
-            .copied()
-            .collect();
-        let mut out = vec![0.0; self.residual.outputs()];
-        SCRATCH.with_borrow_mut(|values| self.residual.eval(&inputs, values, &mut out));
-        let d_q = lu
-            .solve(&DMatrix::from_row_slice(n, n, &out[..n * n]))
-            .ok_or(EvalError::SingularMass)?;
-        let d_v = lu
-            .solve(&DMatrix::from_row_slice(n, n, &out[n * n..2 * n * n]))
-            .ok_or(EvalError::SingularMass)?;
-        jy.fill(0.0);
-        for (i, &(position, velocity)) in self.higher.layout().iter().enumerate() {
-            if let Some(k) = position {
-                f[k] = v[i];
-                jy[(k, velocity)] = 1.0;
+        let layout = self.higher.layout();
+        SCRATCH.with_borrow_mut(|s| {
+            self.load_state(y, p, &mut s.inputs)?;
+            self.accelerations_into(s)?;
+            // The residual's inputs are (q, v, q̈, p).
+            let p_start = 2 * n;
+            s.inputs.splice(p_start..p_start, s.a.iter().copied());
+            s.residual.resize(self.residual.outputs(), 0.0);
+            self.residual
+                .eval(&s.inputs, &mut s.values, &mut s.residual);
+            let m = &s.mass[..n * n];
+            let columns = if jp.is_some() { 2 * n + np } else { 2 * n };
+            s.solved.resize(n * columns, 0.0);
+            // ∂q̈/∂q = M⁻¹ ∂R/∂q, and likewise for q̇ and p: one solve per block.
+            let blocks = [(0, n), (n * n, n), (2 * n * n, np)];
+            let mut offset = 0;
+            for &(start, width) in blocks.iter().take(if jp.is_some() { 3 } else { 2 }) {
+                lu::solve(
+                    m,
+                    &s.perm,
+                    &s.inv,
+                    &s.residual[start..start + n * width],
+                    &mut s.solved[offset..offset + n * width],
+                    width,
+                );
+                offset += n * width;
             }
-            f[velocity] = a[i];
-            for (k, &(pk, vk)) in self.higher.layout().iter().enumerate() {
-                if let Some(pk) = pk {
-                    jy[(velocity, pk)] = d_q[(i, k)];
+            let (d_q, rest) = s.solved.split_at(n * n);
+            let (d_v, d_p) = rest.split_at(n * n);
+            jy.fill(0.0);
+            for (i, &(position, velocity)) in layout.iter().enumerate() {
+                if let Some(k) = position {
+                    f[k] = y[velocity];
+                    jy[(k, velocity)] = 1.0;
                 }
-                jy[(velocity, vk)] = d_v[(i, k)];
-            }
-        }
-        if let Some(jp) = jp {
-            let d_p = lu
-                .solve(&DMatrix::from_row_slice(n, np, &out[2 * n * n..]))
-                .ok_or(EvalError::SingularMass)?;
-            jp.fill(0.0);
-            for (i, &(_, velocity)) in self.higher.layout().iter().enumerate() {
-                for col in 0..np {
-                    jp[(velocity, col)] = d_p[(i, col)];
+                f[velocity] = s.a[i];
+                for (k, &(pk, vk)) in layout.iter().enumerate() {
+                    if let Some(pk) = pk {
+                        jy[(velocity, pk)] = d_q[i * n + k];
+                    }
+                    jy[(velocity, vk)] = d_v[i * n + k];
                 }
             }
-            finite(jp.as_slice())?;
-        }
-        finite(f)?;
-        finite(jy.as_slice())
+            if let Some(jp) = jp {
+                jp.fill(0.0);
+                for (i, &(_, velocity)) in layout.iter().enumerate() {
+                    for col in 0..np {
+                        jp[(velocity, col)] = d_p[i * np + col];
+                    }
+                }
+                finite(jp.as_slice())?;
+            }
+            finite(f)?;
+            finite(jy.as_slice())
+        })
     }
 
     fn higher_derivatives(&self) -> Option<&HigherDerivatives> {

@@ -80,6 +80,57 @@ fn b_and_c_match_differences_of_the_exact_jacobian_for_every_model() {
     }
 }
 
+/// The derivatives of ∂f/∂y and ∂f/∂p along a direction (dual numbers through M, F and the
+/// residual's Jacobians): against central differences of the exact Jacobians, and their
+/// ∂f/∂y part against B(u, eₖ) column by column.
+#[test]
+fn jacobians_along_a_direction_match_differences_and_b_for_every_model() {
+    for &model in models() {
+        let field = ModelField::new(model);
+        let name = model.info().name;
+        let mut rng = Rng::new(29);
+        for _ in 0..10 {
+            let p = random_parameters(model, &mut rng);
+            let y = random_state(model, &mut rng);
+            let n = y.len();
+            let u = rng.vector(n, -1.0, 1.0);
+            let (djy, djp) = field.jacobians_along(&y, &p, &u).unwrap();
+            let h = 1e-5;
+            let jacobians = |y: &[f64]| {
+                let (mut jy, mut jp) = (DMatrix::zeros(n, n), DMatrix::zeros(n, p.len()));
+                let mut f = vec![0.0; n];
+                field.jacobians(y, &p, &mut f, &mut jy, &mut jp).unwrap();
+                (jy, jp)
+            };
+            let (plus, minus) = (
+                jacobians(&shifted(&y, &u, h)),
+                jacobians(&shifted(&y, &u, -h)),
+            );
+            let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() / (1.0 + b.amax());
+            let dy = (&plus.0 - &minus.0) / (2.0 * h);
+            let dp = (&plus.1 - &minus.1) / (2.0 * h);
+            assert!(
+                close(&djy, &dy) < 1e-6,
+                "{name}: D(df/dy)[u] {djy} against {dy}"
+            );
+            assert!(
+                close(&djp, &dp) < 1e-6,
+                "{name}: D(df/dp)[u] {djp} against {dp}"
+            );
+            for k in 0..n {
+                let mut e = vec![0.0; n];
+                e[k] = 1.0;
+                let b = field.hessian_product(&y, &p, &u, &e).unwrap();
+                let column = DVector::from_iterator(n, djy.column(k).iter().copied());
+                assert!(
+                    relative(&column, &b) < 1e-12,
+                    "{name}: column {k} against B(u, e)"
+                );
+            }
+        }
+    }
+}
+
 /// ẍ + x = μẋ − c x² ẋ as a spec read at run time.
 fn van_der_pol(c: f64) -> RuntimeModel {
     let text = format!(

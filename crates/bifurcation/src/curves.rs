@@ -379,36 +379,31 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         Ok((DVector::from_vec(f), jx, jmu))
     }
 
-    /// The row vectors wᵀ(∂f_x/∂v) and wᵀ(∂f_μ/∂v) (derivatives along the real direction v,
-    /// contracted with w), by a forward difference from the values `jx`, `jmu` at x: accurate to
-    /// ~1e-8, which is all the corrector's Jacobian needs.
+    /// The row vectors wᵀ(∂f_x/∂v) and wᵀ(∂f_μ/∂v): the derivatives of the Jacobians along the
+    /// real direction v, contracted with w (exact where the field has exact derivatives).
     fn along<T: ComplexField<RealField = f64> + Copy>(
         &self,
         x: &[f64],
         p: &[f64],
         v: &DVector<f64>,
         w: &DVector<T>,
-        (jx, jmu): (&DMatrix<f64>, &DMatrix<f64>),
     ) -> Result<(DVector<T>, DVector<T>), String> {
-        let n = self.n();
-        let norm = v.norm();
-        if norm == 0.0 {
-            return Ok((DVector::zeros(n), DVector::zeros(2)));
-        }
-        let h = 1e-8 * (1.0 + x.iter().fold(0.0f64, |m, a| m.max(a.abs()))) / norm;
-        let shifted: Vec<f64> = x.iter().zip(v.iter()).map(|(a, b)| a + h * b).collect();
-        let (_, jx_plus, jmu_plus) = self.derivatives(&shifted, p)?;
-        // Σᵢ wᵢ (M⁺ − M)ᵢₖ / h for each column k.
-        let contract = |plus: &DMatrix<f64>, base: &DMatrix<f64>| {
-            DVector::from_fn(plus.ncols(), |k, _| {
-                let mut sum = T::zero();
-                for i in 0..n {
-                    sum += w[i].scale((plus[(i, k)] - base[(i, k)]) / h);
-                }
-                sum
+        let (djx, djp) = self
+            .field
+            .jacobians_along(x, p, v.as_slice())
+            .map_err(|e| e.0)?;
+        // Σᵢ wᵢ Dᵢₖ for each of the columns k.
+        let contract = |d: &DMatrix<f64>, columns: &[usize]| {
+            DVector::from_fn(columns.len(), |k, _| {
+                w.iter()
+                    .enumerate()
+                    .fold(T::zero(), |sum, (i, wi)| sum + wi.scale(d[(i, columns[k])]))
             })
         };
-        Ok((contract(&jx_plus, jx), contract(&jmu_plus, jmu)))
+        let all: Vec<usize> = (0..djx.ncols()).collect();
+        let gx = contract(&djx, &all);
+        let gmu = contract(&djp, &self.indices);
+        Ok((gx, gmu))
     }
 
     /// The defining equations and their Jacobian at z.
@@ -432,8 +427,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             residual[n + 1] = g.im;
             // ∂g/∂z = −wᴴ(∂A/∂z)v with (∂A/∂z)v the derivative along v = v_r + i v_i.
             let wc = w.map(|z| z.conj());
-            let (gx_re, gmu_re) = self.along(x, &p, &real(&v), &wc, (&jx, &jmu))?;
-            let (gx_im, gmu_im) = self.along(x, &p, &v.map(|z| z.im), &wc, (&jx, &jmu))?;
+            let (gx_re, gmu_re) = self.along(x, &p, &real(&v), &wc)?;
+            let (gx_im, gmu_im) = self.along(x, &p, &v.map(|z| z.im), &wc)?;
             let i = C64::new(0.0, 1.0);
             let gx = -(gx_re + gx_im * i);
             let gmu = -(gmu_re + gmu_im * i);
@@ -453,7 +448,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             let (b, c) = (real(&borders.b), real(&borders.c));
             let (g, v, w) = bordered(&jx, &b, &c).ok_or_else(singular)?;
             residual[n] = g;
-            let (gx, gmu) = self.along(x, &p, &v, &w, (&jx, &jmu))?;
+            let (gx, gmu) = self.along(x, &p, &v, &w)?;
             for k in 0..n {
                 jacobian[(n, k)] = -gx[k];
             }

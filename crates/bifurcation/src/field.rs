@@ -64,11 +64,25 @@ pub trait VectorField {
         self.parameter_jacobian(x, p, jp)
     }
 
-    /// Whether [`VectorField::hessian_product`] and [`VectorField::third_derivative`] are
-    /// exact: fields that override both with exact forms say so, and the error estimates of
-    /// their normal-form coefficients are then those of rounding alone.
+    /// Whether [`VectorField::hessian_product`], [`VectorField::third_derivative`] and
+    /// [`VectorField::jacobians_along`] are exact: fields that override them with exact forms
+    /// say so, and the error estimates of their normal-form coefficients are then those of
+    /// rounding alone.
     fn exact_higher_derivatives(&self) -> bool {
         false
+    }
+
+    /// The derivatives of the Jacobians along the state direction u, D(∂f/∂x)[u] (dim × dim)
+    /// and D(∂f/∂p)[u] (dim × parameters): the bordered systems of bifurcation curves
+    /// differentiate their test functions with them. By default a central difference of the
+    /// Jacobians along u ([`jacobians_along_by_differences`], error O(h²)).
+    fn jacobians_along(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), FieldError> {
+        jacobians_along_by_differences(self, x, p, u)
     }
 
     /// The second derivative B(u, v) = Σ ∂²f/∂xⱼ∂xₖ uⱼ vₖ; by default a central difference of
@@ -143,6 +157,31 @@ pub fn hessian_by_differences<F: VectorField + ?Sized>(
     field.jacobian(&xp, p, &mut out, &mut jp)?;
     field.jacobian(&xm, p, &mut out, &mut jm)?;
     Ok((jp - jm) * DVector::from_column_slice(v) / (2.0 * h))
+}
+
+/// D(∂f/∂x)[u] and D(∂f/∂p)[u] by central differences of the exact Jacobians along u.
+pub fn jacobians_along_by_differences<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    u: &[f64],
+) -> Result<(DMatrix<f64>, DMatrix<f64>), FieldError> {
+    let n = field.dim();
+    let mut out = vec![0.0; n];
+    let (mut jx_plus, mut jx_minus) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    let (mut jp_plus, mut jp_minus) = (DMatrix::zeros(n, p.len()), DMatrix::zeros(n, p.len()));
+    let norm = u.iter().map(|a| a * a).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return Ok((jx_plus, jp_plus));
+    }
+    let h = HESSIAN_STEP * step_scale(x) / norm;
+    let (xp, xm) = shifted(x, u, h);
+    field.jacobians(&xp, p, &mut out, &mut jx_plus, &mut jp_plus)?;
+    field.jacobians(&xm, p, &mut out, &mut jx_minus, &mut jp_minus)?;
+    Ok((
+        (jx_plus - jx_minus) / (2.0 * h),
+        (jp_plus - jp_minus) / (2.0 * h),
+    ))
 }
 
 /// C(u, v, w) by a central difference along u of [`hessian_by_differences`], both steps times

@@ -91,6 +91,18 @@ impl VectorField for ModelField<'_> {
         }
     }
 
+    fn jacobians_along(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        u: &[f64],
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), FieldError> {
+        match self.model.higher_derivatives() {
+            Some(h) => h.jacobians_along(x, p, u).map_err(field_error),
+            None => bifurcation::field::jacobians_along_by_differences(self, x, p, u),
+        }
+    }
+
     fn third_derivative(
         &self,
         x: &[f64],

@@ -1,5 +1,6 @@
 //! Exact second and third derivatives of a model's first-order field, B(u, v) = D²f[u, v]
-//! and C(u, v, w) = D³f[u, v, w], for the normal forms of bifurcations.
+//! and C(u, v, w) = D³f[u, v, w], for the normal forms of bifurcations, and the derivatives
+//! of the Jacobians ∂f/∂y and ∂f/∂p along a state direction, for the bifurcation curves.
 //!
 //! M(q) and F(q, q̇) are evaluated on a tape of the model's simplified equations
 //! ([`lagrange_derive::tape`]) in hyper-dual numbers whose infinitesimal parts are the
@@ -13,7 +14,7 @@ use crate::error::EvalError;
 use lagrange_derive::mechanics::Equations;
 use lagrange_derive::tape::Tape;
 use nalgebra::{DMatrix, DVector};
-use num_dual::{HyperDual64, HyperHyperDual64};
+use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
 
 /// Per coordinate of a model: its position's index in the first-order state (none if it is
 /// ignorable) and its velocity's.
@@ -33,6 +34,9 @@ fn layout(eq: &Equations) -> Vec<(Option<usize>, usize)> {
 /// The tape of M and F of one model, and where its coordinates are in the state.
 pub struct HigherDerivatives {
     tape: Tape,
+    /// (q, q̇, q̈, p) → ∂R/∂q, ∂R/∂q̇ (row-major NQ × NQ), ∂R/∂p (row-major NQ × NP), whose
+    /// solves with M are the accelerations' derivatives.
+    residual: Tape,
     nq: usize,
     np: usize,
     /// Per coordinate: its position's index in the state (none if ignorable) and its
@@ -51,9 +55,19 @@ impl HigherDerivatives {
         roots.extend(&eq.forcing);
         let tape = Tape::new(&eq.graph, &roots, &inputs)
             .map_err(|s| format!("M or F depends on `{s}`, which is no input"))?;
+        let mut residual_inputs: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
+        residual_inputs.extend(eq.coordinates.iter().map(|c| c.velocity));
+        residual_inputs.extend(eq.coordinates.iter().map(|c| c.acceleration));
+        residual_inputs.extend(&eq.parameter_symbols);
+        let mut residual_roots = eq.residual_q.clone();
+        residual_roots.extend(&eq.residual_v);
+        residual_roots.extend(&eq.residual_p);
+        let residual = Tape::new(&eq.graph, &residual_roots, &residual_inputs)
+            .map_err(|s| format!("the Jacobians depend on `{s}`, which is no input"))?;
         let layout = layout(eq);
         Ok(HigherDerivatives {
             tape,
+            residual,
             nq: eq.nq(),
             np: eq.np(),
             layout,
@@ -63,6 +77,11 @@ impl HigherDerivatives {
     /// The tape of M (row-major) and F over (q, q̇, p).
     pub fn tape(&self) -> &Tape {
         &self.tape
+    }
+
+    /// The tape of ∂R/∂q, ∂R/∂q̇, ∂R/∂p over (q, q̇, q̈, p).
+    pub fn residual_tape(&self) -> &Tape {
+        &self.residual
     }
 
     /// Per coordinate: its position's index in the state (none if ignorable), its velocity's.
@@ -197,5 +216,62 @@ impl HigherDerivatives {
             - &m2 * &a13
             - &m3 * &a12;
         self.state(&solve(rest)?)
+    }
+
+    /// The derivatives of the Jacobians ∂f/∂y (NY × NY) and ∂f/∂p (NY × NP) along the state
+    /// direction u. In dual numbers along u: M, F, then q̈ and its derivative
+    /// M⁻¹(F_u − M_u q̈), then the residual's Jacobians R and R_u at (q, q̇, q̈), and the
+    /// accelerations' Jacobians X = M⁻¹R with X_u = M⁻¹(R_u − M_u X).
+    pub fn jacobians_along(
+        &self,
+        y: &[f64],
+        p: &[f64],
+        u: &[f64],
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), EvalError> {
+        self.check(y, p, &[u])?;
+        let (n, np) = (self.nq, self.np);
+        let inputs = self.inputs(p, |i| Dual64::new(y[i], u[i]));
+        let mut out = vec![Dual64::from(0.0); self.tape.outputs()];
+        self.tape.eval(&inputs, &mut Vec::new(), &mut out);
+        let (m0, f0) = self.part(&out, |x| x.re);
+        let (m1, f1) = self.part(&out, |x| x.eps);
+        let lu = m0.lu();
+        let solve = |b: DMatrix<f64>| lu.solve(&b).ok_or(EvalError::SingularMass);
+        let a = solve(DMatrix::from_column_slice(n, 1, f0.as_slice()))?;
+        let a1 = solve(DMatrix::from_column_slice(n, 1, (f1 - &m1 * &a).as_slice()))?;
+        let mut residual_inputs = inputs;
+        let accelerations = (0..n).map(|i| Dual64::new(a[i], a1[i]));
+        residual_inputs.splice(2 * n..2 * n, accelerations);
+        let mut r = vec![Dual64::from(0.0); self.residual.outputs()];
+        self.residual
+            .eval(&residual_inputs, &mut Vec::new(), &mut r);
+        // One block of R (rows of `width` from `start`), solved: X and X_u.
+        let block = |start: usize, width: usize| -> Result<DMatrix<f64>, EvalError> {
+            let part = |f: fn(&Dual64) -> f64| {
+                DMatrix::from_fn(n, width, |i, j| f(&r[start + i * width + j]))
+            };
+            let x = solve(part(|d| d.re))?;
+            solve(part(|d| d.eps) - &m1 * &x)
+        };
+        let (d_q, d_v, d_p) = (block(0, n)?, block(n * n, n)?, block(2 * n * n, np)?);
+        let ny = self.dim();
+        let mut djy = DMatrix::zeros(ny, ny);
+        let mut djp = DMatrix::zeros(ny, np);
+        for (i, &(_, velocity)) in self.layout.iter().enumerate() {
+            for (k, &(position, velocity_k)) in self.layout.iter().enumerate() {
+                if let Some(position) = position {
+                    djy[(velocity, position)] = d_q[(i, k)];
+                }
+                djy[(velocity, velocity_k)] = d_v[(i, k)];
+            }
+            for j in 0..np {
+                djp[(velocity, j)] = d_p[(i, j)];
+            }
+        }
+        if djy.iter().chain(djp.iter()).all(|x| x.is_finite()) {
+            Ok((djy, djp))
+        } else {
+            Err(EvalError::NonFinite)
+        }
     }
 }

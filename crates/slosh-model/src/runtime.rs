@@ -132,24 +132,12 @@ impl RuntimeModel {
         let np = eq.np();
         let positions: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
         let velocities: Vec<_> = eq.coordinates.iter().map(|c| c.velocity).collect();
-        let accelerations: Vec<_> = eq.coordinates.iter().map(|c| c.acceleration).collect();
         let state_inputs: Vec<_> = positions
             .iter()
             .chain(&velocities)
             .chain(&eq.parameter_symbols)
             .copied()
             .collect();
-        let residual_inputs: Vec<_> = positions
-            .iter()
-            .chain(&velocities)
-            .chain(&accelerations)
-            .chain(&eq.parameter_symbols)
-            .copied()
-            .collect();
-        let mut roots = eq.residual_q.clone();
-        roots.extend(&eq.residual_v);
-        roots.extend(&eq.residual_p);
-        let residual = tape(eq, &roots, &residual_inputs)?;
         // The Jacobi integral, Q, then T and V where the spec gives them apart.
         let mut graph_roots = vec![eq.energy];
         graph_roots.extend(&eq.generalized_forces);
@@ -164,6 +152,7 @@ impl RuntimeModel {
             .transpose()?;
         let higher = HigherDerivatives::new(eq)?;
         let mass_forcing = Evaluator::new(higher.tape().clone());
+        let residual = Evaluator::new(higher.residual_tape().clone());
         let coordinates = eq
             .coordinates
             .iter()

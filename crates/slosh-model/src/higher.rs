@@ -11,6 +11,7 @@
 //! exact up to rounding.
 
 use crate::error::EvalError;
+use crate::native_tape::NativeTape;
 use lagrange_derive::mechanics::Equations;
 use lagrange_derive::tape::Tape;
 use nalgebra::{DMatrix, DVector};
@@ -37,6 +38,8 @@ pub struct HigherDerivatives {
     /// (q, q̇, q̈, p) → ∂R/∂q, ∂R/∂q̇ (row-major NQ × NQ), ∂R/∂p (row-major NQ × NP), whose
     /// solves with M are the accelerations' derivatives.
     residual: Tape,
+    /// Both tapes with their tangents, compiled, where this machine allows.
+    tangents: (Option<NativeTape>, Option<NativeTape>),
     nq: usize,
     np: usize,
     /// Per coordinate: its position's index in the state (none if ignorable) and its
@@ -65,9 +68,14 @@ impl HigherDerivatives {
         let residual = Tape::new(&eq.graph, &residual_roots, &residual_inputs)
             .map_err(|s| format!("the Jacobians depend on `{s}`, which is no input"))?;
         let layout = layout(eq);
+        let tangents = (
+            NativeTape::compile_tangent(&tape).ok(),
+            NativeTape::compile_tangent(&residual).ok(),
+        );
         Ok(HigherDerivatives {
             tape,
             residual,
+            tangents,
             nq: eq.nq(),
             np: eq.np(),
             layout,
@@ -219,7 +227,7 @@ impl HigherDerivatives {
     }
 
     /// The derivatives of the Jacobians ∂f/∂y (NY × NY) and ∂f/∂p (NY × NP) along the state
-    /// direction u. In dual numbers along u: M, F, then q̈ and its derivative
+    /// direction u. Forward mode along u: M, F and their tangents, then q̈ and its tangent
     /// M⁻¹(F_u − M_u q̈), then the residual's Jacobians R and R_u at (q, q̇, q̈), and the
     /// accelerations' Jacobians X = M⁻¹R with X_u = M⁻¹(R_u − M_u X).
     pub fn jacobians_along(
@@ -230,42 +238,75 @@ impl HigherDerivatives {
     ) -> Result<(DMatrix<f64>, DMatrix<f64>), EvalError> {
         self.check(y, p, &[u])?;
         let (n, np) = (self.nq, self.np);
-        let inputs = self.inputs(p, |i| Dual64::new(y[i], u[i]));
-        let mut out = vec![Dual64::from(0.0); self.tape.outputs()];
-        self.tape.eval(&inputs, &mut Vec::new(), &mut out);
-        let (m0, f0) = self.part(&out, |x| x.re);
-        let (m1, f1) = self.part(&out, |x| x.eps);
-        let lu = m0.lu();
-        let solve = |b: DMatrix<f64>| lu.solve(&b).ok_or(EvalError::SingularMass);
-        let a = solve(DMatrix::from_column_slice(n, 1, f0.as_slice()))?;
-        let a1 = solve(DMatrix::from_column_slice(n, 1, (f1 - &m1 * &a).as_slice()))?;
-        let mut residual_inputs = inputs;
-        let accelerations = (0..n).map(|i| Dual64::new(a[i], a1[i]));
-        residual_inputs.splice(2 * n..2 * n, accelerations);
-        let mut r = vec![Dual64::from(0.0); self.residual.outputs()];
-        self.residual
-            .eval(&residual_inputs, &mut Vec::new(), &mut r);
-        // One block of R (rows of `width` from `start`), solved: X and X_u.
-        let block = |start: usize, width: usize| -> Result<DMatrix<f64>, EvalError> {
-            let part = |f: fn(&Dual64) -> f64| {
-                DMatrix::from_fn(n, width, |i, j| f(&r[start + i * width + j]))
-            };
-            let x = solve(part(|d| d.re))?;
-            solve(part(|d| d.eps) - &m1 * &x)
+        // (q, q̇, p), then their tangents (u's, and none for the parameters).
+        let mut inputs = self.inputs(p, |i| y[i]);
+        inputs.extend(self.inputs(&vec![0.0; np], |i| u[i]));
+        let mut mf = vec![0.0; 2 * self.tape.outputs()];
+        along(&self.tape, self.tangents.0.as_ref(), &inputs, &mut mf);
+        let (values, tangents) = mf.split_at_mut(n * n + n);
+        let (mass, forcing) = values.split_at_mut(n * n);
+        let (mass_u, forcing_u) = tangents.split_at(n * n);
+        let (mut perm, mut inv) = (vec![0; n], vec![0.0; n]);
+        if !mass.iter().all(|x| x.is_finite()) {
+            return Err(EvalError::NonFinite);
+        }
+        if !crate::lu::factor(mass, n, &mut perm, &mut inv) {
+            return Err(EvalError::SingularMass);
+        }
+        let solve = |b: &[f64], columns: usize| {
+            let mut x = vec![0.0; b.len()];
+            crate::lu::solve(mass, &perm, &inv, b, &mut x, columns);
+            x
         };
-        let (d_q, d_v, d_p) = (block(0, n)?, block(n * n, n)?, block(2 * n * n, np)?);
+        // b − M_u·x for x with `columns` columns (rows as slices: no index checks inside).
+        let minus_mass_u = |b: &[f64], x: &[f64], columns: usize| -> Vec<f64> {
+            let mut r = b.to_vec();
+            if columns == 0 {
+                return r;
+            }
+            for (row, m_row) in r.chunks_exact_mut(columns).zip(mass_u.chunks_exact(n)) {
+                for (&m, x_row) in m_row.iter().zip(x.chunks_exact(columns)) {
+                    for (r, x) in row.iter_mut().zip(x_row) {
+                        *r -= m * x;
+                    }
+                }
+            }
+            r
+        };
+        let a = solve(forcing, 1);
+        let a_u = solve(&minus_mass_u(forcing_u, &a, 1), 1);
+        // (q, q̇, q̈, p) and their tangents.
+        let mut residual_inputs = inputs;
+        let tangent_start = 2 * n + np;
+        residual_inputs.splice(tangent_start + 2 * n..tangent_start + 2 * n, a_u);
+        residual_inputs.splice(2 * n..2 * n, a);
+        let outputs = self.residual.outputs();
+        let mut r = vec![0.0; 2 * outputs];
+        along(
+            &self.residual,
+            self.tangents.1.as_ref(),
+            &residual_inputs,
+            &mut r,
+        );
+        // One block of R (`width` columns from `start`), solved: X_u.
+        let block = |start: usize, width: usize| {
+            let x = solve(&r[start..start + n * width], width);
+            let rhs = minus_mass_u(&r[outputs + start..outputs + start + n * width], &x, width);
+            solve(&rhs, width)
+        };
+        let (d_q, d_v, d_p) = (block(0, n), block(n * n, n), block(2 * n * n, np));
         let ny = self.dim();
         let mut djy = DMatrix::zeros(ny, ny);
         let mut djp = DMatrix::zeros(ny, np);
         for (i, &(_, velocity)) in self.layout.iter().enumerate() {
             for (k, &(position, velocity_k)) in self.layout.iter().enumerate() {
                 if let Some(position) = position {
-                    djy[(velocity, position)] = d_q[(i, k)];
+                    djy[(velocity, position)] = d_q[i * n + k];
                 }
-                djy[(velocity, velocity_k)] = d_v[(i, k)];
+                djy[(velocity, velocity_k)] = d_v[i * n + k];
             }
             for j in 0..np {
-                djp[(velocity, j)] = d_p[(i, j)];
+                djp[(velocity, j)] = d_p[i * np + j];
             }
         }
         if djy.iter().chain(djp.iter()).all(|x| x.is_finite()) {
@@ -273,5 +314,27 @@ impl HigherDerivatives {
         } else {
             Err(EvalError::NonFinite)
         }
+    }
+}
+
+/// The tape's values and their tangents (`out`: values, then tangents) at the inputs and
+/// their tangents (`inputs`: values, then tangents): compiled where it is, else in dual
+/// numbers through the interpreter.
+fn along(tape: &Tape, compiled: Option<&NativeTape>, inputs: &[f64], out: &mut [f64]) {
+    if let Some(compiled) = compiled {
+        return compiled.eval(inputs, out);
+    }
+    let (values, tangents) = inputs.split_at(tape.inputs());
+    let duals: Vec<Dual64> = values
+        .iter()
+        .zip(tangents)
+        .map(|(&v, &d)| Dual64::new(v, d))
+        .collect();
+    let mut result = vec![Dual64::from(0.0); tape.outputs()];
+    tape.eval(&duals, &mut Vec::new(), &mut result);
+    let (re, eps) = out.split_at_mut(tape.outputs());
+    for ((r, e), d) in re.iter_mut().zip(eps).zip(&result) {
+        *r = d.re;
+        *e = d.eps;
     }
 }

@@ -78,6 +78,17 @@ impl NativeTape {
     /// Compiles `tape` for this machine; an error says why it cannot be (an unsupported
     /// processor, say), and the caller keeps the interpreted tape.
     pub fn compile(tape: &Tape) -> Result<NativeTape, String> {
+        NativeTape::build(tape, false)
+    }
+
+    /// Compiles the values of `tape` and their derivatives along a direction: it takes the
+    /// inputs, then their tangents, and gives the outputs, then theirs (the `Dual64`
+    /// evaluation of the tape, as machine code).
+    pub fn compile_tangent(tape: &Tape) -> Result<NativeTape, String> {
+        NativeTape::build(tape, true)
+    }
+
+    fn build(tape: &Tape, tangent: bool) -> Result<NativeTape, String> {
         let mut flags = settings::builder();
         for (name, value) in [("opt_level", "speed"), ("use_colocated_libcalls", "false")] {
             flags.set(name, value).map_err(|e| e.to_string())?;
@@ -91,7 +102,7 @@ impl NativeTape {
             builder.symbol(name, address);
         }
         let mut module = JITModule::new(builder);
-        let id = define(&mut module, tape)?;
+        let id = define(&mut module, tape, tangent)?;
         module.finalize_definitions().map_err(|e| e.to_string())?;
         let code = module.get_finalized_function(id);
         // SAFETY: `code` is the entry of the function just defined with the signature
@@ -99,8 +110,8 @@ impl NativeTape {
         let function = unsafe { std::mem::transmute::<*const u8, Compiled>(code) };
         Ok(NativeTape {
             function,
-            inputs: tape.inputs(),
-            outputs: tape.outputs(),
+            inputs: tape.inputs() * (1 + usize::from(tangent)),
+            outputs: tape.outputs() * (1 + usize::from(tangent)),
             module: Mutex::new(Some(module)),
         })
     }
@@ -115,8 +126,10 @@ impl NativeTape {
     }
 }
 
-/// Declares and defines the tape's function in `module`.
-fn define(module: &mut JITModule, tape: &Tape) -> Result<FuncId, String> {
+/// Declares and defines the tape's function in `module`: its values, and with `tangent` also
+/// their derivatives along a direction (forward mode: the inputs' tangents follow their
+/// values, the outputs' tangents theirs).
+fn define(module: &mut JITModule, tape: &Tape, tangent: bool) -> Result<FuncId, String> {
     let pointer = module.target_config().pointer_type();
     let mut signature = module.make_signature();
     signature.params.push(AbiParam::new(pointer));
@@ -149,94 +162,243 @@ fn define(module: &mut JITModule, tape: &Tape) -> Result<FuncId, String> {
         .iter()
         .map(|&f| module.declare_func_in_func(f, b.func))
         .collect();
-    let call = |b: &mut FunctionBuilder, name: &str, args: &[Value]| -> Value {
-        let k = IMPORTS
-            .iter()
-            .position(|(n, _)| *n == name)
-            .expect("imported");
-        let inst = b.ins().call(imported[k], args);
-        b.inst_results(inst)[0]
-    };
     let entry = b.create_block();
     b.append_block_params_for_function_params(entry);
     b.switch_to_block(entry);
     b.seal_block(entry);
     let (input, output) = (b.block_params(entry)[0], b.block_params(entry)[1]);
+    let mut e = Emitter { b, imported, input };
     let flags = MemFlagsData::trusted();
     let offset = |k: usize| i32::try_from(8 * k).expect("tapes are far smaller than 2 GiB");
 
+    // Each slot's value, and its tangent (None where it is zero: constants and what only
+    // they feed).
     let mut values: Vec<Value> = Vec::with_capacity(tape.ops().len());
+    let mut tangents: Vec<Option<Value>> = Vec::with_capacity(tape.ops().len());
     for op in tape.ops() {
-        let v = match *op {
-            Op::Input(i) => b.ins().load(types::F64, flags, input, offset(i)),
-            Op::Const(c) => b.ins().f64const(c),
+        let v = e.value(tape, op, &values);
+        let d = match *op {
+            _ if !tangent => None,
+            Op::Input(i) => Some(e.load(tape.inputs() + i)),
+            _ => e.tangent(tape, op, v, &values, &tangents),
+        };
+        values.push(v);
+        tangents.push(d);
+    }
+    let outputs = tape.output_slots();
+    for (k, &slot) in outputs.iter().enumerate() {
+        e.b.ins().store(flags, values[slot], output, offset(k));
+        if tangent {
+            let d = tangents[slot].unwrap_or_else(|| e.b.ins().f64const(0.0));
+            e.b.ins().store(flags, d, output, offset(outputs.len() + k));
+        }
+    }
+    e.b.ins().return_(&[]);
+    e.b.finalize(module.target_config());
+    module
+        .define_function(id, &mut context)
+        .map_err(|e| e.to_string())?;
+    module.clear_context(&mut context);
+    Ok(id)
+}
+
+/// The function under construction, the functions it may call and its inputs' address.
+struct Emitter<'a> {
+    b: FunctionBuilder<'a>,
+    imported: Vec<cranelift_codegen::ir::FuncRef>,
+    input: Value,
+}
+
+impl Emitter<'_> {
+    /// The k-th input value.
+    fn load(&mut self, k: usize) -> Value {
+        let offset = i32::try_from(8 * k).expect("tapes are far smaller than 2 GiB");
+        let flags = MemFlagsData::trusted();
+        self.b.ins().load(types::F64, flags, self.input, offset)
+    }
+
+    fn call(&mut self, name: &str, args: &[Value]) -> Value {
+        let k = IMPORTS
+            .iter()
+            .position(|(n, _)| *n == name)
+            .expect("imported");
+        let inst = self.b.ins().call(self.imported[k], args);
+        self.b.inst_results(inst)[0]
+    }
+
+    fn constant(&mut self, c: f64) -> Value {
+        self.b.ins().f64const(c)
+    }
+
+    /// The value of `op`.
+    fn value(&mut self, tape: &Tape, op: &Op, values: &[Value]) -> Value {
+        match *op {
+            Op::Input(i) => self.load(i),
+            Op::Const(c) => self.constant(c),
             Op::Sum(c, start, end) => {
-                let mut acc = b.ins().f64const(c);
+                let mut acc = self.constant(c);
                 for &(w, s) in &tape.terms()[start..end] {
-                    let term = if w == 1.0 {
-                        values[s]
-                    } else {
-                        let w = b.ins().f64const(w);
-                        b.ins().fmul(values[s], w)
-                    };
-                    acc = b.ins().fadd(acc, term);
+                    let term = self.scaled(w, values[s]);
+                    acc = self.b.ins().fadd(acc, term);
                 }
                 acc
             }
             Op::Product(c, start, end) => {
-                let mut acc = b.ins().f64const(c);
+                let mut acc = self.constant(c);
                 for &(s, n) in &tape.factors()[start..end] {
-                    let x = values[s];
-                    let factor = match n {
-                        1 => x,
-                        -1 => {
-                            let one = b.ins().f64const(1.0);
-                            b.ins().fdiv(one, x)
-                        }
-                        2 => b.ins().fmul(x, x),
-                        _ if n.unsigned_abs() <= MAX_UNROLLED_POWER => {
-                            let p = power(&mut b, x, n.unsigned_abs());
-                            if n < 0 {
-                                let one = b.ins().f64const(1.0);
-                                b.ins().fdiv(one, p)
-                            } else {
-                                p
-                            }
-                        }
-                        _ => {
-                            let n = b.ins().iconst(types::I32, i64::from(n));
-                            call(&mut b, "slosh_powi", &[x, n])
-                        }
-                    };
-                    acc = b.ins().fmul(acc, factor);
+                    let factor = self.powi(values[s], n);
+                    acc = self.b.ins().fmul(acc, factor);
                 }
                 acc
             }
             Op::Func(f, a) => {
                 let a = values[a];
                 match f {
-                    Func::Sqrt => b.ins().sqrt(a),
-                    Func::Sin => call(&mut b, "slosh_sin", &[a]),
-                    Func::Cos => call(&mut b, "slosh_cos", &[a]),
-                    Func::Tan => call(&mut b, "slosh_tan", &[a]),
-                    Func::Exp => call(&mut b, "slosh_exp", &[a]),
-                    Func::Ln => call(&mut b, "slosh_ln", &[a]),
+                    Func::Sqrt => self.b.ins().sqrt(a),
+                    Func::Sin => self.call("slosh_sin", &[a]),
+                    Func::Cos => self.call("slosh_cos", &[a]),
+                    Func::Tan => self.call("slosh_tan", &[a]),
+                    Func::Exp => self.call("slosh_exp", &[a]),
+                    Func::Ln => self.call("slosh_ln", &[a]),
                 }
             }
-            Op::Pow(a, e) => call(&mut b, "slosh_powf", &[values[a], values[e]]),
-        };
-        values.push(v);
+            Op::Pow(a, e) => self.call("slosh_powf", &[values[a], values[e]]),
+        }
     }
-    for (k, &slot) in tape.output_slots().iter().enumerate() {
-        b.ins().store(flags, values[slot], output, offset(k));
+
+    /// The tangent of `op`, whose value is `v`: the chain rule on the operands' tangents.
+    fn tangent(
+        &mut self,
+        tape: &Tape,
+        op: &Op,
+        v: Value,
+        values: &[Value],
+        tangents: &[Option<Value>],
+    ) -> Option<Value> {
+        match *op {
+            Op::Input(_) | Op::Const(_) => None,
+            Op::Sum(_, start, end) => {
+                let mut acc: Option<Value> = None;
+                for &(w, s) in &tape.terms()[start..end] {
+                    if let Some(d) = tangents[s] {
+                        let term = self.scaled(w, d);
+                        acc = Some(match acc {
+                            Some(a) => self.b.ins().fadd(a, term),
+                            None => term,
+                        });
+                    }
+                }
+                acc
+            }
+            Op::Product(c, start, end) => {
+                // (acc, d acc) through the factors: d(acc·g) = d acc·g + acc·dg.
+                let mut acc = self.constant(c);
+                let mut d_acc: Option<Value> = None;
+                for &(s, n) in &tape.factors()[start..end] {
+                    let g = self.powi(values[s], n);
+                    let dg = tangents[s].map(|dx| {
+                        // d(x^n) = n x^(n−1) dx.
+                        let lower = self.powi(values[s], n - 1);
+                        let n = self.constant(f64::from(n));
+                        let slope = self.b.ins().fmul(n, lower);
+                        self.b.ins().fmul(slope, dx)
+                    });
+                    d_acc = match (d_acc, dg) {
+                        (None, None) => None,
+                        (Some(da), None) => Some(self.b.ins().fmul(da, g)),
+                        (None, Some(dg)) => Some(self.b.ins().fmul(acc, dg)),
+                        (Some(da), Some(dg)) => {
+                            let first = self.b.ins().fmul(da, g);
+                            let second = self.b.ins().fmul(acc, dg);
+                            Some(self.b.ins().fadd(first, second))
+                        }
+                    };
+                    acc = self.b.ins().fmul(acc, g);
+                }
+                d_acc
+            }
+            Op::Func(f, a) => {
+                let da = tangents[a]?;
+                let x = values[a];
+                let slope = match f {
+                    Func::Sin => self.call("slosh_cos", &[x]),
+                    Func::Cos => {
+                        let s = self.call("slosh_sin", &[x]);
+                        self.b.ins().fneg(s)
+                    }
+                    Func::Tan => {
+                        let one = self.constant(1.0);
+                        let square = self.b.ins().fmul(v, v);
+                        self.b.ins().fadd(one, square)
+                    }
+                    Func::Exp => v,
+                    Func::Ln => {
+                        let one = self.constant(1.0);
+                        self.b.ins().fdiv(one, x)
+                    }
+                    Func::Sqrt => {
+                        let half = self.constant(0.5);
+                        self.b.ins().fdiv(half, v)
+                    }
+                };
+                Some(self.b.ins().fmul(slope, da))
+            }
+            Op::Pow(a, e) => {
+                // d(a^e) = a^e (de ln a + e da / a).
+                let (x, y) = (values[a], values[e]);
+                let mut rate: Option<Value> = None;
+                if let Some(de) = tangents[e] {
+                    let ln = self.call("slosh_ln", &[x]);
+                    rate = Some(self.b.ins().fmul(de, ln));
+                }
+                if let Some(da) = tangents[a] {
+                    let ratio = self.b.ins().fdiv(da, x);
+                    let term = self.b.ins().fmul(y, ratio);
+                    rate = Some(match rate {
+                        Some(r) => self.b.ins().fadd(r, term),
+                        None => term,
+                    });
+                }
+                rate.map(|r| self.b.ins().fmul(v, r))
+            }
+        }
     }
-    b.ins().return_(&[]);
-    b.finalize(module.target_config());
-    module
-        .define_function(id, &mut context)
-        .map_err(|e| e.to_string())?;
-    module.clear_context(&mut context);
-    Ok(id)
+
+    /// w·x, without the multiplication when w is one.
+    fn scaled(&mut self, w: f64, x: Value) -> Value {
+        if w == 1.0 {
+            x
+        } else {
+            let w = self.constant(w);
+            self.b.ins().fmul(x, w)
+        }
+    }
+
+    /// x^n for an integer n: multiplications up to [`MAX_UNROLLED_POWER`], else a call.
+    fn powi(&mut self, x: Value, n: i32) -> Value {
+        match n {
+            0 => self.constant(1.0),
+            1 => x,
+            -1 => {
+                let one = self.constant(1.0);
+                self.b.ins().fdiv(one, x)
+            }
+            2 => self.b.ins().fmul(x, x),
+            _ if n.unsigned_abs() <= MAX_UNROLLED_POWER => {
+                let p = power(&mut self.b, x, n.unsigned_abs());
+                if n < 0 {
+                    let one = self.constant(1.0);
+                    self.b.ins().fdiv(one, p)
+                } else {
+                    p
+                }
+            }
+            _ => {
+                let n = self.b.ins().iconst(types::I32, i64::from(n));
+                self.call("slosh_powi", &[x, n])
+            }
+        }
+    }
 }
 
 /// x^n by squaring, n ≥ 1.
@@ -272,6 +434,7 @@ mod tests {
     use super::NativeTape;
     use lagrange_derive::expr::{Func, Graph, Rational};
     use lagrange_derive::tape::Tape;
+    use num_dual::Dual64;
 
     /// Every kind of operation, compiled, against the interpreter and against the graph's own
     /// evaluation, at points spread over several decades.
@@ -308,6 +471,7 @@ mod tests {
         let tape =
             Tape::new(&g, &roots, &[0, 1, 2].map(lagrange_derive::expr::SymbolId)).expect("inputs");
         let native = NativeTape::compile(&tape).expect("this machine has a code generator");
+        let tangent = NativeTape::compile_tangent(&tape).expect("a code generator");
         for point in [
             [0.3, 1.7, 2.0],
             [1.2e-3, 0.5, 9.0e3],
@@ -329,6 +493,28 @@ mod tests {
                 assert!(
                     (a - b).abs() <= 1e-13 * scale && (a - r).abs() <= 1e-13 * scale,
                     "output {k} at {point:?}: compiled {a}, interpreted {b}, graph {r}"
+                );
+            }
+            // Along a direction: against dual numbers through the interpreter.
+            let direction = [0.7, -1.3, 0.4];
+            let duals: Vec<Dual64> = (0..3)
+                .map(|i| Dual64::new(point[i], direction[i]))
+                .collect();
+            let mut expected = vec![Dual64::from(0.0); tape.outputs()];
+            tape.eval(&duals, &mut Vec::new(), &mut expected);
+            let mut both = vec![0.0; 2 * tape.outputs()];
+            tangent.eval(&[point, direction].concat(), &mut both);
+            let (values, derivatives) = both.split_at(tape.outputs());
+            for (k, e) in expected.iter().enumerate() {
+                let close =
+                    |a: f64, b: f64| (a - b).abs() <= 1e-13 * a.abs().max(b.abs()).max(1e-300);
+                assert!(
+                    close(values[k], e.re) && close(derivatives[k], e.eps),
+                    "output {k} at {point:?}: ({}, {}) against dual ({}, {})",
+                    values[k],
+                    derivatives[k],
+                    e.re,
+                    e.eps
                 );
             }
         }

@@ -16,6 +16,7 @@ use lagrange_derive::mechanics::Equations;
 use lagrange_derive::tape::Tape;
 use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
+use std::sync::OnceLock;
 
 /// Per coordinate of a model: its position's index in the first-order state (none if it is
 /// ignorable) and its velocity's.
@@ -38,8 +39,8 @@ pub struct HigherDerivatives {
     /// (q, q̇, q̈, p) → ∂R/∂q, ∂R/∂q̇ (row-major NQ × NQ), ∂R/∂p (row-major NQ × NP), whose
     /// solves with M are the accelerations' derivatives.
     residual: Tape,
-    /// Both tapes with their tangents, compiled, where this machine allows.
-    tangents: (Option<NativeTape>, Option<NativeTape>),
+    /// Both tapes with their tangents, compiled when first needed, where this machine allows.
+    tangents: OnceLock<(Option<NativeTape>, Option<NativeTape>)>,
     nq: usize,
     np: usize,
     /// Per coordinate: its position's index in the state (none if ignorable) and its
@@ -68,14 +69,10 @@ impl HigherDerivatives {
         let residual = Tape::new(&eq.graph, &residual_roots, &residual_inputs)
             .map_err(|s| format!("the Jacobians depend on `{s}`, which is no input"))?;
         let layout = layout(eq);
-        let tangents = (
-            NativeTape::compile_tangent(&tape).ok(),
-            NativeTape::compile_tangent(&residual).ok(),
-        );
         Ok(HigherDerivatives {
             tape,
             residual,
-            tangents,
+            tangents: OnceLock::new(),
             nq: eq.nq(),
             np: eq.np(),
             layout,
@@ -241,8 +238,14 @@ impl HigherDerivatives {
         // (q, q̇, p), then their tangents (u's, and none for the parameters).
         let mut inputs = self.inputs(p, |i| y[i]);
         inputs.extend(self.inputs(&vec![0.0; np], |i| u[i]));
+        let compiled = self.tangents.get_or_init(|| {
+            (
+                NativeTape::compile_tangent(&self.tape).ok(),
+                NativeTape::compile_tangent(&self.residual).ok(),
+            )
+        });
         let mut mf = vec![0.0; 2 * self.tape.outputs()];
-        along(&self.tape, self.tangents.0.as_ref(), &inputs, &mut mf);
+        along(&self.tape, compiled.0.as_ref(), &inputs, &mut mf);
         let (values, tangents) = mf.split_at_mut(n * n + n);
         let (mass, forcing) = values.split_at_mut(n * n);
         let (mass_u, forcing_u) = tangents.split_at(n * n);
@@ -284,7 +287,7 @@ impl HigherDerivatives {
         let mut r = vec![0.0; 2 * outputs];
         along(
             &self.residual,
-            self.tangents.1.as_ref(),
+            compiled.1.as_ref(),
             &residual_inputs,
             &mut r,
         );

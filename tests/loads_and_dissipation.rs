@@ -162,9 +162,7 @@ fn a_load_is_refused_where_it_is_wrong() {
     };
     let e = error("\n[loads]\ntip = { at = [\"xp\", \"zp\"], force = [\"P\"] }\n");
     assert!(
-        e.contains(
-            "cart.toml:24:1: error: the load `tip` has a point of 2 components and a force of 1"
-        ),
+        e.contains("cart.toml:24:1: the load `tip` has a point of 2 components and a force of 1"),
         "{e}"
     );
     let e = error("\n[loads]\ntip = { at = [\"xp + dt(x)\"], force = [\"P\"] }\n");

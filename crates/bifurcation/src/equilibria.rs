@@ -611,7 +611,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         let explained: usize = branch.special_points[found..]
             .iter()
             .map(|s| match s.kind {
-                SpecialKind::LP | SpecialKind::BP => 1,
+                // SC here is a singularity found by `detect`, where a determinant changed sign.
+                SpecialKind::LP | SpecialKind::BP | SpecialKind::SC => 1,
                 SpecialKind::HB => 2,
                 _ => 0,
             })
@@ -816,6 +817,40 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                     None => (b.clone(), true),
                 }
             };
+            // A determinant that changes sign by growing without bound (a Jacobian unbounded
+            // there: a mass matrix that becomes singular, say) has no zero eigenvalue: no fold
+            // or branch point, and said so where it happens.
+            let pole = kind != SpecialKind::HB
+                && !unlocated
+                && !at_b
+                && located.tests[k].abs() > ta.abs().max(tb.abs());
+            if pole {
+                let point = self.point(&located, arclength + (&located.u - &a.u).norm());
+                branch.special_points.push(SpecialPoint {
+                    kind: SpecialKind::SC,
+                    coefficient: None,
+                    coefficient_error: None,
+                    criticality: None,
+                    note: Some(format!(
+                        "the determinant of the Jacobian changes sign here by growing without \
+                         bound, not through zero (largest |λ| {:.3e}): the field is singular \
+                         here (a mass matrix that becomes singular, say), and this is no {}",
+                        located
+                            .eigenvalues
+                            .iter()
+                            .map(|z| z.norm())
+                            .fold(0.0, f64::max),
+                        if kind == SpecialKind::LP {
+                            "fold"
+                        } else {
+                            "branch point"
+                        }
+                    )),
+                    tangent: located.tangent.as_slice().to_vec(),
+                    point,
+                });
+                continue;
+            }
             if kind == SpecialKind::HB && !is_hopf(&located.eigenvalues) {
                 continue; // a neutral saddle: real eigenvalues ±κ, not a bifurcation
             }

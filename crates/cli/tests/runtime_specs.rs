@@ -51,7 +51,7 @@ fn a_spec_with_an_error_is_refused_with_its_place() {
     let o = slosh(&["linearize", &arg(&spec)]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("bad.toml:9:10: error: unknown symbol `y`"),
+        stderr(&o).contains("bad.toml:9:10: unknown symbol `y`"),
         "{}",
         stderr(&o)
     );

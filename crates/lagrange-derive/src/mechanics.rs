@@ -792,7 +792,7 @@ fn check_definite(eq: &Equations, at: &Location) -> Result<(), SpecError> {
     }
     // Fixed, irregular configurations: the origin and points that avoid special angles.
     let configurations = [0.0, 0.37, -1.21, 2.03];
-    for (k, &base) in configurations.iter().enumerate() {
+    for &base in &configurations {
         for (i, c) in eq.coordinates.iter().enumerate() {
             values[c.position.0 as usize] = base * (1.0 + 0.29 * i as f64);
             values[c.velocity.0 as usize] = 0.0;
@@ -811,7 +811,12 @@ fn check_definite(eq: &Equations, at: &Location) -> Result<(), SpecError> {
             .help("check the parameter defaults, the map and the scale factors for divisions by zero"));
         }
         for (i, c) in eq.coordinates.iter().enumerate() {
-            if m[i * nq..(i + 1) * nq].iter().all(|&x| x == 0.0) {
+            // A row that is zero only at the point checked is a mass matrix singular there,
+            // reported below with the point.
+            let identically_zero = eq.mass[i * nq..(i + 1) * nq]
+                .iter()
+                .all(|&e| eq.graph.is_zero(e));
+            if identically_zero && m[i * nq..(i + 1) * nq].iter().all(|&x| x == 0.0) {
                 return Err(SpecError::new(
                     at.clone(),
                     format!(
@@ -834,12 +839,12 @@ fn check_definite(eq: &Equations, at: &Location) -> Result<(), SpecError> {
             return Err(SpecError::new(
                 at.clone(),
                 format!(
-                    "the mass matrix of `{}` is singular at the default parameters{} (smallest/largest pivot {ratio:.1e})",
+                    "the mass matrix of `{}` is singular at the default parameters and {} (smallest/largest pivot {ratio:.1e})",
                     eq.model_name,
-                    if k == 0 { String::new() } else { format!(" and {}", point.join(", ")) }
+                    point.join(", ")
                 ),
             )
-            .help("two coordinates describe the same motion, or a mass is zero at its default"));
+            .help("two coordinates describe the same motion, a mass is zero at its default, or M vanishes at this configuration (M must be regular at q = 0 and at three other points the generator checks)"));
         }
     }
     Ok(())
@@ -870,6 +875,7 @@ fn singular_ratio(m: &[f64], n: usize) -> Option<f64> {
             }
         }
     }
-    let ratio = smallest / scale;
+    // A matrix of zeros is singular (0/0 would pass as NaN).
+    let ratio = if scale == 0.0 { 0.0 } else { smallest / scale };
     (ratio < 1e-12).then_some(ratio)
 }

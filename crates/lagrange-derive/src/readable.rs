@@ -4,7 +4,7 @@
 
 use crate::expr::{ExprId, Graph, Node};
 use crate::mechanics::Equations;
-use crate::render::latex_name;
+use crate::render::latex_symbol;
 use serde_json::{Value, json};
 
 /// The readable equations of a variant, one row per coordinate.
@@ -66,7 +66,7 @@ fn latex_row(eq: &Equations, i: usize) -> String {
         if g.is_zero(m) {
             continue;
         }
-        let acceleration = latex_name(&format!("{}_ddot", c.name));
+        let acceleration = latex_symbol(g, c.acceleration);
         let coefficient = if g.as_const(m).is_some_and(|one| one.is_one()) {
             String::new()
         } else if is_sum(g, m) {

@@ -6,7 +6,7 @@
 //! negated product with a sum factor that reads better negated is written that way
 //! (`Fz*(1 - eps)`, not `-Fz*(eps - 1)`).
 
-use crate::expr::{ExprId, Func, Graph, Node, Rational};
+use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId};
 
 /// The longest rendering of an expression: it writes shared subexpressions out each time,
 /// so it can be exponentially longer than the graph (`d1 = sin(d0) + cos(d0)`, `d2 = ...`).
@@ -87,6 +87,22 @@ pub fn latex_name(name: &str) -> String {
         name.to_string()
     } else {
         format!(r"\mathrm{{{}}}", name.replace('_', r"\_"))
+    }
+}
+
+/// The LaTeX of a symbol of `graph`: [`latex_name`], or, where another symbol of the graph
+/// would get the same (`m1` and `m_1` are both m₁), the name itself upright, so that distinct
+/// names stay distinct symbols.
+pub fn latex_symbol(graph: &Graph, s: SymbolId) -> String {
+    let name = graph.symbol_name(s);
+    let symbol = latex_name(name);
+    let collides = (0..graph.symbol_count())
+        .map(|i| graph.symbol_name(SymbolId(i as u32)))
+        .any(|other| other != name && latex_name(other) == symbol);
+    if collides {
+        format!(r"\mathrm{{{}}}", name.replace('_', r"\_"))
+    } else {
+        symbol
     }
 }
 
@@ -193,7 +209,7 @@ impl Writer<'_> {
             Node::Symbol(s) => {
                 let name = graph.symbol_name(*s);
                 if self.latex() {
-                    self.out.push_str(&latex_name(name));
+                    self.out.push_str(&latex_symbol(graph, *s));
                 } else {
                     self.out.push_str(name);
                 }

@@ -335,8 +335,10 @@ T = "0.5*(dt(x) + dt(y)).powi(2)"
         text,
         "6:5",
         "\"0.5*(dt",
-        "the mass matrix of `t` is singular at the default parameters (smallest/largest pivot 0.0e0)",
-        Some("two coordinates describe the same motion, or a mass is zero at its default"),
+        "the mass matrix of `t` is singular at the default parameters and x=0, y=0 (smallest/largest pivot 0.0e0)",
+        Some(
+            "two coordinates describe the same motion, a mass is zero at its default, or M vanishes at this configuration (M must be regular at q = 0 and at three other points the generator checks)",
+        ),
     );
 }
 
@@ -355,8 +357,10 @@ T = "0.5*m*dt(x).powi(2)"
         text,
         "8:5",
         "\"0.5*m",
-        "the mass matrix of `t` is singular: the coordinate `x` has no inertia",
-        Some("T must contain dt(x) (or a velocity that depends on it)"),
+        "the mass matrix of `t` is singular at the default parameters and x=0 (smallest/largest pivot 0.0e0)",
+        Some(
+            "two coordinates describe the same motion, a mass is zero at its default, or M vanishes at this configuration (M must be regular at q = 0 and at three other points the generator checks)",
+        ),
     );
 }
 

@@ -70,6 +70,16 @@ impl Evaluator {
     }
 }
 
+/// A spec error as `file:line:column: message` and its help, for a caller that says "error"
+/// itself.
+fn located(e: lagrange_derive::error::SpecError) -> String {
+    let mut text = format!("{}: {}", e.location, e.message);
+    if let Some(help) = &e.help {
+        text.push_str(&format!("\n  help: {help}"));
+    }
+    text
+}
+
 fn leak(s: &str) -> &'static str {
     Box::leak(s.to_string().into_boxed_str())
 }
@@ -104,9 +114,8 @@ impl RuntimeModel {
 
     /// The default model of a spec given as text; `file` names it in messages.
     pub fn from_text(file: &str, name: &str, text: &str) -> Result<RuntimeModel, String> {
-        let spec =
-            lagrange_derive::spec::parse_spec(file, name, text).map_err(|e| e.to_string())?;
-        let all = lagrange_derive::mechanics::derive_all(&spec).map_err(|e| e.to_string())?;
+        let spec = lagrange_derive::spec::parse_spec(file, name, text).map_err(located)?;
+        let all = lagrange_derive::mechanics::derive_all(&spec).map_err(located)?;
         let base = all
             .iter()
             .find(|e| e.variant == spec.base)

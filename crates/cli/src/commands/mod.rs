@@ -160,7 +160,15 @@ pub fn parameters(model: &dyn Model, args: &ParameterArgs) -> Result<Vec<f64>, F
     let info = model.info();
     let mut p = info.defaults();
     if !args.dimensional.is_empty() {
-        let base = find_model(info.base)?;
+        let base = find_model(info.base).map_err(|_| {
+            Failure::input(format!(
+                "--dimensional converts from the base model `{}`, which is not a registered \
+                 model: a spec read from a file gives its default model only (docs/spec.md, \
+                 \"Specs without a rebuild\"); give the parameters of `{}` with --set",
+                info.base, info.name
+            ))
+            .at("--dimensional")
+        })?;
         let mut d = base.info().defaults();
         let dimensional = |e: String| Failure::input(e).at("--dimensional");
         let given =

@@ -15,8 +15,9 @@
 //!   solutions have a = 0, which every point reports.
 //!
 //! The derivative of g is −wᴴ(∂A/∂z)v with the null vectors v, w of the bordered system and its
-//! adjoint. Both (∂A/∂x)v and (∂A/∂μ)v are derivatives along v, of f_x and of f_μ: one forward
-//! difference of the exact first derivatives, at x + hv, gives them all (one more for the
+//! adjoint. Both (∂A/∂x)v and (∂A/∂μ)v are derivatives along v, of f_x and of f_μ:
+//! [`VectorField::jacobians_along`] gives them (exact for the generated models, central
+//! differences of the exact first derivatives for fields written by hand; one more for the
 //! imaginary part of v on a Hopf curve). The residual tolerance, not this Jacobian, sets the
 //! accuracy of the points.
 //!

@@ -4,7 +4,7 @@
 
 use crate::expr::{ExprId, Graph, Node};
 use crate::mechanics::Equations;
-use crate::render::latex_symbol;
+use crate::render::latex_symbols;
 use serde_json::{Value, json};
 
 /// The readable equations of a variant, one row per coordinate.
@@ -56,8 +56,8 @@ fn is_sum(g: &Graph, e: ExprId) -> bool {
     }
 }
 
-/// The left-hand side Σⱼ Mᵢⱼ q̈ⱼ of row `i` in LaTeX.
-fn latex_row(eq: &Equations, i: usize) -> String {
+/// The left-hand side Σⱼ Mᵢⱼ q̈ⱼ of row `i` in LaTeX (`symbols`: [`latex_symbols`]).
+fn latex_row(eq: &Equations, i: usize, symbols: &[String]) -> String {
     let g = &eq.graph;
     let nq = eq.nq();
     let mut out = String::new();
@@ -66,13 +66,13 @@ fn latex_row(eq: &Equations, i: usize) -> String {
         if g.is_zero(m) {
             continue;
         }
-        let acceleration = latex_symbol(g, c.acceleration);
+        let acceleration = &symbols[c.acceleration.0 as usize];
         let coefficient = if g.as_const(m).is_some_and(|one| one.is_one()) {
             String::new()
         } else if is_sum(g, m) {
-            format!(r"\left({}\right)", g.latex(m))
+            format!(r"\left({}\right)", g.latex_with(m, symbols))
         } else {
-            format!(r"{}\,", g.latex(m))
+            format!(r"{}\,", g.latex_with(m, symbols))
         };
         let term = format!("{coefficient}{acceleration}");
         match (out.is_empty(), term.strip_prefix('-')) {
@@ -98,8 +98,12 @@ pub fn equations_latex(eq: &Equations) -> String {
         }
     }
     out.push_str("\\begin{align}\n");
+    let symbols = latex_symbols(g);
     let rows: Vec<String> = (0..eq.nq())
-        .map(|i| format!("  {} &= {}", latex_row(eq, i), g.latex(eq.forcing[i])))
+        .map(|i| {
+            let right = g.latex_with(eq.forcing[i], &symbols);
+            format!("  {} &= {right}", latex_row(eq, i, &symbols))
+        })
         .collect();
     out.push_str(&rows.join(" \\\\\n"));
     out.push_str("\n\\end{align}\n");
@@ -111,7 +115,8 @@ pub fn equations_latex(eq: &Equations) -> String {
 pub fn equations_json(eq: &Equations) -> String {
     let g = &eq.graph;
     let nq = eq.nq();
-    let both = |e: ExprId| json!({ "text": g.display(e), "latex": g.latex(e) });
+    let symbols = latex_symbols(g);
+    let both = |e: ExprId| json!({ "text": g.display(e), "latex": g.latex_with(e, &symbols) });
     let optional = |e: Option<ExprId>| e.map_or(Value::Null, both);
     let mass: Vec<Value> = (0..nq)
         .map(|i| Value::Array((0..nq).map(|j| both(eq.mass[i * nq + j])).collect()))

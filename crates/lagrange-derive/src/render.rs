@@ -7,6 +7,7 @@
 //! (`Fz*(1 - eps)`, not `-Fz*(eps - 1)`).
 
 use crate::expr::{ExprId, Func, Graph, Node, Rational, SymbolId};
+use std::collections::HashMap;
 
 /// The longest rendering of an expression: it writes shared subexpressions out each time,
 /// so it can be exponentially longer than the graph (`d1 = sin(d0) + cos(d0)`, `d2 = ...`).
@@ -27,15 +28,29 @@ impl Graph {
 
     /// The LaTeX of an expression (math mode), cut like [`Graph::display`].
     pub fn latex(&self, e: ExprId) -> String {
-        render(self, e, Style::Latex)
+        self.latex_with(e, &latex_symbols(self))
+    }
+
+    /// The LaTeX of an expression with the symbols' LaTeX given ([`latex_symbols`], computed
+    /// once for many expressions).
+    pub fn latex_with(&self, e: ExprId, symbols: &[String]) -> String {
+        write_expression(self, e, Style::Latex, symbols)
     }
 }
 
 /// `e` written in `style`.
 pub fn render(graph: &Graph, e: ExprId, style: Style) -> String {
+    match style {
+        Style::Text => write_expression(graph, e, style, &[]),
+        Style::Latex => graph.latex(e),
+    }
+}
+
+fn write_expression(graph: &Graph, e: ExprId, style: Style, symbols: &[String]) -> String {
     let mut writer = Writer {
         graph,
         style,
+        symbols,
         out: String::new(),
     };
     writer.write(e, 0);
@@ -90,20 +105,25 @@ pub fn latex_name(name: &str) -> String {
     }
 }
 
-/// The LaTeX of a symbol of `graph`: [`latex_name`], or, where another symbol of the graph
-/// would get the same (`m1` and `m_1` are both m₁), the name itself upright, so that distinct
-/// names stay distinct symbols.
-pub fn latex_symbol(graph: &Graph, s: SymbolId) -> String {
-    let name = graph.symbol_name(s);
-    let symbol = latex_name(name);
-    let collides = (0..graph.symbol_count())
+/// The LaTeX of every symbol of `graph`, by id: [`latex_name`], or, where two symbols would
+/// get the same (`m1` and `m_1` are both m₁), their names upright, so that distinct names stay
+/// distinct symbols.
+pub fn latex_symbols(graph: &Graph) -> Vec<String> {
+    let names: Vec<&str> = (0..graph.symbol_count())
         .map(|i| graph.symbol_name(SymbolId(i as u32)))
-        .any(|other| other != name && latex_name(other) == symbol);
-    if collides {
-        format!(r"\mathrm{{{}}}", name.replace('_', r"\_"))
-    } else {
-        symbol
+        .collect();
+    let mut symbols: Vec<String> = names.iter().map(|n| latex_name(n)).collect();
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for s in &symbols {
+        *count.entry(s.as_str()).or_default() += 1;
     }
+    let shared: Vec<bool> = symbols.iter().map(|s| count[s.as_str()] > 1).collect();
+    for ((symbol, name), shared) in symbols.iter_mut().zip(&names).zip(shared) {
+        if shared {
+            *symbol = format!(r"\mathrm{{{}}}", name.replace('_', r"\_"));
+        }
+    }
+    symbols
 }
 
 fn greek(name: &str) -> Option<&'static str> {
@@ -145,6 +165,8 @@ fn greek(name: &str) -> Option<&'static str> {
 struct Writer<'g> {
     graph: &'g Graph,
     style: Style,
+    /// The LaTeX of each symbol, by id (for the LaTeX style).
+    symbols: &'g [String],
     out: String,
 }
 
@@ -209,7 +231,7 @@ impl Writer<'_> {
             Node::Symbol(s) => {
                 let name = graph.symbol_name(*s);
                 if self.latex() {
-                    self.out.push_str(&latex_symbol(graph, *s));
+                    self.out.push_str(&self.symbols[s.0 as usize]);
                 } else {
                     self.out.push_str(name);
                 }

@@ -90,7 +90,13 @@ impl NativeTape {
 
     fn build(tape: &Tape, tangent: bool) -> Result<NativeTape, String> {
         let mut flags = settings::builder();
-        for (name, value) in [("opt_level", "speed"), ("use_colocated_libcalls", "false")] {
+        // The verifier checks the IR a front end builds; this one's is straight-line loads,
+        // arithmetic, calls and stores, checked by the tests against the interpreter.
+        for (name, value) in [
+            ("opt_level", "speed"),
+            ("use_colocated_libcalls", "false"),
+            ("enable_verifier", "false"),
+        ] {
             flags.set(name, value).map_err(|e| e.to_string())?;
         }
         let isa = cranelift_native::builder()

@@ -136,6 +136,14 @@ pub enum SpecialKind {
     /// A change in the number of unstable eigenvalues that no other special point explains,
     /// located between two points of the branch.
     SC,
+    /// Fold of cycles (limit point of cycles).
+    LPC,
+    /// Branch point of cycles.
+    BPC,
+    /// Period doubling (flip): a Floquet multiplier at −1.
+    PD,
+    /// Neimark–Sacker (torus): a pair of Floquet multipliers e^{±iθ} on the unit circle.
+    NS,
 }
 
 impl fmt::Display for SpecialKind {

@@ -1,0 +1,227 @@
+//! The collocation equations of a periodic orbit of ẋ = f(x, μ) and their Jacobian.
+//!
+//! With time scaled by the period, x(t) on t ∈ [0, 1] solves x' = T f(x, μ). On interval j
+//! (width hⱼ) the orbit is the polynomial through its NCOL + 1 nodes, and at each Gauss point
+//! zₖ the equation Σᵢ ℓᵢ'(zₖ) xⱼ,ᵢ − hⱼ T f(Σᵢ ℓᵢ(zₖ) xⱼ,ᵢ, μ) = 0 holds. With x(0) = x(1) and
+//! two more equations (the integral phase condition against a reference orbit, and the
+//! arclength equation or another constraint) the unknowns — the nodes, T and μ — are determined.
+
+use super::condensed::{Elimination, System};
+use super::mesh::{Basis, Mesh};
+use crate::field::VectorField;
+use crate::newton::NewtonOptions;
+use nalgebra::{DMatrix, DVector};
+
+/// The orbits of `field` in the parameter `index`, the others held at `parameters`, on one mesh.
+pub(crate) struct Collocation<'a, F: VectorField + ?Sized> {
+    pub field: &'a F,
+    pub parameters: Vec<f64>,
+    pub index: usize,
+    pub mesh: Mesh,
+    pub basis: Basis,
+}
+
+/// The two equations that close the system, each row·u = target: the phase condition and the
+/// arclength equation (or a fixed parameter, or a fixed amplitude).
+#[derive(Debug, Clone)]
+pub(crate) struct Border {
+    pub rows: [DVector<f64>; 2],
+    pub targets: [f64; 2],
+}
+
+impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
+    pub fn n(&self) -> usize {
+        self.field.dim()
+    }
+
+    pub fn unknowns(&self) -> usize {
+        self.mesh.nodes() * self.n() + 2
+    }
+
+    /// The weight of each unknown in the norm of steps: ∫|x|² dt for the orbit, 1 for T and μ.
+    pub fn weights(&self) -> DVector<f64> {
+        let n = self.n();
+        let w = self.mesh.node_weights();
+        let mut out = DVector::from_element(self.unknowns(), 1.0);
+        for (g, wg) in w.iter().enumerate() {
+            out.rows_mut(g * n, n).fill(*wg);
+        }
+        out
+    }
+
+    /// The phase row of the reference orbit `reference`: ∫⟨x, x̂'⟩ dt = Σ row·x, zero when x is
+    /// x̂ shifted by no time (to first order), by Gauss quadrature.
+    pub fn phase_row(&self, reference: &DVector<f64>) -> DVector<f64> {
+        let (n, m) = (self.n(), self.mesh.ncol);
+        let mut row = DVector::zeros(self.unknowns());
+        let mut slope = vec![0.0; n];
+        for j in 0..self.mesh.intervals() {
+            for k in 0..m {
+                // hⱼ x̂'(zₖ) = Σᵢ ℓᵢ'(zₖ) x̂ⱼ,ᵢ.
+                slope.fill(0.0);
+                for i in 0..=m {
+                    let node = (j * m + i) * n;
+                    for c in 0..n {
+                        slope[c] += self.basis.slope[k][i] * reference[node + c];
+                    }
+                }
+                for i in 0..=m {
+                    let node = (j * m + i) * n;
+                    let weight = self.basis.weights[k] * self.basis.value[k][i];
+                    for c in 0..n {
+                        row[node + c] += weight * slope[c];
+                    }
+                }
+            }
+        }
+        row
+    }
+
+    /// The parameters at u.
+    pub fn params_at(&self, u: &DVector<f64>) -> Vec<f64> {
+        let mut p = self.parameters.clone();
+        p[self.index] = u[u.len() - 1];
+        p
+    }
+
+    /// The system's Jacobian at u with −residual as its right-hand side, and the residual's
+    /// largest entry.
+    pub fn assemble(&self, u: &DVector<f64>, border: &Border) -> Result<(System, f64), String> {
+        let (n, m, ntst) = (self.n(), self.mesh.ncol, self.mesh.intervals());
+        let unknowns = self.unknowns();
+        let period = u[unknowns - 2];
+        let p = self.params_at(u);
+        let mut system = System::zeros(n, m, ntst);
+        let cols = System::block_columns(n, m);
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut jx = DMatrix::zeros(n, n);
+        let mut jp = DMatrix::zeros(n, p.len());
+        let mut largest = 0.0f64;
+        for j in 0..ntst {
+            let h = self.mesh.width(j);
+            let block = &mut system.blocks[j];
+            for k in 0..m {
+                x.fill(0.0);
+                for i in 0..=m {
+                    let node = (j * m + i) * n;
+                    for c in 0..n {
+                        x[c] += self.basis.value[k][i] * u[node + c];
+                    }
+                }
+                self.field
+                    .jacobians(&x, &p, &mut f, &mut jx, &mut jp)
+                    .map_err(|e| e.to_string())?;
+                if f.iter().any(|v| !v.is_finite()) {
+                    return Err(format!(
+                        "the field is not finite on the orbit at {}",
+                        crate::text::number(self.mesh.tau[j])
+                    ));
+                }
+                for a in 0..n {
+                    let row = &mut block[(k * n + a) * cols..(k * n + a + 1) * cols];
+                    let mut residual = -h * period * f[a];
+                    for i in 0..=m {
+                        let (d, l) = (self.basis.slope[k][i], self.basis.value[k][i]);
+                        residual += d * u[(j * m + i) * n + a];
+                        for b in 0..n {
+                            row[i * n + b] = -h * period * l * jx[(a, b)];
+                        }
+                        row[i * n + a] += d;
+                    }
+                    row[(m + 1) * n] = -h * f[a];
+                    row[(m + 1) * n + 1] = -h * period * jp[(a, self.index)];
+                    row[cols - 1] = -residual;
+                    largest = largest.max(residual.abs());
+                }
+            }
+        }
+        let last = (unknowns - 2) - n;
+        for c in 0..n {
+            let r = u[c] - u[last + c];
+            system.periodic[c] = -r;
+            largest = largest.max(r.abs());
+        }
+        for d in 0..2 {
+            system.dense[d].copy_from_slice(border.rows[d].as_slice());
+            let r = border.rows[d].dot(u) - border.targets[d];
+            system.dense_rhs[d] = -r;
+            largest = largest.max(r.abs());
+        }
+        if !largest.is_finite() {
+            return Err("the collocation residual is not finite".into());
+        }
+        Ok((system, largest))
+    }
+
+    /// Newton's method on the system closed by `border`, from u.
+    pub fn solve(
+        &self,
+        mut u: DVector<f64>,
+        border: &Border,
+        options: &NewtonOptions,
+    ) -> Result<DVector<f64>, String> {
+        let mut previous = f64::INFINITY;
+        for _ in 0..options.max_iterations.max(1) {
+            let (system, residual) = self.assemble(&u, border)?;
+            let delta = Elimination::new(system)
+                .ok_or("the collocation system is singular")?
+                .solution();
+            let size = 1.0 + u.amax();
+            u += &delta;
+            if !u.iter().all(|v| v.is_finite()) {
+                return Err("Newton's iterate is not finite".into());
+            }
+            if delta.amax() <= options.tolerance * size && residual <= 1e3 * options.tolerance * size
+            {
+                return Ok(u);
+            }
+            if residual > 1e3 * previous && residual > 1e-6 {
+                return Err(format!(
+                    "Newton diverges (residual {residual:.3e})"
+                ));
+            }
+            previous = residual;
+        }
+        Err(format!(
+            "Newton did not converge in {} iterations",
+            options.max_iterations
+        ))
+    }
+
+    /// The elimination of the system's Jacobian at u, with the right-hand side e (1 on the
+    /// second border row): its solution is the direction along which the first equations and
+    /// the phase condition hold to first order, with unit component on that row.
+    pub fn linearized(&self, u: &DVector<f64>, border: &Border) -> Result<Elimination, String> {
+        let (mut system, _) = self.assemble(u, border)?;
+        let cols = System::block_columns(system.n, system.ncol);
+        for block in &mut system.blocks {
+            for row in block.chunks_mut(cols) {
+                row[cols - 1] = 0.0;
+            }
+        }
+        system.periodic.fill(0.0);
+        system.dense_rhs = [0.0, 1.0];
+        Elimination::new(system).ok_or_else(|| "the collocation system is singular".into())
+    }
+
+    /// The node values of u as states.
+    pub fn orbit(&self, u: &DVector<f64>) -> Vec<Vec<f64>> {
+        let n = self.n();
+        (0..self.mesh.nodes())
+            .map(|g| u.as_slice()[g * n..(g + 1) * n].to_vec())
+            .collect()
+    }
+
+    /// u moved onto the mesh `other` (same NCOL): the orbit interpolated, T and μ kept.
+    pub fn moved(&self, u: &DVector<f64>, other: &Mesh) -> DVector<f64> {
+        let n = self.n();
+        let nodes = self.mesh.nodes() * n;
+        let mut x = self
+            .mesh
+            .interpolate(&self.basis, &u.as_slice()[..nodes], n, other);
+        x.push(u[u.len() - 2]);
+        x.push(u[u.len() - 1]);
+        DVector::from_vec(x)
+    }
+}

@@ -1,0 +1,349 @@
+//! The linear systems of collocation, solved in O(NTST) by condensation (AUTO-07p's method).
+//!
+//! The unknowns are the orbit's values at the mesh nodes, the period T and the parameter μ;
+//! the equations are the NCOL·n collocation equations of every interval, the n periodicity
+//! equations x(0) − x(1) = 0 and two dense rows (the phase condition and the arclength
+//! equation, or whatever else borders the system). Each interval's equations involve only its
+//! own NCOL + 1 nodes and (T, μ):
+//!
+//! 1. *condensation of the interior*: Gaussian elimination with partial pivoting within each
+//!    interval removes its NCOL − 1 interior nodes, leaving n equations in its two boundary
+//!    nodes and (T, μ);
+//! 2. *the chain*: the boundary nodes x₁ … x_{NTST−1} are eliminated in turn, each from the
+//!    2n equations that hold it (partial pivoting over both), leaving n equations in x₀, x_NTST
+//!    and (T, μ): P₀ x₀ + P₁ x_NTST + … = r;
+//! 3. *the small system*: those n equations, the periodicity rows and the two dense rows (whose
+//!    coefficients on the eliminated nodes were eliminated along) form a (2n + 2) system, solved
+//!    by LU; back substitution then recovers every node.
+//!
+//! The same elimination gives the monodromy matrix of the linearized flow, −P₁⁻¹P₀ (the
+//! discretized variational equation maps x₀ to x_NTST), and the sign of the whole system's
+//! determinant (the product of the pivots), whose change marks a branch point.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A bordered collocation system, assembled by [`super::collocation`].
+#[derive(Debug, Clone)]
+pub(crate) struct System {
+    pub n: usize,
+    pub ncol: usize,
+    pub ntst: usize,
+    /// Per interval, the (NCOL·n) × ((NCOL+1)·n + 2 + 1) rows, row-major: the coefficients of
+    /// its nodes, of T and μ, then the right-hand side.
+    pub blocks: Vec<Vec<f64>>,
+    /// Right-hand side of x(0) − x(1) = r.
+    pub periodic: Vec<f64>,
+    /// Two rows over all unknowns, with their right-hand sides.
+    pub dense: [Vec<f64>; 2],
+    pub dense_rhs: [f64; 2],
+}
+
+impl System {
+    pub fn zeros(n: usize, ncol: usize, ntst: usize) -> System {
+        let unknowns = (ntst * ncol + 1) * n + 2;
+        System {
+            n,
+            ncol,
+            ntst,
+            blocks: vec![vec![0.0; ncol * n * System::block_columns(n, ncol)]; ntst],
+            periodic: vec![0.0; n],
+            dense: [vec![0.0; unknowns], vec![0.0; unknowns]],
+            dense_rhs: [0.0; 2],
+        }
+    }
+
+    /// Columns of an interval's rows: its NCOL + 1 nodes, T and μ, the right-hand side.
+    pub fn block_columns(n: usize, ncol: usize) -> usize {
+        (ncol + 1) * n + 3
+    }
+
+    pub fn unknowns(&self) -> usize {
+        (self.ntst * self.ncol + 1) * self.n + 2
+    }
+}
+
+/// Gaussian elimination with partial pivoting of the row-major `a` (`rows` × `cols`) on the
+/// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s and
+/// zeros in the pivot columns before it, and rows k.. are zero in all of them. Returns the
+/// sign and log of the product of the pivots (with the row exchanges), None if one is zero.
+fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) -> Option<(f64, f64)> {
+    let (mut sign, mut log) = (1.0, 0.0);
+    for s in 0..k {
+        let c = first + s;
+        let pivot = (s..rows).max_by(|&p, &q| a[p * cols + c].abs().total_cmp(&a[q * cols + c].abs()))?;
+        let value = a[pivot * cols + c];
+        if value == 0.0 || !value.is_finite() {
+            return None;
+        }
+        if pivot != s {
+            for col in 0..cols {
+                a.swap(s * cols + col, pivot * cols + col);
+            }
+            sign = -sign;
+        }
+        if value < 0.0 {
+            sign = -sign;
+        }
+        log += value.abs().ln();
+        for r in s + 1..rows {
+            let factor = a[r * cols + c] / value;
+            if factor != 0.0 {
+                for col in 0..cols {
+                    a[r * cols + col] -= factor * a[s * cols + col];
+                }
+            }
+        }
+    }
+    Some((sign, log))
+}
+
+/// Removes the pivot columns of the eliminated rows (as left by [`eliminate`]) from a dense row:
+/// `global(col)` is where local column col is in the dense row, None for the right-hand side.
+fn eliminate_dense(
+    a: &[f64],
+    cols: usize,
+    first: usize,
+    k: usize,
+    row: &mut [f64],
+    rhs: &mut f64,
+    global: impl Fn(usize) -> usize,
+) {
+    for s in 0..k {
+        let c = first + s;
+        let factor = row[global(c)] / a[s * cols + c];
+        if factor == 0.0 {
+            continue;
+        }
+        for col in 0..cols - 1 {
+            let v = a[s * cols + col];
+            if v != 0.0 {
+                row[global(col)] -= factor * v;
+            }
+        }
+        *rhs -= factor * a[s * cols + cols - 1];
+    }
+}
+
+/// The pivot columns of the eliminated rows, by back substitution, given every other column's
+/// value in `x` (the right-hand side taken as zero when `homogeneous`).
+fn back_substitute(a: &[f64], cols: usize, first: usize, k: usize, x: &mut [f64], homogeneous: bool) {
+    for s in (0..k).rev() {
+        let c = first + s;
+        let mut sum = if homogeneous { 0.0 } else { a[s * cols + cols - 1] };
+        for col in (0..cols - 1).filter(|&col| col != c) {
+            sum -= a[s * cols + col] * x[col];
+        }
+        x[c] = sum / a[s * cols + c];
+    }
+}
+
+/// A system after elimination: the pivot rows kept for back substitution.
+#[derive(Debug, Clone)]
+pub(crate) struct Elimination {
+    n: usize,
+    ncol: usize,
+    ntst: usize,
+    /// Per interval, its rows after condensation (the first (NCOL−1)·n are pivot rows).
+    blocks: Vec<Vec<f64>>,
+    /// Per chain step j = 1 … NTST−1, 2n rows over [x₀ | xⱼ | xⱼ₊₁ | T μ | rhs].
+    chain: Vec<Vec<f64>>,
+    /// The n rows left in [x₀ | x_NTST | T μ | rhs].
+    last: Vec<f64>,
+    /// The solution of the small system: x₀, x_NTST, T, μ.
+    small: DVector<f64>,
+    /// Sign and log|·| of the determinant of the whole system, and the small system's
+    /// determinant (continuous where the system becomes singular).
+    pub sign: f64,
+    pub log_det: f64,
+    pub small_det: f64,
+}
+
+impl Elimination {
+    fn chain_columns(n: usize) -> usize {
+        3 * n + 3
+    }
+
+    /// Eliminates the system; None where it is singular.
+    pub fn new(mut system: System) -> Option<Elimination> {
+        let (n, m, ntst) = (system.n, system.ncol, system.ntst);
+        let cols = System::block_columns(n, m);
+        let interior = (m - 1) * n;
+        let unknowns = system.unknowns();
+        let (t_col, mu_col) = (unknowns - 2, unknowns - 1);
+        let (mut sign, mut log) = (1.0, 0.0);
+        let [dense0, dense1] = &mut system.dense;
+        let [rhs0, rhs1] = &mut system.dense_rhs;
+        for (j, block) in system.blocks.iter_mut().enumerate() {
+            let (s, l) = eliminate(block, m * n, cols, n, interior)?;
+            sign *= s;
+            log += l;
+            let global = |col: usize| match col {
+                c if c < (m + 1) * n => j * m * n + c,
+                c if c == (m + 1) * n => t_col,
+                _ => mu_col,
+            };
+            eliminate_dense(block, cols, n, interior, dense0, rhs0, global);
+            eliminate_dense(block, cols, n, interior, dense1, rhs1, global);
+        }
+        // The condensed rows of interval j: [left | right | T μ | rhs].
+        let condensed = |block: &[f64], r: usize, out: &mut [f64], left: usize, right: usize| {
+            let row = &block[(interior + r) * cols..(interior + r + 1) * cols];
+            for c in 0..n {
+                out[left + c] = row[c];
+                out[right + c] = row[m * n + c];
+            }
+        };
+        let chain_cols = Elimination::chain_columns(n);
+        let small_cols = 2 * n + 3;
+        // The running rows over [x₀ | x_current | T μ | rhs].
+        let mut running = vec![0.0; n * small_cols];
+        for r in 0..n {
+            let row = &mut running[r * small_cols..(r + 1) * small_cols];
+            condensed(&system.blocks[0], r, row, 0, n);
+            let source = &system.blocks[0][(interior + r) * cols..(interior + r + 1) * cols];
+            row[2 * n..].copy_from_slice(&source[(m + 1) * n..]);
+        }
+        let mut chain = Vec::with_capacity(ntst.saturating_sub(1));
+        for j in 1..ntst {
+            let mut a = vec![0.0; 2 * n * chain_cols];
+            for r in 0..n {
+                let old = &running[r * small_cols..(r + 1) * small_cols];
+                let row = &mut a[r * chain_cols..(r + 1) * chain_cols];
+                row[..2 * n].copy_from_slice(&old[..2 * n]);
+                row[3 * n..].copy_from_slice(&old[2 * n..]);
+                let row = &mut a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
+                condensed(&system.blocks[j], r, row, n, 2 * n);
+                let source = &system.blocks[j][(interior + r) * cols..(interior + r + 1) * cols];
+                row[3 * n..].copy_from_slice(&source[(m + 1) * n..]);
+            }
+            let (s, l) = eliminate(&mut a, 2 * n, chain_cols, n, n)?;
+            sign *= s;
+            log += l;
+            let global = |col: usize| match col {
+                c if c < n => c,
+                c if c < 2 * n => j * m * n + c - n,
+                c if c < 3 * n => (j + 1) * m * n + c - 2 * n,
+                c if c == 3 * n => t_col,
+                _ => mu_col,
+            };
+            eliminate_dense(&a, chain_cols, n, n, dense0, rhs0, global);
+            eliminate_dense(&a, chain_cols, n, n, dense1, rhs1, global);
+            for r in 0..n {
+                let row = &a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
+                let new = &mut running[r * small_cols..(r + 1) * small_cols];
+                new[..n].copy_from_slice(&row[..n]);
+                new[n..2 * n].copy_from_slice(&row[2 * n..3 * n]);
+                new[2 * n..].copy_from_slice(&row[3 * n..]);
+            }
+            chain.push(a);
+        }
+        // The small system in [x₀ | x_NTST | T | μ].
+        let size = 2 * n + 2;
+        let last_node = ntst * m * n;
+        let mut small = DMatrix::zeros(size, size);
+        let mut rhs = DVector::zeros(size);
+        for r in 0..n {
+            for c in 0..size {
+                small[(r, c)] = running[r * small_cols + c];
+            }
+            rhs[r] = running[r * small_cols + size];
+            small[(n + r, r)] = 1.0;
+            small[(n + r, n + r)] = -1.0;
+            rhs[n + r] = system.periodic[r];
+        }
+        for (d, (row, value)) in [(dense0, *rhs0), (dense1, *rhs1)].into_iter().enumerate() {
+            for c in 0..n {
+                small[(2 * n + d, c)] = row[c];
+                small[(2 * n + d, n + c)] = row[last_node + c];
+            }
+            small[(2 * n + d, 2 * n)] = row[t_col];
+            small[(2 * n + d, 2 * n + 1)] = row[mu_col];
+            rhs[2 * n + d] = value;
+        }
+        let lu = small.lu();
+        let small_det = lu.determinant();
+        let solution = lu.solve(&rhs).filter(|x| x.iter().all(|v| v.is_finite()))?;
+        Some(Elimination {
+            n,
+            ncol: m,
+            ntst,
+            blocks: system.blocks,
+            chain,
+            last: running,
+            small: solution,
+            sign: sign * small_det.signum(),
+            log_det: log + small_det.abs().ln(),
+            small_det: small_det * sign,
+        })
+    }
+
+    /// The solution of the whole system: every node, then T and μ.
+    pub fn solution(&self) -> DVector<f64> {
+        let (n, m) = (self.n, self.ncol);
+        let x0 = self.small.rows(0, n).clone_owned();
+        let xn = self.small.rows(n, n).clone_owned();
+        let params = [self.small[2 * n], self.small[2 * n + 1]];
+        self.fill(&x0, &xn, params, false, m)
+    }
+
+    /// Every node of the solution of the homogeneous variational problem (no right-hand side,
+    /// T and μ fixed) with x(0) = x0 and x(1) = x1: an eigenfunction of the monodromy matrix,
+    /// with x1 = μ x0.
+    pub fn propagate(&self, x0: &DVector<f64>, x1: &DVector<f64>) -> DVector<f64> {
+        let v = self.fill(x0, x1, [0.0, 0.0], true, self.ncol);
+        v.rows(0, v.len() - 2).clone_owned()
+    }
+
+    fn fill(
+        &self,
+        x0: &DVector<f64>,
+        xn: &DVector<f64>,
+        params: [f64; 2],
+        homogeneous: bool,
+        m: usize,
+    ) -> DVector<f64> {
+        let n = self.n;
+        let ntst = self.ntst;
+        let unknowns = (ntst * m + 1) * n + 2;
+        let mut u = DVector::zeros(unknowns);
+        u.rows_mut(0, n).copy_from(x0);
+        u.rows_mut(ntst * m * n, n).copy_from(xn);
+        u[unknowns - 2] = params[0];
+        u[unknowns - 1] = params[1];
+        // Boundary nodes, from the last chain step back.
+        let chain_cols = Elimination::chain_columns(n);
+        let mut local = vec![0.0; chain_cols];
+        for j in (1..ntst).rev() {
+            local[..n].copy_from_slice(x0.as_slice());
+            local[2 * n..3 * n].copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
+            local[3 * n] = params[0];
+            local[3 * n + 1] = params[1];
+            back_substitute(&self.chain[j - 1], chain_cols, n, n, &mut local, homogeneous);
+            u.rows_mut(j * m * n, n).copy_from_slice(&local[n..2 * n]);
+        }
+        // Interior nodes of every interval.
+        let cols = System::block_columns(n, m);
+        let mut local = vec![0.0; cols];
+        for j in 0..ntst {
+            local[..(m + 1) * n].fill(0.0);
+            local[..n].copy_from_slice(&u.as_slice()[j * m * n..j * m * n + n]);
+            local[m * n..(m + 1) * n].copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
+            local[(m + 1) * n] = params[0];
+            local[(m + 1) * n + 1] = params[1];
+            back_substitute(&self.blocks[j], cols, n, (m - 1) * n, &mut local, homogeneous);
+            u.rows_mut(j * m * n + n, (m - 1) * n).copy_from_slice(&local[n..m * n]);
+        }
+        u
+    }
+
+    /// The monodromy matrix −P₁⁻¹P₀ of the discretized variational equation; None when P₁ is
+    /// singular (a multiplier at infinity).
+    pub fn monodromy(&self) -> Option<DMatrix<f64>> {
+        let n = self.n;
+        let cols = 2 * n + 3;
+        let p0 = DMatrix::from_fn(n, n, |r, c| self.last[r * cols + c]);
+        let p1 = DMatrix::from_fn(n, n, |r, c| self.last[r * cols + n + c]);
+        let m = p1.lu().solve(&p0)?;
+        m.iter().all(|v| v.is_finite()).then(|| -m)
+    }
+}

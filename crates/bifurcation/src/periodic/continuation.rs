@@ -1,0 +1,447 @@
+//! The cycle branch: pseudo-arclength steps of the collocation system through the shared
+//! driver, the mesh redistributed on the way, every cycle's multipliers and test functions,
+//! and the special points between consecutive cycles.
+
+use super::collocation::{Border, Collocation};
+use super::condensed::Elimination;
+use super::floquet::Floquet;
+use super::mesh::{Basis, Mesh};
+use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
+use crate::driver::{self, End, Problem, Steps};
+use crate::equilibria::SpecialKind;
+use crate::field::VectorField;
+use crate::newton::NewtonOptions;
+use crate::roots;
+use nalgebra::DVector;
+
+/// Continuation of the periodic orbits of `field` in the parameter `index`, the other
+/// parameters held at `parameters`. Runs start from a Hopf point, from an orbit, from a cycle
+/// of a previous run, or at a period doubling (see the methods).
+pub struct CycleContinuation<'a, F: VectorField + ?Sized> {
+    pub field: &'a F,
+    pub parameters: Vec<f64>,
+    pub index: usize,
+}
+
+/// A converged cycle with its tangent, multipliers and test functions.
+#[derive(Clone)]
+pub(crate) struct Solved {
+    pub u: DVector<f64>,
+    /// Unit in the norm of the steps.
+    pub tangent: DVector<f64>,
+    pub floquet: Floquet,
+    /// LPC: the parameter component of the tangent; BPC: the bordered determinant; PD; NS.
+    pub tests: [f64; 4],
+    pub arclength: f64,
+}
+
+const DETECTED: [SpecialKind; 4] = [
+    SpecialKind::LPC,
+    SpecialKind::BPC,
+    SpecialKind::PD,
+    SpecialKind::NS,
+];
+
+/// The problem the driver continues: the collocation system on the current mesh.
+pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
+    pub colloc: Collocation<'a, F>,
+    pub options: CycleOptions,
+    weights: DVector<f64>,
+    root_weights: DVector<f64>,
+    pub points: Vec<CyclePoint>,
+    pub special_points: Vec<CycleSpecialPoint>,
+    observer: &'a mut dyn FnMut(&CyclePoint),
+}
+
+impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
+    pub(crate) fn collocation(&self, mesh: Mesh) -> Collocation<'a, F> {
+        let basis = Basis::new(mesh.ncol);
+        Collocation {
+            field: self.field,
+            parameters: self.parameters.clone(),
+            index: self.index,
+            mesh,
+            basis,
+        }
+    }
+
+    /// Continues from a solved first cycle of `colloc`.
+    pub(crate) fn continue_from(
+        &self,
+        colloc: Collocation<'a, F>,
+        first: Solved,
+        options: &CycleOptions,
+        observer: &'a mut dyn FnMut(&CyclePoint),
+    ) -> Cycles {
+        let mut stepper = Stepper::new(colloc, *options, observer);
+        let steps = Steps {
+            initial: options.initial_step,
+            min: options.min_step,
+            max: options.max_step,
+            bounds: (options.min, options.max),
+            max_points: options.max_points,
+        };
+        let last_parameter = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.parameter);
+        let last_period = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.period);
+        let end = driver::run(&mut stepper, first, &steps);
+        let end = match end {
+            End::Bound(b) => CycleEnd::Bound(b),
+            End::PointLimit => CycleEnd::PointLimit,
+            End::StepTooSmall(reason) => CycleEnd::Failed {
+                parameter: last_parameter(&stepper),
+                period: last_period(&stepper),
+                reason,
+            },
+            End::Stopped(_) => CycleEnd::PeriodUnbounded {
+                parameter: last_parameter(&stepper),
+                period: last_period(&stepper),
+            },
+        };
+        let mut special_points = stepper.special_points;
+        special_points.sort_by(|a, b| a.point.arclength.total_cmp(&b.point.arclength));
+        Cycles {
+            parameter_index: self.index,
+            points: stepper.points,
+            special_points,
+            end,
+        }
+    }
+}
+
+impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
+    pub fn new(
+        colloc: Collocation<'a, F>,
+        options: CycleOptions,
+        observer: &'a mut dyn FnMut(&CyclePoint),
+    ) -> Stepper<'a, F> {
+        let weights = colloc.weights();
+        let root_weights = weights.map(f64::sqrt);
+        Stepper {
+            colloc,
+            options,
+            weights,
+            root_weights,
+            points: Vec::new(),
+            special_points: Vec::new(),
+            observer,
+        }
+    }
+}
+
+/// The cycle at u with its tangent (the direction that keeps the collocation equations and
+/// the phase condition against `reference`, with unit component along `previous`), its
+/// multipliers and its test functions.
+pub(crate) fn solved<F: VectorField + ?Sized>(
+    colloc: &Collocation<F>,
+    u: DVector<f64>,
+    reference: &DVector<f64>,
+    previous: &DVector<f64>,
+    arclength: f64,
+) -> Result<Solved, String> {
+    let weights = colloc.weights();
+    let phase = colloc.phase_row(reference);
+    let border = Border {
+        targets: [phase.dot(reference), 0.0],
+        rows: [phase, previous.component_mul(&weights)],
+    };
+    let elimination = colloc.linearized(&u, &border)?;
+    let tangent = elimination.solution();
+    let norm = tangent.dot(&tangent.component_mul(&weights)).sqrt();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err("no tangent (singular collocation system)".into());
+    }
+    let tangent = tangent / norm;
+    let floquet = floquet_of(&elimination)?;
+    let tests = [
+        tangent[tangent.len() - 1],
+        elimination.small_det,
+        floquet.period_doubling_test(),
+        floquet.neimark_sacker_test(),
+    ];
+    Ok(Solved {
+        u,
+        tangent,
+        floquet,
+        tests,
+        arclength,
+    })
+}
+
+pub(crate) fn floquet_of(elimination: &Elimination) -> Result<Floquet, String> {
+    let monodromy = elimination
+        .monodromy()
+        .ok_or("the monodromy matrix is singular (a multiplier at infinity)")?;
+    Floquet::of(&monodromy)
+}
+
+impl<F: VectorField + ?Sized> Stepper<'_, F> {
+    fn period(u: &DVector<f64>) -> f64 {
+        u[u.len() - 2]
+    }
+
+    /// The corrector's closing rows from `from`: the phase condition against it and the
+    /// arclength equation.
+    fn arclength_border(&self, from: &Solved, ds: f64) -> Border {
+        let phase = self.colloc.phase_row(&from.u);
+        let row = from.tangent.component_mul(&self.weights);
+        Border {
+            targets: [phase.dot(&from.u), row.dot(&from.u) + ds],
+            rows: [phase, row],
+        }
+    }
+
+    fn correct(&self, from: &Solved, ds: f64, newton: &NewtonOptions) -> Result<Solved, String> {
+        let border = self.arclength_border(from, ds);
+        let u = self
+            .colloc
+            .solve(&from.u + &from.tangent * ds, &border, newton)?;
+        if Stepper::<F>::period(&u) <= 0.0 {
+            return Err("the period became negative".into());
+        }
+        let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
+        solved(&self.colloc, u, &from.u, &from.tangent, from.arclength + moved)
+    }
+
+    pub fn point(&self, s: &Solved) -> CyclePoint {
+        let n = self.colloc.n();
+        let orbit = self.colloc.orbit(&s.u);
+        let fold = |pick: fn(f64, f64) -> f64, start: f64| {
+            (0..n)
+                .map(|c| orbit.iter().fold(start, |m, x| pick(m, x[c])))
+                .collect::<Vec<f64>>()
+        };
+        let (min, max) = (fold(f64::min, f64::INFINITY), fold(f64::max, f64::NEG_INFINITY));
+        let nodes = self.colloc.mesh.nodes();
+        let w = &self.weights;
+        let l2_norm = (0..nodes * n).map(|i| w[i] * s.u[i] * s.u[i]).sum::<f64>().sqrt();
+        let f = &s.floquet;
+        CyclePoint {
+            parameter: s.u[s.u.len() - 1],
+            period: Stepper::<F>::period(&s.u),
+            amplitude: min.iter().zip(&max).map(|(a, b)| 0.5 * (b - a)).collect(),
+            min,
+            max,
+            l2_norm,
+            multipliers: f.multipliers.iter().map(|z| (z.re, z.im)).collect(),
+            trivial_multiplier_error: f.trivial_error,
+            unstable: f.unstable,
+            neutral: f.neutral,
+            stable: f.unstable == 0 && f.neutral == 0,
+            period_error: self.period_error(s),
+            arclength: s.arclength,
+            mesh: self.colloc.mesh.tau.clone(),
+            ncol: self.colloc.mesh.ncol,
+            orbit,
+        }
+    }
+
+    /// |T − T'| with T' the period on every other interval of the mesh, at the same parameter.
+    fn period_error(&self, s: &Solved) -> Option<f64> {
+        let mesh = &self.colloc.mesh;
+        if !self.options.estimate_errors || mesh.intervals() < 4 || mesh.intervals() % 2 != 0 {
+            return None;
+        }
+        let coarse = Mesh {
+            tau: mesh.tau.iter().step_by(2).copied().collect(),
+            ncol: mesh.ncol,
+        };
+        let colloc = Collocation {
+            field: self.colloc.field,
+            parameters: self.colloc.parameters.clone(),
+            index: self.colloc.index,
+            basis: self.colloc.basis.clone(),
+            mesh: coarse.clone(),
+        };
+        let u = self.colloc.moved(&s.u, &coarse);
+        let phase = colloc.phase_row(&u);
+        let mut fixed = DVector::zeros(u.len());
+        fixed[u.len() - 1] = 1.0;
+        let border = Border {
+            targets: [phase.dot(&u), u[u.len() - 1]],
+            rows: [phase, fixed],
+        };
+        let coarse_u = colloc.solve(u, &border, &self.options.newton).ok()?;
+        Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())
+    }
+
+    /// Locates the zeros of the test functions between a and b and records them.
+    fn detect(&mut self, a: &Solved, b: &Solved) {
+        let s_b = a
+            .tangent
+            .component_mul(&self.weights)
+            .dot(&(&b.u - &a.u));
+        let changed = |k: usize| a.tests[k] * b.tests[k] < 0.0;
+        let mut found = 0;
+        for (k, kind) in DETECTED.into_iter().enumerate() {
+            if !changed(k) || (kind == SpecialKind::LPC && changed(1)) {
+                continue; // a branch point turns the tangent too: reported as BPC
+            }
+            let tight = NewtonOptions {
+                tolerance: self.options.newton.tolerance.min(1e-11),
+                max_iterations: 15,
+            };
+            let tolerance = 1e-12 * (1.0 + b.u.amax());
+            let located = roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
+                let solved = self.correct(a, s, &tight).ok()?;
+                Some((solved.tests[k], solved))
+            });
+            let (located, unlocated) = match located {
+                Some(located) => (located, false),
+                None => (b.clone(), true),
+            };
+            let check = 1e-3;
+            let (coefficient, genuine) = match kind {
+                SpecialKind::LPC => {
+                    // μ(s) ≈ μ* + ½ c (s − s*)² through a, the fold and b.
+                    let mu = |s: &Solved| s.u[s.u.len() - 1];
+                    let (sa, sl, sb) = (a.arclength, located.arclength, b.arclength);
+                    let c = (mu(a) - mu(&located)) / (sa - sl).powi(2)
+                        + (mu(b) - mu(&located)) / (sb - sl).powi(2);
+                    (Some(("curvature".to_string(), c)), true)
+                }
+                SpecialKind::PD => (None, located.floquet.near_minus_one(check).is_some()),
+                SpecialKind::NS => match located.floquet.on_circle(check) {
+                    Some(theta) => (Some(("theta".to_string(), theta)), true),
+                    None => (None, false), // reciprocal real multipliers: a neutral saddle
+                },
+                _ => (None, true),
+            };
+            if !genuine && !unlocated {
+                continue;
+            }
+            found += match kind {
+                SpecialKind::NS => 2,
+                _ => 1,
+            };
+            let note = unlocated.then(|| {
+                "not located: the corrector did not converge between two cycles where the test \
+                 function changes sign; this is the later of the two"
+                    .to_string()
+            });
+            let point = self.point(&located);
+            self.special_points.push(CycleSpecialPoint {
+                kind,
+                point,
+                coefficient,
+                note,
+            });
+        }
+        let change = a.floquet.unstable.abs_diff(b.floquet.unstable);
+        if change > 0 && (found < change || !(found - change).is_multiple_of(2)) {
+            let point = self.point(b);
+            let note = format!(
+                "the number of unstable multipliers changes from {} to {} between parameter {} \
+                 and {}, and no LPC, BPC, PD or NS found there explains it",
+                a.floquet.unstable,
+                b.floquet.unstable,
+                crate::text::number(a.u[a.u.len() - 1]),
+                crate::text::number(b.u[b.u.len() - 1]),
+            );
+            self.special_points.push(CycleSpecialPoint {
+                kind: SpecialKind::SC,
+                point,
+                coefficient: None,
+                note: Some(note),
+            });
+        }
+    }
+}
+
+impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
+    type Solved = Solved;
+
+    fn position(&self, s: &Solved) -> DVector<f64> {
+        s.u.component_mul(&self.root_weights)
+    }
+
+    fn tangent(&self, s: &Solved) -> DVector<f64> {
+        s.tangent.component_mul(&self.root_weights)
+    }
+
+    fn parameter(&self, s: &Solved) -> f64 {
+        s.u[s.u.len() - 1]
+    }
+
+    fn step(&mut self, from: &Solved, ds: f64) -> Result<Solved, String> {
+        self.correct(from, ds, &self.options.newton)
+    }
+
+    fn at_bound(&mut self, from: &Solved, bound: f64) -> Option<Solved> {
+        let last = from.u.len() - 1;
+        let phase = self.colloc.phase_row(&from.u);
+        let mut fixed = DVector::zeros(from.u.len());
+        fixed[last] = 1.0;
+        let border = Border {
+            targets: [phase.dot(&from.u), bound],
+            rows: [phase, fixed],
+        };
+        let slope = from.tangent[last];
+        let guess = if slope.abs() > 1e-12 {
+            &from.u + &from.tangent * ((bound - from.u[last]) / slope)
+        } else {
+            from.u.clone()
+        };
+        let u = self.colloc.solve(guess, &border, &self.options.newton).ok()?;
+        let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
+        solved(&self.colloc, u, &from.u, &from.tangent, from.arclength + moved).ok()
+    }
+
+    fn accepted(&mut self, from: &Solved, to: &Solved) -> Option<String> {
+        if self.options.detect_special_points {
+            self.detect(from, to);
+        }
+        let period = Stepper::<F>::period(&to.u);
+        (period > self.options.max_period).then(|| {
+            format!(
+                "the period {} exceeds the limit {}",
+                crate::text::number(period),
+                crate::text::number(self.options.max_period)
+            )
+        })
+    }
+
+    fn report(&mut self, s: &Solved) {
+        let point = self.point(s);
+        (self.observer)(&point);
+        self.points.push(point);
+    }
+
+    fn before_step(&mut self, current: &mut Solved, steps_taken: usize) {
+        let every = self.options.adapt_every;
+        if every == 0 || steps_taken == 0 || !steps_taken.is_multiple_of(every) {
+            return;
+        }
+        let n = self.colloc.n();
+        let nodes = self.colloc.mesh.nodes() * n;
+        let mesh = self
+            .colloc
+            .mesh
+            .redistributed(&self.colloc.basis, &current.u.as_slice()[..nodes], n);
+        let u = self.colloc.moved(&current.u, &mesh);
+        let tangent = self.colloc.moved(&current.tangent, &mesh);
+        let old = std::mem::replace(&mut self.colloc.mesh, mesh);
+        // The cycle re-solved on the new mesh at the same parameter, or the old mesh kept.
+        let last = u.len() - 1;
+        let phase = self.colloc.phase_row(&u);
+        let mut fixed = DVector::zeros(u.len());
+        fixed[last] = 1.0;
+        let border = Border {
+            targets: [phase.dot(&u), u[last]],
+            rows: [phase, fixed],
+        };
+        let weights = self.colloc.weights();
+        let norm = tangent.dot(&tangent.component_mul(&weights)).sqrt();
+        let resolved = self
+            .colloc
+            .solve(u.clone(), &border, &self.options.newton)
+            .and_then(|v| solved(&self.colloc, v, &u, &(&tangent / norm), current.arclength));
+        match resolved {
+            Ok(s) => {
+                self.weights = weights;
+                self.root_weights = self.weights.map(f64::sqrt);
+                *current = s;
+            }
+            Err(_) => self.colloc.mesh = old,
+        }
+    }
+}

@@ -303,7 +303,10 @@ pub fn pitchfork<F: VectorField + ?Sized>(
 }
 
 /// The eigenvectors of a Hopf pair: A q = iωq, Aᵀp = −iωp, ⟨p, q⟩ = 1.
-pub(crate) fn hopf_vectors(jx: &DMatrix<f64>, omega: f64) -> Result<(DVector<C64>, DVector<C64>), FieldError> {
+pub(crate) fn hopf_vectors(
+    jx: &DMatrix<f64>,
+    omega: f64,
+) -> Result<(DVector<C64>, DVector<C64>), FieldError> {
     let n = jx.nrows();
     if omega.is_nan() || omega <= 0.0 {
         return Err(error("the Hopf frequency must be positive"));

@@ -172,14 +172,13 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             if !u.iter().all(|v| v.is_finite()) {
                 return Err("Newton's iterate is not finite".into());
             }
-            if delta.amax() <= options.tolerance * size && residual <= 1e3 * options.tolerance * size
+            if delta.amax() <= options.tolerance * size
+                && residual <= 1e3 * options.tolerance * size
             {
                 return Ok(u);
             }
             if residual > 1e3 * previous && residual > 1e-6 {
-                return Err(format!(
-                    "Newton diverges (residual {residual:.3e})"
-                ));
+                return Err(format!("Newton diverges (residual {residual:.3e})"));
             }
             previous = residual;
         }

@@ -65,12 +65,13 @@ impl System {
 /// Gaussian elimination with partial pivoting of the row-major `a` (`rows` × `cols`) on the
 /// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s and
 /// zeros in the pivot columns before it, and rows k.. are zero in all of them. Returns the
-/// sign and log of the product of the pivots (with the row exchanges), None if one is zero.
-fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) -> Option<(f64, f64)> {
-    let (mut sign, mut log) = (1.0, 0.0);
+/// sign of the product of the pivots (with the row exchanges), None if one is zero.
+fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) -> Option<f64> {
+    let mut sign = 1.0;
     for s in 0..k {
         let c = first + s;
-        let pivot = (s..rows).max_by(|&p, &q| a[p * cols + c].abs().total_cmp(&a[q * cols + c].abs()))?;
+        let pivot =
+            (s..rows).max_by(|&p, &q| a[p * cols + c].abs().total_cmp(&a[q * cols + c].abs()))?;
         let value = a[pivot * cols + c];
         if value == 0.0 || !value.is_finite() {
             return None;
@@ -84,7 +85,6 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
         if value < 0.0 {
             sign = -sign;
         }
-        log += value.abs().ln();
         for r in s + 1..rows {
             let factor = a[r * cols + c] / value;
             if factor != 0.0 {
@@ -94,7 +94,7 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
             }
         }
     }
-    Some((sign, log))
+    Some(sign)
 }
 
 /// Removes the pivot columns of the eliminated rows (as left by [`eliminate`]) from a dense row:
@@ -126,10 +126,21 @@ fn eliminate_dense(
 
 /// The pivot columns of the eliminated rows, by back substitution, given every other column's
 /// value in `x` (the right-hand side taken as zero when `homogeneous`).
-fn back_substitute(a: &[f64], cols: usize, first: usize, k: usize, x: &mut [f64], homogeneous: bool) {
+fn back_substitute(
+    a: &[f64],
+    cols: usize,
+    first: usize,
+    k: usize,
+    x: &mut [f64],
+    homogeneous: bool,
+) {
     for s in (0..k).rev() {
         let c = first + s;
-        let mut sum = if homogeneous { 0.0 } else { a[s * cols + cols - 1] };
+        let mut sum = if homogeneous {
+            0.0
+        } else {
+            a[s * cols + cols - 1]
+        };
         for col in (0..cols - 1).filter(|&col| col != c) {
             sum -= a[s * cols + col] * x[col];
         }
@@ -151,10 +162,8 @@ pub(crate) struct Elimination {
     last: Vec<f64>,
     /// The solution of the small system: x₀, x_NTST, T, μ.
     small: DVector<f64>,
-    /// Sign and log|·| of the determinant of the whole system, and the small system's
-    /// determinant (continuous where the system becomes singular).
-    pub sign: f64,
-    pub log_det: f64,
+    /// The small system's determinant times the sign of the pivots before it: the sign of the
+    /// whole system's determinant, from a factor that is continuous where it vanishes.
     pub small_det: f64,
 }
 
@@ -170,13 +179,11 @@ impl Elimination {
         let interior = (m - 1) * n;
         let unknowns = system.unknowns();
         let (t_col, mu_col) = (unknowns - 2, unknowns - 1);
-        let (mut sign, mut log) = (1.0, 0.0);
+        let mut sign = 1.0;
         let [dense0, dense1] = &mut system.dense;
         let [rhs0, rhs1] = &mut system.dense_rhs;
         for (j, block) in system.blocks.iter_mut().enumerate() {
-            let (s, l) = eliminate(block, m * n, cols, n, interior)?;
-            sign *= s;
-            log += l;
+            sign *= eliminate(block, m * n, cols, n, interior)?;
             let global = |col: usize| match col {
                 c if c < (m + 1) * n => j * m * n + c,
                 c if c == (m + 1) * n => t_col,
@@ -216,9 +223,7 @@ impl Elimination {
                 let source = &system.blocks[j][(interior + r) * cols..(interior + r + 1) * cols];
                 row[3 * n..].copy_from_slice(&source[(m + 1) * n..]);
             }
-            let (s, l) = eliminate(&mut a, 2 * n, chain_cols, n, n)?;
-            sign *= s;
-            log += l;
+            sign *= eliminate(&mut a, 2 * n, chain_cols, n, n)?;
             let global = |col: usize| match col {
                 c if c < n => c,
                 c if c < 2 * n => j * m * n + c - n,
@@ -271,8 +276,6 @@ impl Elimination {
             chain,
             last: running,
             small: solution,
-            sign: sign * small_det.signum(),
-            log_det: log + small_det.abs().ln(),
             small_det: small_det * sign,
         })
     }
@@ -315,10 +318,18 @@ impl Elimination {
         let mut local = vec![0.0; chain_cols];
         for j in (1..ntst).rev() {
             local[..n].copy_from_slice(x0.as_slice());
-            local[2 * n..3 * n].copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
+            local[2 * n..3 * n]
+                .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
             local[3 * n] = params[0];
             local[3 * n + 1] = params[1];
-            back_substitute(&self.chain[j - 1], chain_cols, n, n, &mut local, homogeneous);
+            back_substitute(
+                &self.chain[j - 1],
+                chain_cols,
+                n,
+                n,
+                &mut local,
+                homogeneous,
+            );
             u.rows_mut(j * m * n, n).copy_from_slice(&local[n..2 * n]);
         }
         // Interior nodes of every interval.
@@ -327,11 +338,20 @@ impl Elimination {
         for j in 0..ntst {
             local[..(m + 1) * n].fill(0.0);
             local[..n].copy_from_slice(&u.as_slice()[j * m * n..j * m * n + n]);
-            local[m * n..(m + 1) * n].copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
+            local[m * n..(m + 1) * n]
+                .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
             local[(m + 1) * n] = params[0];
             local[(m + 1) * n + 1] = params[1];
-            back_substitute(&self.blocks[j], cols, n, (m - 1) * n, &mut local, homogeneous);
-            u.rows_mut(j * m * n + n, (m - 1) * n).copy_from_slice(&local[n..m * n]);
+            back_substitute(
+                &self.blocks[j],
+                cols,
+                n,
+                (m - 1) * n,
+                &mut local,
+                homogeneous,
+            );
+            u.rows_mut(j * m * n + n, (m - 1) * n)
+                .copy_from_slice(&local[n..m * n]);
         }
         u
     }

@@ -199,7 +199,13 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             return Err("the period became negative".into());
         }
         let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
-        solved(&self.colloc, u, &from.u, &from.tangent, from.arclength + moved)
+        solved(
+            &self.colloc,
+            u,
+            &from.u,
+            &from.tangent,
+            from.arclength + moved,
+        )
     }
 
     pub fn point(&self, s: &Solved) -> CyclePoint {
@@ -210,10 +216,16 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 .map(|c| orbit.iter().fold(start, |m, x| pick(m, x[c])))
                 .collect::<Vec<f64>>()
         };
-        let (min, max) = (fold(f64::min, f64::INFINITY), fold(f64::max, f64::NEG_INFINITY));
+        let (min, max) = (
+            fold(f64::min, f64::INFINITY),
+            fold(f64::max, f64::NEG_INFINITY),
+        );
         let nodes = self.colloc.mesh.nodes();
         let w = &self.weights;
-        let l2_norm = (0..nodes * n).map(|i| w[i] * s.u[i] * s.u[i]).sum::<f64>().sqrt();
+        let l2_norm = (0..nodes * n)
+            .map(|i| w[i] * s.u[i] * s.u[i])
+            .sum::<f64>()
+            .sqrt();
         let f = &s.floquet;
         CyclePoint {
             parameter: s.u[s.u.len() - 1],
@@ -238,7 +250,10 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     /// |T − T'| with T' the period on every other interval of the mesh, at the same parameter.
     fn period_error(&self, s: &Solved) -> Option<f64> {
         let mesh = &self.colloc.mesh;
-        if !self.options.estimate_errors || mesh.intervals() < 4 || mesh.intervals() % 2 != 0 {
+        if !self.options.estimate_errors
+            || mesh.intervals() < 4
+            || !mesh.intervals().is_multiple_of(2)
+        {
             return None;
         }
         let coarse = Mesh {
@@ -266,10 +281,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
 
     /// Locates the zeros of the test functions between a and b and records them.
     fn detect(&mut self, a: &Solved, b: &Solved) {
-        let s_b = a
-            .tangent
-            .component_mul(&self.weights)
-            .dot(&(&b.u - &a.u));
+        let s_b = a.tangent.component_mul(&self.weights).dot(&(&b.u - &a.u));
         let changed = |k: usize| a.tests[k] * b.tests[k] < 0.0;
         let mut found = 0;
         for (k, kind) in DETECTED.into_iter().enumerate() {
@@ -282,7 +294,12 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             };
             let tolerance = 1e-12 * (1.0 + b.u.amax());
             let located = roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
-                let solved = self.correct(a, s, &tight).ok()?;
+                // Exactly at a symmetric branch point the corrector's system is singular: then
+                // a point a hair beside it.
+                let solved = self
+                    .correct(a, s, &tight)
+                    .or_else(|_| self.correct(a, s + 1e-9 * s_b, &tight))
+                    .ok()?;
                 Some((solved.tests[k], solved))
             });
             let (located, unlocated) = match located {
@@ -381,9 +398,19 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         } else {
             from.u.clone()
         };
-        let u = self.colloc.solve(guess, &border, &self.options.newton).ok()?;
+        let u = self
+            .colloc
+            .solve(guess, &border, &self.options.newton)
+            .ok()?;
         let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
-        solved(&self.colloc, u, &from.u, &from.tangent, from.arclength + moved).ok()
+        solved(
+            &self.colloc,
+            u,
+            &from.u,
+            &from.tangent,
+            from.arclength + moved,
+        )
+        .ok()
     }
 
     fn accepted(&mut self, from: &Solved, to: &Solved) -> Option<String> {
@@ -413,10 +440,10 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         }
         let n = self.colloc.n();
         let nodes = self.colloc.mesh.nodes() * n;
-        let mesh = self
-            .colloc
-            .mesh
-            .redistributed(&self.colloc.basis, &current.u.as_slice()[..nodes], n);
+        let mesh =
+            self.colloc
+                .mesh
+                .redistributed(&self.colloc.basis, &current.u.as_slice()[..nodes], n);
         let u = self.colloc.moved(&current.u, &mesh);
         let tangent = self.colloc.moved(&current.tangent, &mesh);
         let old = std::mem::replace(&mut self.colloc.mesh, mesh);

@@ -30,7 +30,11 @@ impl Floquet {
         multipliers.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
         let one = C64::new(1.0, 0.0);
         let trivial = (0..multipliers.len())
-            .min_by(|&a, &b| (multipliers[a] - one).norm().total_cmp(&(multipliers[b] - one).norm()))
+            .min_by(|&a, &b| {
+                (multipliers[a] - one)
+                    .norm()
+                    .total_cmp(&(multipliers[b] - one).norm())
+            })
             .ok_or("a cycle of a field without states")?;
         let trivial_error = (multipliers[trivial] - one).norm();
         let band = Floquet::band_for(trivial_error);
@@ -56,10 +60,6 @@ impl Floquet {
     /// error of the trivial multiplier (the discretization's), at least 1e-8.
     fn band_for(trivial_error: f64) -> f64 {
         (10.0 * trivial_error).max(MIN_BAND)
-    }
-
-    pub fn band(&self) -> f64 {
-        Floquet::band_for(self.trivial_error)
     }
 
     /// The nontrivial multipliers.

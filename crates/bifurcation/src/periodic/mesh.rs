@@ -255,7 +255,11 @@ mod tests {
         for m in 1..=7 {
             let (z, w) = gauss_legendre(m);
             for degree in 0..2 * m {
-                let integral: f64 = z.iter().zip(&w).map(|(z, w)| w * z.powi(degree as i32)).sum();
+                let integral: f64 = z
+                    .iter()
+                    .zip(&w)
+                    .map(|(z, w)| w * z.powi(degree as i32))
+                    .sum();
                 let exact = 1.0 / (degree as f64 + 1.0);
                 assert!((integral - exact).abs() < 1e-14, "m {m} degree {degree}");
             }
@@ -290,7 +294,11 @@ mod tests {
             .collect();
         let new = mesh.redistributed(&basis, &x, 1);
         let middle = (0..20).find(|&j| new.tau[j + 1] > 0.5).unwrap();
-        assert!(new.width(middle) < 0.5 * mesh.width(middle), "{:?}", new.tau);
+        assert!(
+            new.width(middle) < 0.5 * mesh.width(middle),
+            "{:?}",
+            new.tau
+        );
         assert!(new.tau.windows(2).all(|w| w[1] > w[0]));
         assert_eq!(new.tau.len(), 21);
     }

@@ -189,7 +189,10 @@ pub enum CycleEnd {
     Bound(f64),
     PointLimit,
     /// The period grew beyond the limit: the branch approaches a homoclinic orbit.
-    PeriodUnbounded { parameter: f64, period: f64 },
+    PeriodUnbounded {
+        parameter: f64,
+        period: f64,
+    },
     /// The continuation could not go on: where and why.
     Failed {
         parameter: f64,

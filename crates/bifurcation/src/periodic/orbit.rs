@@ -25,9 +25,12 @@ impl Orbit {
                 self.states[i].len()
             ));
         }
-        if let Some(i) = (1..self.times.len()).find(|&i| {
-            !(self.times[i] > self.times[i - 1]) || !self.times[i].is_finite()
-        }) {
+        if let Some(i) = self.times.iter().position(|t| !t.is_finite()) {
+            return Err(format!("sample {} has a time that is not finite", i + 1));
+        }
+        if let Some(i) = (1..self.times.len())
+            .find(|&i| self.times[i] <= self.times[i - 1] || !self.times[i].is_finite())
+        {
             return Err(format!(
                 "the times must increase: sample {} is at t = {} after t = {}",
                 i + 1,
@@ -35,7 +38,11 @@ impl Orbit {
                 self.times[i - 1]
             ));
         }
-        if let Some(i) = self.states.iter().position(|x| x.iter().any(|v| !v.is_finite())) {
+        if let Some(i) = self
+            .states
+            .iter()
+            .position(|x| x.iter().any(|v| !v.is_finite()))
+        {
             return Err(format!("sample {} has a state that is not finite", i + 1));
         }
         Ok(())
@@ -97,8 +104,10 @@ impl Orbit {
         if far == 0.0 {
             return Err("the trajectory does not move: an equilibrium, not a cycle".into());
         }
-        Err("the trajectory never returns to its final state: it has not settled on a cycle \
+        Err(
+            "the trajectory never returns to its final state: it has not settled on a cycle \
              (simulate longer, or give one period of the orbit)"
-            .into())
+                .into(),
+        )
     }
 }

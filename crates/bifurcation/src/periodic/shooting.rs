@@ -102,7 +102,10 @@ pub fn flow<F: VectorField + ?Sized>(
     if end.iter().any(|v| !v.is_finite()) {
         return Err("the flow is not finite".into());
     }
-    Ok((end[..n].to_vec(), DMatrix::from_column_slice(n, n, &end[n..])))
+    Ok((
+        end[..n].to_vec(),
+        DMatrix::from_column_slice(n, n, &end[n..]),
+    ))
 }
 
 /// The cycle near x₀ with period near T, at fixed parameters, by Newton's method on

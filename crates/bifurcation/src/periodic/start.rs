@@ -58,7 +58,9 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             .solve(guess.clone(), &border, &options.newton)
             .map_err(|m| failed(format!("no cycle near the given orbit: {m}")))?;
         if u[len - 2] <= 0.0 {
-            return Err(failed("no cycle near the given orbit: the period became negative"));
+            return Err(failed(
+                "no cycle near the given orbit: the period became negative",
+            ));
         }
         let direction = along_parameter(len, options.initial_step.signum());
         solved(colloc, u, &guess, &direction, 0.0).map_err(|m| {
@@ -116,7 +118,11 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let speed = {
             let h = 1e-6 * (1.0 + mu.abs());
             let mut jacobian_at = |sign: f64| {
-                let xs: Vec<f64> = x.iter().zip(&drift).map(|(a, d)| a + sign * h * d).collect();
+                let xs: Vec<f64> = x
+                    .iter()
+                    .zip(&drift)
+                    .map(|(a, d)| a + sign * h * d)
+                    .collect();
                 let mut ps = p.clone();
                 ps[self.index] = mu + sign * h;
                 let mut j = DMatrix::zeros(n, n);
@@ -267,7 +273,9 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         // The eigenvector: the null vector of M + I (to the located multiplier).
         let shifted = &monodromy - DMatrix::identity(n, n) * minus_one.re;
         let svd = crate::eigen::svd(shifted).map_err(|e| failed(e.0))?;
-        let v_t = svd.v_t.ok_or_else(|| failed("no SVD at the period doubling"))?;
+        let v_t = svd
+            .v_t
+            .ok_or_else(|| failed("no SVD at the period doubling"))?;
         let v0: DVector<f64> = v_t.row(svd.singular_values.imin()).transpose();
         let v = elimination.propagate(&v0, &(-&v0));
         // The doubled mesh and orbit: the cycle twice, the eigenfunction then its negative.
@@ -282,7 +290,11 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let mut guess = DVector::zeros(doubled.unknowns());
         let mut direction = DVector::zeros(doubled.unknowns());
         for g in 0..doubled.mesh.nodes() {
-            let (source, sign) = if g < nodes { (g, 1.0) } else { (g - (nodes - 1), -1.0) };
+            let (source, sign) = if g < nodes {
+                (g, 1.0)
+            } else {
+                (g - (nodes - 1), -1.0)
+            };
             for c in 0..n {
                 guess[g * n + c] = u[source * n + c];
                 direction[g * n + c] = sign * v[source * n + c];

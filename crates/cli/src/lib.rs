@@ -47,6 +47,12 @@ pub enum Command {
         after_help = "Example:\n  slosh continue slosh_vehicle --vary eps --from 0.05 --to 0.6 --switch\n  slosh continue slosh_vehicle --vary beta --from 0 --to 4 --format json --out branch.json"
     )]
     Continue(commands::continuation::Args),
+    /// Follow the periodic orbits born at Hopf points (or from a given orbit): period,
+    /// amplitudes, Floquet multipliers, stability, folds, period doublings and tori.
+    #[command(
+        after_help = "Example:\n  slosh cycles slosh_vehicle --vary eps --from 0.5 --to 0.95 --set beta=-0.5 --plot cycles.svg\n  slosh simulate slosh_vehicle --set eps=0.9,beta=-0.5 --init theta=0.1 --t-end 400 --every 0.05 --format csv --out orbit.csv\n  slosh cycles slosh_vehicle --vary eps --from 0.9 --to 0.95 --set beta=-0.5 --from-orbit orbit.csv"
+    )]
+    Cycles(commands::cycles::Args),
     /// Trace stability boundaries (fold or branch-point curves) in two parameters.
     #[command(
         after_help = "Example:\n  slosh boundary slosh_vehicle --vary eps,beta --range beta=0.05:4 --family kbar=5,10,15,20\n  slosh boundary slosh_vehicle --vary kbar,lambda --range kbar=0:40 --range lambda=1:40 --family eps=0.1,0.2,0.3,0.4"
@@ -192,6 +198,7 @@ pub fn check(command: &Command, files: &mut files::Files) -> Result<(), Failure>
         Command::Models(_) | Command::Model(_) => Ok(()),
         Command::Eval(args) => commands::eval::plan(args).map(drop),
         Command::Continue(args) => commands::continuation::plan(args, files).map(drop),
+        Command::Cycles(args) => commands::cycles::plan(args, files).map(drop),
         Command::Boundary(args) => commands::boundary::plan(args, files).map(drop),
         Command::Simulate(args) => commands::simulate::plan(args, files).map(drop),
         Command::Trim(args) => commands::linear::plan_trim(args, files).map(drop),
@@ -212,6 +219,7 @@ pub fn execute(command: &Command, io: &mut Io) -> Result<(), Failure> {
         Command::Model(args) => commands::model::run(args, io),
         Command::Eval(args) => commands::eval::run(args, io),
         Command::Continue(args) => commands::continuation::run(args, io),
+        Command::Cycles(args) => commands::cycles::run(args, io),
         Command::Boundary(args) => commands::boundary::run(args, io),
         Command::Simulate(args) => commands::simulate::run(args, io),
         Command::Trim(args) => commands::linear::run_trim(args, io),

@@ -162,6 +162,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         options: &NewtonOptions,
     ) -> Result<DVector<f64>, String> {
         let mut previous = f64::INFINITY;
+        let mut last_step = f64::INFINITY;
         for _ in 0..options.max_iterations.max(1) {
             let (system, residual) = self.assemble(&u, border)?;
             let delta = Elimination::new(system)
@@ -172,15 +173,24 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             if !u.iter().all(|v| v.is_finite()) {
                 return Err("Newton's iterate is not finite".into());
             }
-            if delta.amax() <= options.tolerance * size
-                && residual <= 1e3 * options.tolerance * size
-            {
+            // With the contraction θ of the last two steps, the error left after this one is
+            // about θ|δ|/(1 − θ): converged when that is below the tolerance (one solve fewer
+            // than waiting for a step below it).
+            let step = delta.amax();
+            let theta = step / last_step;
+            let left = if last_step.is_finite() && theta < 0.5 {
+                theta * step / (1.0 - theta)
+            } else {
+                step
+            };
+            if left <= options.tolerance * size && step <= options.tolerance.sqrt() * size {
                 return Ok(u);
             }
             if residual > 1e3 * previous && residual > 1e-6 {
                 return Err(format!("Newton diverges (residual {residual:.3e})"));
             }
             previous = residual;
+            last_step = step;
         }
         Err(format!(
             "Newton did not converge in {} iterations",

@@ -85,11 +85,17 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
         if value < 0.0 {
             sign = -sign;
         }
-        for r in s + 1..rows {
-            let factor = a[r * cols + c] / value;
+        // The pivot row is zero in the pivot columns before c.
+        let (top, bottom) = a.split_at_mut((s + 1) * cols);
+        let pivot_row = &top[s * cols..];
+        for row in bottom[..(rows - s - 1) * cols].chunks_exact_mut(cols) {
+            let factor = row[c] / value;
             if factor != 0.0 {
-                for col in 0..cols {
-                    a[r * cols + col] -= factor * a[s * cols + col];
+                for (x, p) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                    *x -= factor * p;
+                }
+                for (x, p) in row[..first].iter_mut().zip(&pivot_row[..first]) {
+                    *x -= factor * p;
                 }
             }
         }
@@ -98,7 +104,7 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
 }
 
 /// Removes the pivot columns of the eliminated rows (as left by [`eliminate`]) from a dense row:
-/// `global(col)` is where local column col is in the dense row, None for the right-hand side.
+/// `global[col]` is where local column col (all but the right-hand side) is in the dense row.
 fn eliminate_dense(
     a: &[f64],
     cols: usize,
@@ -106,21 +112,19 @@ fn eliminate_dense(
     k: usize,
     row: &mut [f64],
     rhs: &mut f64,
-    global: impl Fn(usize) -> usize,
+    global: &[usize],
 ) {
     for s in 0..k {
         let c = first + s;
-        let factor = row[global(c)] / a[s * cols + c];
+        let pivot_row = &a[s * cols..(s + 1) * cols];
+        let factor = row[global[c]] / pivot_row[c];
         if factor == 0.0 {
             continue;
         }
-        for col in 0..cols - 1 {
-            let v = a[s * cols + col];
-            if v != 0.0 {
-                row[global(col)] -= factor * v;
-            }
+        for (&g, v) in global.iter().zip(pivot_row) {
+            row[g] -= factor * v;
         }
-        *rhs -= factor * a[s * cols + cols - 1];
+        *rhs -= factor * pivot_row[cols - 1];
     }
 }
 
@@ -136,15 +140,16 @@ fn back_substitute(
 ) {
     for s in (0..k).rev() {
         let c = first + s;
-        let mut sum = if homogeneous {
-            0.0
-        } else {
-            a[s * cols + cols - 1]
-        };
-        for col in (0..cols - 1).filter(|&col| col != c) {
-            sum -= a[s * cols + col] * x[col];
+        let row = &a[s * cols..(s + 1) * cols];
+        let mut sum = if homogeneous { 0.0 } else { row[cols - 1] };
+        // Zero in the pivot columns before c; the rest of them are solved already.
+        for (v, y) in row[..first].iter().zip(&x[..first]) {
+            sum -= v * y;
         }
-        x[c] = sum / a[s * cols + c];
+        for (v, y) in row[c + 1..cols - 1].iter().zip(&x[c + 1..cols - 1]) {
+            sum -= v * y;
+        }
+        x[c] = sum / row[c];
     }
 }
 
@@ -180,17 +185,19 @@ impl Elimination {
         let unknowns = system.unknowns();
         let (t_col, mu_col) = (unknowns - 2, unknowns - 1);
         let mut sign = 1.0;
+        // Where each column of an interval's rows is among all the unknowns.
+        let mut global = vec![0; cols - 1];
+        global[(m + 1) * n] = t_col;
+        global[(m + 1) * n + 1] = mu_col;
         let [dense0, dense1] = &mut system.dense;
         let [rhs0, rhs1] = &mut system.dense_rhs;
         for (j, block) in system.blocks.iter_mut().enumerate() {
             sign *= eliminate(block, m * n, cols, n, interior)?;
-            let global = |col: usize| match col {
-                c if c < (m + 1) * n => j * m * n + c,
-                c if c == (m + 1) * n => t_col,
-                _ => mu_col,
-            };
-            eliminate_dense(block, cols, n, interior, dense0, rhs0, global);
-            eliminate_dense(block, cols, n, interior, dense1, rhs1, global);
+            for (c, g) in global.iter_mut().enumerate().take((m + 1) * n) {
+                *g = j * m * n + c;
+            }
+            eliminate_dense(block, cols, n, interior, dense0, rhs0, &global);
+            eliminate_dense(block, cols, n, interior, dense1, rhs1, &global);
         }
         // The condensed rows of interval j: [left | right | T μ | rhs].
         let condensed = |block: &[f64], r: usize, out: &mut [f64], left: usize, right: usize| {
@@ -211,6 +218,9 @@ impl Elimination {
             row[2 * n..].copy_from_slice(&source[(m + 1) * n..]);
         }
         let mut chain = Vec::with_capacity(ntst.saturating_sub(1));
+        let mut chain_global = vec![0; chain_cols - 1];
+        chain_global[3 * n] = t_col;
+        chain_global[3 * n + 1] = mu_col;
         for j in 1..ntst {
             let mut a = vec![0.0; 2 * n * chain_cols];
             for r in 0..n {
@@ -224,15 +234,13 @@ impl Elimination {
                 row[3 * n..].copy_from_slice(&source[(m + 1) * n..]);
             }
             sign *= eliminate(&mut a, 2 * n, chain_cols, n, n)?;
-            let global = |col: usize| match col {
-                c if c < n => c,
-                c if c < 2 * n => j * m * n + c - n,
-                c if c < 3 * n => (j + 1) * m * n + c - 2 * n,
-                c if c == 3 * n => t_col,
-                _ => mu_col,
-            };
-            eliminate_dense(&a, chain_cols, n, n, dense0, rhs0, global);
-            eliminate_dense(&a, chain_cols, n, n, dense1, rhs1, global);
+            for c in 0..n {
+                chain_global[c] = c;
+                chain_global[n + c] = j * m * n + c;
+                chain_global[2 * n + c] = (j + 1) * m * n + c;
+            }
+            eliminate_dense(&a, chain_cols, n, n, dense0, rhs0, &chain_global);
+            eliminate_dense(&a, chain_cols, n, n, dense1, rhs1, &chain_global);
             for r in 0..n {
                 let row = &a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
                 let new = &mut running[r * small_cols..(r + 1) * small_cols];

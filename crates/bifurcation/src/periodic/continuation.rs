@@ -247,7 +247,9 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         }
     }
 
-    /// |T − T'| with T' the period on every other interval of the mesh, at the same parameter.
+    /// |T − T'| with T' the period on every other interval of the mesh, for the cycle on the
+    /// same normal plane of the branch (the parameter fixed would be ill-conditioned near a
+    /// Hopf point or a fold).
     fn period_error(&self, s: &Solved) -> Option<f64> {
         let mesh = &self.colloc.mesh;
         if !self.options.estimate_errors
@@ -268,12 +270,12 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             mesh: coarse.clone(),
         };
         let u = self.colloc.moved(&s.u, &coarse);
+        let tangent = self.colloc.moved(&s.tangent, &coarse);
         let phase = colloc.phase_row(&u);
-        let mut fixed = DVector::zeros(u.len());
-        fixed[u.len() - 1] = 1.0;
+        let normal = tangent.component_mul(&colloc.weights());
         let border = Border {
-            targets: [phase.dot(&u), u[u.len() - 1]],
-            rows: [phase, fixed],
+            targets: [phase.dot(&u), normal.dot(&u)],
+            rows: [phase, normal],
         };
         let coarse_u = colloc.solve(u, &border, &self.options.newton).ok()?;
         Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())

@@ -2,10 +2,12 @@
 
 pub mod boundary;
 pub mod continuation;
+pub mod cycles;
 pub mod eval;
 pub mod linear;
 pub mod model;
 pub mod models;
+pub mod orbit_file;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;

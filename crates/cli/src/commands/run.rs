@@ -23,9 +23,10 @@ pub struct Args {
 }
 
 /// The commands a study may name.
-const STUDIES: [&str; 9] = [
+const STUDIES: [&str; 10] = [
     "eval",
     "continue",
+    "cycles",
     "boundary",
     "simulate",
     "trim",

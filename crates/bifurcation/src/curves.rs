@@ -32,6 +32,7 @@
 //! A zero of a sum test where the summed pair is real is a neutral saddle, not a bifurcation,
 //! and is not reported.
 
+use crate::driver::{self, AtBound, Problem};
 use crate::eigen;
 use crate::equilibria::{SpecialKind, StartError, sorted};
 use crate::field::VectorField;
@@ -39,7 +40,6 @@ use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms::{self, Estimate};
 use crate::roots;
 use crate::stability::{Classification, Stability};
-use crate::step;
 use nalgebra::{Complex, ComplexField, DMatrix, DVector, Dyn, LU};
 use serde::Serialize;
 
@@ -248,6 +248,106 @@ struct Solved {
     eigenvalues: Vec<C64>,
     classification: Classification,
     tests: Vec<f64>,
+    /// From the first point of the curve, over the state and the two parameters.
+    arclength: f64,
+}
+
+/// The problem the driver continues: steps of one curve with its bordering vectors, the
+/// curve they make, and its observer.
+struct CurveStepper<'c, 'a, F: VectorField + ?Sized> {
+    continuation: &'c CurveContinuation<'a, F>,
+    options: &'c CurveOptions,
+    borders: Borders,
+    detect: bool,
+    curve: Curve,
+    observer: &'c mut dyn FnMut(&CurvePoint),
+    /// The last point reported.
+    last: Option<Solved>,
+}
+
+impl<F: VectorField + ?Sized> CurveStepper<'_, '_, F> {
+    fn arclength(&self, from: &Solved, to: &Solved) -> f64 {
+        let m = self.continuation.n() + 2;
+        from.arclength + (to.z.rows(0, m) - from.z.rows(0, m)).norm()
+    }
+}
+
+impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
+    type Solved = Solved;
+
+    fn position(&self, s: &Solved) -> DVector<f64> {
+        s.z.clone()
+    }
+
+    fn tangent(&self, s: &Solved) -> DVector<f64> {
+        s.tangent.clone()
+    }
+
+    fn step(&mut self, from: &Solved, ds: f64) -> Result<Solved, String> {
+        let c = self.continuation;
+        let corrected = c
+            .correct(
+                &from.z,
+                &from.tangent,
+                ds,
+                &self.borders,
+                &self.options.newton,
+            )
+            .map_err(|e| e.to_string())?;
+        let mut next = c.solved(corrected, &from.tangent, self.detect)?;
+        next.arclength = self.arclength(from, &next);
+        Ok(next)
+    }
+
+    fn invalid(&self, s: &Solved) -> Option<String> {
+        let c = self.continuation;
+        c.not_a_branch_point(s)
+            .map(|reason| format!("at {}: {reason}", c.at(&s.z)))
+    }
+
+    fn outside(&self, s: &Solved) -> bool {
+        let n = self.continuation.n();
+        let bounds = &self.options.bounds;
+        !(0..2).all(|j| s.z[n + j] >= bounds[j].0 && s.z[n + j] <= bounds[j].1)
+    }
+
+    fn at_bound(&mut self, from: &Solved, next: &Solved) -> AtBound<Solved> {
+        let c = self.continuation;
+        match c.end_on_boundary(from, next, &self.borders, self.options, self.detect) {
+            // A start on the boundary, stepping out: it is the end point already.
+            Some(end) if (&end.z - &from.z).norm() <= 1e-12 * (1.0 + from.z.amax()) => {
+                AtBound::Here
+            }
+            Some(mut end) => {
+                end.arclength = self.arclength(from, &end);
+                AtBound::Point(end)
+            }
+            None => AtBound::Failed(format!(
+                "the point where the curve leaves the box after {} did not converge",
+                c.at(&from.z)
+            )),
+        }
+    }
+
+    fn accepted(&mut self, from: &Solved, to: &mut Solved) -> Option<String> {
+        let c = self.continuation;
+        if self.detect
+            && let Some(bt) = c.detect(from, to, &self.borders, &mut self.curve)
+        {
+            // A Hopf curve ends at its Bogdanov–Takens point.
+            *to = bt;
+            return Some("a Bogdanov–Takens point".into());
+        }
+        c.refresh(&to.z, &to.eval, &mut self.borders);
+        None
+    }
+
+    fn report(&mut self, s: &Solved) {
+        let point = self.continuation.point(s, s.arclength);
+        (self.observer)(&point);
+        self.curve.points.push(point);
+        self.last = Some(s.clone());
+    }
 }
 
 /// The bordered system [A b; cᴴ 0](v, g) = (0, 1) and its adjoint [A b; cᴴ 0]ᴴ(w, h) = (0, 1):
@@ -562,6 +662,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             eigenvalues,
             classification,
             tests,
+            arclength: 0.0,
         })
     }
 
@@ -725,114 +826,50 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let mut direction = DVector::zeros(k);
         direction[n + 1] = options.initial_step.signum();
         let detect = options.detect_special_points && !self.kind.detected().is_empty();
-        let mut current = self
+        let current = self
             .solved((z0, eval, None), &direction, detect)
             .map_err(|m| fail(format!("at the start: {m}")))?;
-        let mut curve = Curve {
-            kind: self.kind,
-            indices: self.indices,
-            points: Vec::new(),
-            special_points: Vec::new(),
-            end: CurveEnd::PointLimit,
+        let mut stepper = CurveStepper {
+            continuation: self,
+            options,
+            borders,
+            detect,
+            curve: Curve {
+                kind: self.kind,
+                indices: self.indices,
+                points: Vec::new(),
+                special_points: Vec::new(),
+                end: CurveEnd::PointLimit,
+            },
+            observer,
+            last: None,
         };
-        let mut arclength = 0.0;
-        let first = self.point(&current, arclength);
-        observer(&first);
-        curve.points.push(first);
-        let mut ds = options
-            .initial_step
-            .abs()
-            .clamp(options.min_step, options.max_step);
-        let inside = |z: &DVector<f64>| {
-            (0..2).all(|j| z[n + j] >= options.bounds[j].0 && z[n + j] <= options.bounds[j].1)
+        let steps = driver::Steps {
+            initial: options.initial_step,
+            min: options.min_step,
+            max: options.max_step,
+            max_points: options.max_points,
         };
-        let at = |z: &DVector<f64>| format!("({}, {})", z[n], z[n + 1]);
-        while curve.points.len() < options.max_points {
-            let step = self
-                .correct(&current.z, &current.tangent, ds, &borders, &options.newton)
-                .map_err(|e| e.to_string())
-                .and_then(|corrected| self.solved(corrected, &current.tangent, detect));
-            let step = step.and_then(|next| {
-                match step::refused(&current.z, &current.tangent, &next.z, &next.tangent, ds) {
-                    None => Ok(next),
-                    Some(reason) => Err(reason),
-                }
-            });
-            let next = match step {
-                Ok(next) => next,
-                Err(reason) => {
-                    ds *= 0.5;
-                    if ds < options.min_step {
-                        curve.end = CurveEnd::Failed(format!(
-                            "the step fell below {:.1e} at {}: {reason}",
-                            options.min_step,
-                            at(&current.z)
-                        ));
-                        break;
-                    }
-                    continue;
-                }
-            };
-            if let Some(reason) = self.not_a_branch_point(&next) {
-                curve.end = CurveEnd::Failed(format!("at {}: {reason}", at(&next.z)));
-                break;
-            }
-            let next = if inside(&next.z) {
-                next
-            } else {
-                // End exactly on the boundary that was crossed.
-                match self.end_on_boundary(&current, &next, &borders, options, detect) {
-                    // A start on the boundary, stepping out: it is the end point already.
-                    Some(end)
-                        if (&end.z - &current.z).norm() <= 1e-12 * (1.0 + current.z.amax()) =>
-                    {
-                        curve.end = CurveEnd::Boundary;
-                        break;
-                    }
-                    Some(end) => {
-                        curve.end = CurveEnd::Boundary;
-                        end
-                    }
-                    // Closer to the boundary first, as for a refused step.
-                    None => {
-                        ds *= 0.5;
-                        if ds < options.min_step {
-                            curve.end = CurveEnd::Failed(format!(
-                                "the point where the curve leaves the box after {} did not \
-                                 converge",
-                                at(&current.z)
-                            ));
-                            break;
-                        }
-                        continue;
-                    }
-                }
-            };
-            if detect && self.detect(&current, &next, &borders, &mut curve, arclength) {
-                // A Hopf curve ends at its Bogdanov–Takens point.
-                let bt = curve
-                    .special_points
-                    .last()
-                    .expect("just located")
-                    .point
-                    .clone();
-                observer(&bt);
-                curve.points.push(bt);
-                curve.end = CurveEnd::BogdanovTakens;
-                break;
-            }
-            arclength += (next.z.rows(0, n + 2) - current.z.rows(0, n + 2)).norm();
-            let point = self.point(&next, arclength);
-            observer(&point);
-            curve.points.push(point);
-            if curve.end == CurveEnd::Boundary {
-                break;
-            }
-            self.refresh(&next.z, &next.eval, &mut borders);
-            current = next;
-            ds = (ds * 1.3).min(options.max_step);
-        }
+        let end = driver::run(&mut stepper, current, &steps);
+        let at = stepper
+            .last
+            .as_ref()
+            .map_or(String::new(), |s| self.at(&s.z));
+        let mut curve = stepper.curve;
+        curve.end = match end {
+            driver::End::Bound => CurveEnd::Boundary,
+            driver::End::PointLimit => CurveEnd::PointLimit,
+            driver::End::Stopped(_) => CurveEnd::BogdanovTakens,
+            driver::End::Invalid(reason) => CurveEnd::Failed(reason),
+            driver::End::StepTooSmall(reason) => CurveEnd::Failed(format!("at {at}: {reason}")),
+        };
         Ok(curve)
+    }
+
+    /// The two parameters of a point, for messages.
+    fn at(&self, z: &DVector<f64>) -> String {
+        let n = self.n();
+        format!("({}, {})", z[n], z[n + 1])
     }
 
     /// A branch point of a one-parameter family persists in a second parameter only if that
@@ -940,16 +977,16 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         None
     }
 
-    /// Locates the zeros of the test functions between `a` and `b` and records them; true
-    /// when one is the Bogdanov–Takens end of a Hopf curve (recorded last).
+    /// Locates the zeros of the test functions between `a` and `b` and records them; the
+    /// Bogdanov–Takens point where a Hopf curve ends, if one is among them (recorded last).
     fn detect(
         &self,
         a: &Solved,
         b: &Solved,
         borders: &Borders,
         curve: &mut Curve,
-        arclength: f64,
-    ) -> bool {
+    ) -> Option<Solved> {
+        let arclength = a.arclength;
         let n = self.n();
         let mut found = Vec::new();
         for (k, &kind) in self.kind.detected().iter().enumerate() {
@@ -1014,9 +1051,14 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 .expect("present");
             found.truncate(bt + 1);
         }
-        for (kind, located, unlocated) in found {
+        let mut end = None;
+        for (kind, mut located, unlocated) in found {
             let coefficients = self.coefficients(kind, &located);
             let s = arclength + (located.z.rows(0, n + 2) - a.z.rows(0, n + 2)).norm();
+            if ends_at_bt && kind == SpecialKind::BT {
+                located.arclength = s;
+                end = Some(located.clone());
+            }
             curve.special_points.push(CurveSpecialPoint {
                 kind,
                 point: self.point(&located, s),
@@ -1029,7 +1071,7 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
                 }),
             });
         }
-        ends_at_bt
+        end
     }
 
     fn coefficients(&self, kind: SpecialKind, s: &Solved) -> Vec<(String, Estimate)> {

@@ -1,6 +1,7 @@
-//! The pseudo-arclength loop: predictor and corrector (given by the problem), step control and
-//! acceptance, the end at a bound of the parameter, special points between accepted points,
-//! and how a run ends.
+//! The pseudo-arclength loop shared by every continuation (equilibria, bifurcation curves,
+//! cycles): predictor and corrector (given by the problem), step control and acceptance, the
+//! end at the bounds of the parameters, special points between accepted points, and how a run
+//! ends.
 
 use nalgebra::DVector;
 
@@ -11,15 +12,21 @@ pub(crate) trait Problem {
     /// The point and its unit tangent, in the norm that steps are measured in.
     fn position(&self, s: &Self::Solved) -> DVector<f64>;
     fn tangent(&self, s: &Self::Solved) -> DVector<f64>;
-    /// The continuation parameter of a point.
-    fn parameter(&self, s: &Self::Solved) -> f64;
     /// The point at arclength `ds` from `from` along its tangent, converged, with its tangent.
     fn step(&mut self, from: &Self::Solved, ds: f64) -> Result<Self::Solved, String>;
-    /// The point after `from` where the parameter equals `bound`.
-    fn at_bound(&mut self, from: &Self::Solved, bound: f64) -> Option<Self::Solved>;
+    /// Why a converged point ends the run before it is reported, if it does (a point that is
+    /// no longer of the kind the problem follows).
+    fn invalid(&self, _s: &Self::Solved) -> Option<String> {
+        None
+    }
+    /// Whether a point is beyond the bounds of the parameters.
+    fn outside(&self, s: &Self::Solved) -> bool;
+    /// The point on the bound crossed between `from` (inside) and `next` (outside).
+    fn at_bound(&mut self, from: &Self::Solved, next: &Self::Solved) -> AtBound<Self::Solved>;
     /// Called with every accepted step (after `from`, before `to` is reported): special points
-    /// between the two are found here. Some(reason) ends the run after `to`.
-    fn accepted(&mut self, from: &Self::Solved, to: &Self::Solved) -> Option<String>;
+    /// between the two are found here, and `to` may be replaced by the point where the run
+    /// ends. Some(reason) ends the run after `to`.
+    fn accepted(&mut self, from: &Self::Solved, to: &mut Self::Solved) -> Option<String>;
     /// Every point of the run, the first included, as it is accepted.
     fn report(&mut self, s: &Self::Solved);
     /// Called before each step from `current`, which the problem may replace (on a new mesh,
@@ -27,30 +34,43 @@ pub(crate) trait Problem {
     fn before_step(&mut self, _current: &mut Self::Solved, _steps_taken: usize) {}
 }
 
-/// Step sizes, bounds of the parameter and the point limit.
+/// Where a step that left the bounds ends.
+pub(crate) enum AtBound<S> {
+    /// The point on the bound: reported, and the run ends there.
+    Point(S),
+    /// The current point is on the bound already (a start on it, stepping out): the run ends.
+    Here,
+    /// The point on the bound did not converge: a shorter step is tried.
+    Failed(String),
+}
+
+/// Step sizes and the point limit.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Steps {
     pub initial: f64,
     pub min: f64,
     pub max: f64,
-    pub bounds: (f64, f64),
     pub max_points: usize,
 }
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum End {
-    /// The parameter reached this bound; the last point is on it.
-    Bound(f64),
+    /// A bound of the parameters was reached; the last point is on it.
+    Bound,
     PointLimit,
     /// The step fell below the minimum; why the last step failed.
     StepTooSmall(String),
-    /// The problem ended the run (see [`Problem::accepted`]).
+    /// A converged point was not of the kind followed ([`Problem::invalid`]).
+    Invalid(String),
+    /// The problem ended the run ([`Problem::accepted`]).
     Stopped(String),
 }
 
 /// Continues from `first` until a bound, the point limit, a step too small or the problem's
-/// own end.
+/// own end. Steps grow by 1.3 after each accepted point up to the largest, and are halved
+/// after each refused one: where the corrector fails, or where the step turns too sharply
+/// ([`crate::step::refused`]).
 pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) -> End {
     let mut current = first;
     problem.report(&current);
@@ -71,21 +91,24 @@ pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) 
                 Some(reason) => Err(reason),
             }
         });
-        let parameter = next.as_ref().map_or(f64::NAN, |s| problem.parameter(s));
-        let bound = if parameter >= steps.bounds.1 {
-            Some(steps.bounds.1)
-        } else if parameter <= steps.bounds.0 {
-            Some(steps.bounds.0)
-        } else {
-            None
-        };
-        let next = match (next, bound) {
-            (Ok(_), Some(bound)) => problem.at_bound(&current, bound).ok_or_else(|| {
-                format!("the point at the bound {bound} of the parameter did not converge")
-            }),
-            (next, _) => next,
-        };
+        if let Ok(next) = &next
+            && let Some(reason) = problem.invalid(next)
+        {
+            return End::Invalid(reason);
+        }
+        let mut on_bound = false;
         let next = match next {
+            Ok(next) if problem.outside(&next) => match problem.at_bound(&current, &next) {
+                AtBound::Point(end) => {
+                    on_bound = true;
+                    Ok(end)
+                }
+                AtBound::Here => return End::Bound,
+                AtBound::Failed(reason) => Err(reason),
+            },
+            next => next,
+        };
+        let mut next = match next {
             Ok(next) => next,
             Err(reason) => {
                 ds *= 0.5;
@@ -98,15 +121,15 @@ pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) 
                 continue;
             }
         };
-        let stop = problem.accepted(&current, &next);
+        let stop = problem.accepted(&current, &mut next);
         problem.report(&next);
         points += 1;
         taken += 1;
-        if let Some(bound) = bound {
-            return End::Bound(bound);
-        }
         if let Some(reason) = stop {
             return End::Stopped(reason);
+        }
+        if on_bound {
+            return End::Bound;
         }
         current = next;
         ds = (ds * 1.3).min(steps.max);

@@ -7,13 +7,13 @@
 //! detected by sign changes of test functions between consecutive points and located by a
 //! safeguarded secant iteration on the arclength.
 
+use crate::driver::{self, AtBound, Problem};
 use crate::eigen::{self, Spectrum};
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
 use crate::normal_forms::{self, Estimate};
 use crate::roots;
 use crate::stability::{Classification, Stability};
-use crate::step;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
@@ -288,6 +288,8 @@ struct Solved {
     /// LP: the parameter component of the tangent; BP: det of the bordered Jacobian;
     /// HB: Π_{i<j} (λᵢ + λⱼ).
     tests: [f64; 3],
+    /// From the first point of the branch.
+    arclength: f64,
 }
 
 impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
@@ -369,6 +371,7 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             }
         }
         Ok(Solved {
+            arclength: 0.0,
             tests: [tangent[n], det_bp, hopf.re],
             u,
             tangent,
@@ -475,104 +478,66 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
         self.continue_from(current, options, observer)
     }
 
-    /// Pseudo-arclength steps from a solved point with its oriented tangent.
+    /// Pseudo-arclength steps from a solved point with its oriented tangent, by the shared
+    /// driver.
     fn continue_from(
         &self,
-        mut current: Solved,
+        current: Solved,
         options: &ContinuationOptions,
         observer: &mut dyn FnMut(&Point),
     ) -> Result<Branch, StartError> {
         let n = self.n();
-        let mut branch = Branch {
-            parameter_index: self.index,
-            points: Vec::new(),
-            special_points: Vec::new(),
-            termination: Termination::PointLimit,
+        let mut stepper = Stepper {
+            continuation: self,
+            options,
+            branch: Branch {
+                parameter_index: self.index,
+                points: Vec::new(),
+                special_points: Vec::new(),
+                termination: Termination::PointLimit,
+            },
+            observer,
+            last: None,
+            bound: None,
         };
-        let mut arclength = 0.0;
-        let first = self.point(&current, arclength);
-        observer(&first);
-        branch.points.push(first);
-        let mut ds = options
-            .initial_step
-            .abs()
-            .clamp(options.min_step, options.max_step);
-        let fail = |current: &Solved, reason: String| Termination::Failed {
-            parameter: current.u[n],
-            state: current.u.as_slice()[..n].to_vec(),
-            reason,
-            suggestion: "lower the minimum step, or start closer to the branch; a singular \
-                         point of the field may be here"
-                .into(),
+        let steps = driver::Steps {
+            initial: options.initial_step,
+            min: options.min_step,
+            max: options.max_step,
+            max_points: options.max_points,
         };
-        while branch.points.len() < options.max_points {
-            let next = self
-                .correct(&current.u, &current.tangent, ds, &options.newton)
-                .map_err(|e| e.to_string())
-                .and_then(|(u, hu)| self.solved(u, &current.tangent, Some(hu)))
-                .and_then(|next| {
-                    match step::refused(&current.u, &current.tangent, &next.u, &next.tangent, ds) {
-                        None => Ok(next),
-                        Some(reason) => Err(reason),
-                    }
-                });
-            // Past a bound, the last point is the one exactly on it.
-            let mu = next.as_ref().map_or(f64::NAN, |next| next.u[n]);
-            let bound = if mu >= options.max {
-                Some(options.max)
-            } else if mu <= options.min {
-                Some(options.min)
-            } else {
-                None
-            };
-            let next = match (next, bound) {
-                (Ok(_), Some(bound)) => self.end_at(&current, bound, options).ok_or_else(|| {
-                    format!("the point at the bound {bound} of the parameter did not converge")
-                }),
-                (next, _) => next,
-            };
-            let next = match next {
-                Ok(next) => next,
-                Err(reason) => {
-                    ds *= 0.5;
-                    if ds < options.min_step {
-                        branch.termination = fail(
-                            &current,
-                            format!(
-                                "the step fell below the minimum {:.1e}: {reason}",
-                                options.min_step
-                            ),
-                        );
-                        break;
-                    }
-                    continue;
-                }
-            };
-            if options.detect_special_points {
-                let found = branch.special_points.len();
-                self.detect(&current, &next, &mut branch, arclength);
-                self.account(&current, &next, found, &mut branch, arclength);
-            }
-            arclength += (&next.u - &current.u).norm();
-            let p = self.point(&next, arclength);
-            observer(&p);
-            if let Some(bound) = bound {
+        let end = driver::run(&mut stepper, current, &steps);
+        let current = stepper.last.take().expect("the first point is reported");
+        let bound = stepper.bound;
+        let mut branch = stepper.branch;
+        match end {
+            driver::End::Bound => {
+                let bound = bound.expect("a bound reached is recorded");
+                let point = branch.points.last().expect("reported").clone();
                 branch.special_points.push(SpecialPoint {
                     kind: SpecialKind::EP,
-                    point: p.clone(),
+                    point,
                     coefficient: None,
                     coefficient_error: None,
                     criticality: None,
                     note: None,
-                    tangent: next.tangent.as_slice().to_vec(),
+                    tangent: current.tangent.as_slice().to_vec(),
                 });
-                branch.points.push(p);
                 branch.termination = Termination::Bound(bound);
-                break;
             }
-            branch.points.push(p);
-            current = next;
-            ds = (ds * 1.3).min(options.max_step);
+            driver::End::PointLimit => branch.termination = Termination::PointLimit,
+            driver::End::StepTooSmall(reason)
+            | driver::End::Invalid(reason)
+            | driver::End::Stopped(reason) => {
+                branch.termination = Termination::Failed {
+                    parameter: current.u[n],
+                    state: current.u.as_slice()[..n].to_vec(),
+                    reason,
+                    suggestion: "lower the minimum step, or start closer to the branch; a \
+                                 singular point of the field may be here"
+                        .into(),
+                };
+            }
         }
         branch
             .special_points
@@ -940,6 +905,80 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 Some((solved.tests[k], solved))
             })
         })
+    }
+}
+
+/// The problem the driver continues: steps of one equilibrium continuation, the branch they
+/// make, and its observer.
+struct Stepper<'c, 'a, F: VectorField + ?Sized> {
+    continuation: &'c EquilibriumContinuation<'a, F>,
+    options: &'c ContinuationOptions,
+    branch: Branch,
+    observer: &'c mut dyn FnMut(&Point),
+    /// The last point reported, and the bound it is on.
+    last: Option<Solved>,
+    bound: Option<f64>,
+}
+
+impl<F: VectorField + ?Sized> Problem for Stepper<'_, '_, F> {
+    type Solved = Solved;
+
+    fn position(&self, s: &Solved) -> DVector<f64> {
+        s.u.clone()
+    }
+
+    fn tangent(&self, s: &Solved) -> DVector<f64> {
+        s.tangent.clone()
+    }
+
+    fn step(&mut self, from: &Solved, ds: f64) -> Result<Solved, String> {
+        let c = self.continuation;
+        let (u, hu) = c
+            .correct(&from.u, &from.tangent, ds, &self.options.newton)
+            .map_err(|e| e.to_string())?;
+        let mut next = c.solved(u, &from.tangent, Some(hu))?;
+        next.arclength = from.arclength + (&next.u - &from.u).norm();
+        Ok(next)
+    }
+
+    fn outside(&self, s: &Solved) -> bool {
+        let mu = s.u[self.continuation.n()];
+        mu >= self.options.max || mu <= self.options.min
+    }
+
+    fn at_bound(&mut self, from: &Solved, next: &Solved) -> AtBound<Solved> {
+        let bound = if next.u[self.continuation.n()] >= self.options.max {
+            self.options.max
+        } else {
+            self.options.min
+        };
+        match self.continuation.end_at(from, bound, self.options) {
+            Some(mut end) => {
+                end.arclength = from.arclength + (&end.u - &from.u).norm();
+                self.bound = Some(bound);
+                AtBound::Point(end)
+            }
+            None => AtBound::Failed(format!(
+                "the point at the bound {bound} of the parameter did not converge"
+            )),
+        }
+    }
+
+    fn accepted(&mut self, from: &Solved, to: &mut Solved) -> Option<String> {
+        if self.options.detect_special_points {
+            let found = self.branch.special_points.len();
+            let c = self.continuation;
+            c.detect(from, to, &mut self.branch, from.arclength);
+            c.account(from, to, found, &mut self.branch, from.arclength);
+        }
+        None
+    }
+
+    fn report(&mut self, s: &Solved) {
+        let point = self.continuation.point(s, s.arclength);
+        (self.observer)(&point);
+        self.branch.points.push(point);
+        self.last = Some(s.clone());
     }
 }
 

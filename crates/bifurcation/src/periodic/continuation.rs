@@ -7,7 +7,7 @@ use super::condensed::Elimination;
 use super::floquet::Floquet;
 use super::mesh::{Basis, Mesh};
 use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
-use crate::driver::{self, End, Problem, Steps};
+use crate::driver::{self, AtBound, End, Problem, Steps};
 use crate::equilibria::SpecialKind;
 use crate::field::VectorField;
 use crate::newton::NewtonOptions;
@@ -51,6 +51,8 @@ pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
     pub points: Vec<CyclePoint>,
     pub special_points: Vec<CycleSpecialPoint>,
     observer: &'a mut dyn FnMut(&CyclePoint),
+    /// The bound of the parameter the run ended on.
+    bound: Option<f64>,
 }
 
 impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
@@ -78,16 +80,15 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             initial: options.initial_step,
             min: options.min_step,
             max: options.max_step,
-            bounds: (options.min, options.max),
             max_points: options.max_points,
         };
         let last_parameter = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.parameter);
         let last_period = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.period);
         let end = driver::run(&mut stepper, first, &steps);
         let end = match end {
-            End::Bound(b) => CycleEnd::Bound(b),
+            End::Bound => CycleEnd::Bound(stepper.bound.expect("a bound reached is recorded")),
             End::PointLimit => CycleEnd::PointLimit,
-            End::StepTooSmall(reason) => CycleEnd::Failed {
+            End::StepTooSmall(reason) | End::Invalid(reason) => CycleEnd::Failed {
                 parameter: last_parameter(&stepper),
                 period: last_period(&stepper),
                 reason,
@@ -124,6 +125,7 @@ impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
             points: Vec::new(),
             special_points: Vec::new(),
             observer,
+            bound: None,
         }
     }
 }
@@ -281,6 +283,37 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())
     }
 
+    /// The cycle after `from` where the parameter equals `bound`.
+    fn end_at(&self, from: &Solved, bound: f64) -> Option<Solved> {
+        let last = from.u.len() - 1;
+        let phase = self.colloc.phase_row(&from.u);
+        let mut fixed = DVector::zeros(from.u.len());
+        fixed[last] = 1.0;
+        let border = Border {
+            targets: [phase.dot(&from.u), bound],
+            rows: [phase, fixed],
+        };
+        let slope = from.tangent[last];
+        let guess = if slope.abs() > 1e-12 {
+            &from.u + &from.tangent * ((bound - from.u[last]) / slope)
+        } else {
+            from.u.clone()
+        };
+        let u = self
+            .colloc
+            .solve(guess, &border, &self.options.newton)
+            .ok()?;
+        let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
+        solved(
+            &self.colloc,
+            u,
+            &from.u,
+            &from.tangent,
+            from.arclength + moved,
+        )
+        .ok()
+    }
+
     /// Locates the zeros of the test functions between a and b and records them.
     fn detect(&mut self, a: &Solved, b: &Solved) {
         let s_b = a.tangent.component_mul(&self.weights).dot(&(&b.u - &a.u));
@@ -377,45 +410,34 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         s.tangent.component_mul(&self.root_weights)
     }
 
-    fn parameter(&self, s: &Solved) -> f64 {
-        s.u[s.u.len() - 1]
-    }
-
     fn step(&mut self, from: &Solved, ds: f64) -> Result<Solved, String> {
         self.correct(from, ds, &self.options.newton)
     }
 
-    fn at_bound(&mut self, from: &Solved, bound: f64) -> Option<Solved> {
-        let last = from.u.len() - 1;
-        let phase = self.colloc.phase_row(&from.u);
-        let mut fixed = DVector::zeros(from.u.len());
-        fixed[last] = 1.0;
-        let border = Border {
-            targets: [phase.dot(&from.u), bound],
-            rows: [phase, fixed],
-        };
-        let slope = from.tangent[last];
-        let guess = if slope.abs() > 1e-12 {
-            &from.u + &from.tangent * ((bound - from.u[last]) / slope)
-        } else {
-            from.u.clone()
-        };
-        let u = self
-            .colloc
-            .solve(guess, &border, &self.options.newton)
-            .ok()?;
-        let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
-        solved(
-            &self.colloc,
-            u,
-            &from.u,
-            &from.tangent,
-            from.arclength + moved,
-        )
-        .ok()
+    fn outside(&self, s: &Solved) -> bool {
+        let mu = s.u[s.u.len() - 1];
+        mu >= self.options.max || mu <= self.options.min
     }
 
-    fn accepted(&mut self, from: &Solved, to: &Solved) -> Option<String> {
+    fn at_bound(&mut self, from: &Solved, next: &Solved) -> AtBound<Solved> {
+        let last = from.u.len() - 1;
+        let bound = if next.u[last] >= self.options.max {
+            self.options.max
+        } else {
+            self.options.min
+        };
+        match self.end_at(from, bound) {
+            Some(end) => {
+                self.bound = Some(bound);
+                AtBound::Point(end)
+            }
+            None => AtBound::Failed(format!(
+                "the cycle at the bound {bound} of the parameter did not converge"
+            )),
+        }
+    }
+
+    fn accepted(&mut self, from: &Solved, to: &mut Solved) -> Option<String> {
         if self.options.detect_special_points {
             self.detect(from, to);
         }

@@ -32,7 +32,7 @@
 //! A zero of a sum test where the summed pair is real is a neutral saddle, not a bifurcation,
 //! and is not reported.
 
-use crate::driver::{self, AtBound, Problem};
+use crate::continuation::driver::{self, AtBound, Problem};
 use crate::eigen;
 use crate::equilibria::{SpecialKind, StartError, sorted};
 use crate::field::VectorField;

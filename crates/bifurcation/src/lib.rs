@@ -6,21 +6,22 @@
 //! ([`ContinuationOptions`]) and the result ([`Branch`]) are separate values; a run reports
 //! each point to an observer as it is computed, so callers can stream and show progress.
 
-pub mod continuum;
+//! The folders are the concerns: `continuation/` (the driver every continuation shares),
+//! `equilibria/` (branches of equilibria, their special points and normal forms), `curves.rs`
+//! (two-parameter curves of folds, branch points and Hopf points), `periodic/` (cycles),
+//! `spectrum/` (eigenvalues and stability), `field.rs` (the problem).
+
+mod continuation;
 pub mod curves;
-mod driver;
-pub mod eigen;
 pub mod equilibria;
 pub mod field;
-mod hessenberg_qr;
-pub mod newton;
-pub mod normal_forms;
 pub mod periodic;
-pub mod roots;
-mod sensitivity;
-pub mod stability;
-mod step;
+mod spectrum;
 pub mod text;
+
+pub use continuation::{newton, roots};
+pub use equilibria::{continuum, normal_forms};
+pub use spectrum::{eigen, stability};
 
 pub use curves::{
     Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions, CurvePoint, CurveSpecialPoint,

@@ -7,7 +7,7 @@ use super::condensed::Elimination;
 use super::floquet::Floquet;
 use super::mesh::{Basis, Mesh};
 use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
-use crate::driver::{self, AtBound, End, Problem, Steps};
+use crate::continuation::driver::{self, AtBound, End, Problem, Steps};
 use crate::equilibria::SpecialKind;
 use crate::field::VectorField;
 use crate::newton::NewtonOptions;

@@ -3,7 +3,7 @@
 //! nalgebra's Schur iteration has no iteration cap in `complex_eigenvalues` and never returns
 //! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
 //! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
-//! class). Here the crate's own capped Hessenberg QR iteration ([`crate::hessenberg_qr`])
+//! class). Here the crate's own capped Hessenberg QR iteration ([`super::hessenberg_qr`])
 //! comes first; where it gives up, nalgebra's Schur form with a capped number of iterations,
 //! on the matrix and then on the matrix balanced (a diagonal similarity, which keeps the
 //! eigenvalues); and faer's eigenvalue solver (itself capped) last, and first on graded
@@ -35,7 +35,7 @@ pub struct Spectrum {
     /// For each eigenvalue, the size its rounding error goes with: it is within about ε
     /// times this of the exact one. The Frobenius norm of the matrix balanced (see
     /// `Sizes::balanced_norm`), or, for an eigenvalue within the neutral band of that,
-    /// the smaller scale its own sensitivity gives ([`crate::sensitivity`]).
+    /// the smaller scale its own sensitivity gives ([`super::sensitivity`]).
     pub scales: Vec<f64>,
 }
 
@@ -158,7 +158,7 @@ fn solve(
     // The matrix as given first: balancing, which helps the iteration converge, costs
     // accuracy on the well-scaled matrices of mechanical models (the characteristic
     // polynomials built from the eigenvalues lose a digit), and time.
-    if let Some(values) = crate::hessenberg_qr::eigenvalues(m, unit).filter(|v| consistent(v)) {
+    if let Some(values) = super::hessenberg_qr::eigenvalues(m, unit).filter(|v| consistent(v)) {
         return Ok(unscaled(values));
     }
     if let Some(values) = schur(scaled()) {
@@ -271,7 +271,7 @@ impl Spectrum {
                     if lambda.re.abs() > crate::stability::band(lambda, norm) || lambda.re == 0.0 {
                         return norm;
                     }
-                    crate::sensitivity::eigenvalue_scale(a, lambda).map_or(norm, |s| s.min(norm))
+                    super::sensitivity::eigenvalue_scale(a, lambda).map_or(norm, |s| s.min(norm))
                 })
                 .collect()
         } else {

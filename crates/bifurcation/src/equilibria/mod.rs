@@ -7,14 +7,17 @@
 //! detected by sign changes of test functions between consecutive points and located by a
 //! safeguarded secant iteration on the arclength.
 
-use crate::driver::{self, AtBound, Problem};
+pub mod continuum;
+pub mod normal_forms;
+
+use crate::continuation::driver::{self, AtBound, Problem};
 use crate::eigen::{self, Spectrum};
 use crate::field::VectorField;
 use crate::newton::{self, NewtonFailure, NewtonOptions};
-use crate::normal_forms::{self, Estimate};
 use crate::roots;
 use crate::stability::{Classification, Stability};
 use nalgebra::{Complex, DMatrix, DVector};
+use normal_forms::Estimate;
 use serde::Serialize;
 use std::fmt;
 

@@ -70,7 +70,7 @@ pub(crate) enum End {
 /// Continues from `first` until a bound, the point limit, a step too small or the problem's
 /// own end. Steps grow by 1.3 after each accepted point up to the largest, and are halved
 /// after each refused one: where the corrector fails, or where the step turns too sharply
-/// ([`crate::step::refused`]).
+/// ([`super::step::refused`]).
 pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) -> End {
     let mut current = first;
     problem.report(&current);
@@ -80,7 +80,7 @@ pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) 
     while points < steps.max_points {
         problem.before_step(&mut current, taken);
         let next = problem.step(&current, ds).and_then(|next| {
-            match crate::step::refused(
+            match super::step::refused(
                 &problem.position(&current),
                 &problem.tangent(&current),
                 &problem.position(&next),

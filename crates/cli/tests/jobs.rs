@@ -102,7 +102,9 @@ fn reproduce_writes_the_papers_data_figures_and_report() {
         out.contains("critical slosh mass fraction 0.25380710659"),
         "{out}"
     );
-    for figure in ["critical", "fig3", "fig4", "fig5", "fig6", "fig7"] {
+    for figure in [
+        "critical", "fig3", "fig4", "fig5", "fig6", "fig7", "cycles", "orbits",
+    ] {
         check_svg(&dir.join(format!("{figure}.svg")));
         check_png(&dir.join(format!("{figure}.png")));
     }
@@ -176,8 +178,17 @@ fn reproduce_writes_the_papers_data_figures_and_report() {
         !report.contains("| **no** |"),
         "a failed check in the report:\n{report}"
     );
+    // Beyond the paper: the cycles for β = −0.5 agree with long simulations (two rows, both
+    // "yes": period and amplitude of θ to 1e-6), and they are stable away from the Hopf point.
+    let beyond = &report[report.find("## Beyond the paper").expect("the section")..];
+    assert_eq!(beyond.matches("| yes |").count(), 2, "{beyond}");
+    let cycles = csv(&dir.join("cycles.csv"));
+    assert!(cycles.len() > 20);
+    for row in cycles.iter().filter(|r| value(r, "amplitude theta") > 0.01) {
+        assert_eq!(row["stability"], "stable", "{row:?}");
+    }
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
-    assert_eq!(html.matches("<svg").count(), 6);
+    assert_eq!(html.matches("<svg").count(), 8);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

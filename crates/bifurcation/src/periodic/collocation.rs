@@ -222,6 +222,32 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             .collect()
     }
 
+    /// The orbit at 8·NCOL + 1 points of every interval: extremes found on them are within
+    /// about 1e-4 of the exact ones relative to the amplitude (the nodes alone, NCOL per
+    /// interval, can miss a peak by far more).
+    pub fn fine_samples(&self, u: &DVector<f64>) -> Vec<Vec<f64>> {
+        let (n, m) = (self.n(), self.mesh.ncol);
+        let per = 8 * m;
+        let values: Vec<Vec<f64>> = (0..per)
+            .map(|k| self.basis.values_at(k as f64 / per as f64))
+            .collect();
+        let mut out = Vec::with_capacity(self.mesh.intervals() * per + 1);
+        for j in 0..self.mesh.intervals() {
+            for l in &values {
+                let mut x = vec![0.0; n];
+                for (i, li) in l.iter().enumerate() {
+                    let node = (j * m + i) * n;
+                    for c in 0..n {
+                        x[c] += li * u[node + c];
+                    }
+                }
+                out.push(x);
+            }
+        }
+        out.push(u.as_slice()[..n].to_vec());
+        out
+    }
+
     /// u moved onto the mesh `other` (same NCOL): the orbit interpolated, T and μ kept.
     pub fn moved(&self, u: &DVector<f64>, other: &Mesh) -> DVector<f64> {
         let n = self.n();

@@ -213,9 +213,10 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     pub fn point(&self, s: &Solved) -> CyclePoint {
         let n = self.colloc.n();
         let orbit = self.colloc.orbit(&s.u);
+        let samples = self.colloc.fine_samples(&s.u);
         let fold = |pick: fn(f64, f64) -> f64, start: f64| {
             (0..n)
-                .map(|c| orbit.iter().fold(start, |m, x| pick(m, x[c])))
+                .map(|c| samples.iter().fold(start, |m, x| pick(m, x[c])))
                 .collect::<Vec<f64>>()
         };
         let (min, max) = (

@@ -122,6 +122,143 @@ impl Csv {
     }
 }
 
+/// Beyond the paper: the Hopf point of the trivial state for β = −0.5 and the cycles born
+/// there (the job's `cycles` study), each checked against a long simulation from the
+/// perturbed trivial state: its last period must have the cycle's period and amplitude.
+fn beyond(
+    model: &dyn slosh_model::Model,
+    base: &[f64],
+    eps: usize,
+    beta: usize,
+    dir: &Path,
+    read: &mut Reader,
+    summary: &mut Vec<String>,
+) -> Result<Section, Failure> {
+    let info = model.info();
+    let csv = Csv::read(&dir.join("cycles.csv"), read)?;
+    let theta = info.state_index("theta").map_err(Failure::runtime)?;
+    let (c_eps, c_period, c_amplitude, c_label) = (
+        csv.column("eps")?,
+        csv.column("period")?,
+        csv.column("amplitude theta")?,
+        csv.column("label")?,
+    );
+    let rows: Vec<&Vec<String>> = csv.rows.iter().filter(|r| r[c_label].is_empty()).collect();
+    let first = rows
+        .first()
+        .ok_or_else(|| Failure::runtime("the cycles study computed no cycle"))?;
+    let hopf = Csv::number(first, c_eps);
+    let mut table = vec![vec![
+        "ε".into(),
+        "period (collocation)".into(),
+        "period (simulation)".into(),
+        "amplitude of θ (collocation)".into(),
+        "amplitude of θ (simulation)".into(),
+        "agree (1e-6)".into(),
+    ]];
+    let mut all = true;
+    for target in [0.92, 0.95] {
+        let row = rows
+            .iter()
+            .min_by(|a, b| {
+                (Csv::number(a, c_eps) - target)
+                    .abs()
+                    .total_cmp(&(Csv::number(b, c_eps) - target).abs())
+            })
+            .expect("rows exist");
+        let (e, period, amplitude) = (
+            Csv::number(row, c_eps),
+            Csv::number(row, c_period),
+            Csv::number(row, c_amplitude),
+        );
+        let mut p = base.to_vec();
+        p[eps] = e;
+        p[beta] = -0.5;
+        let mut y0 = vec![0.0; info.ny()];
+        y0[theta] = 0.1;
+        // Long enough for the slowest multiplier (≈ 0.997 per period) to settle the orbit,
+        // then two more periods sampled finely.
+        let settle = |y0: &[f64], t_end: f64, output: Output| {
+            simulate(
+                model,
+                &p,
+                y0,
+                &SimulationOptions {
+                    t_end,
+                    output,
+                    rtol: 1e-11,
+                    atol: 1e-13,
+                    ..Default::default()
+                },
+            )
+            .map_err(|m| Failure::runtime(format!("the simulation at eps={e}: {m}")))
+        };
+        let settled = settle(&y0, 3000.0, Output::Steps)?;
+        let end = settled.states.last().cloned().unwrap_or_default();
+        let run = settle(&end, 2.2 * period, Output::Every(period / 4000.0))?;
+        // The last period: between the last two upward crossings of θ = 0.
+        let crossings: Vec<f64> = run
+            .times
+            .windows(2)
+            .zip(run.states.windows(2))
+            .filter(|(_, y)| y[0][theta] < 0.0 && y[1][theta] >= 0.0)
+            .map(|(t, y)| t[0] + (t[1] - t[0]) * -y[0][theta] / (y[1][theta] - y[0][theta]))
+            .collect();
+        let (simulated_period, simulated_amplitude) = match crossings.as_slice() {
+            [.., a, b] => {
+                let last = run
+                    .times
+                    .iter()
+                    .zip(&run.states)
+                    .filter(|(t, _)| **t >= *a && **t <= *b)
+                    .map(|(_, y)| y[theta]);
+                let (lo, hi) = last.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                });
+                (b - a, 0.5 * (hi - lo))
+            }
+            _ => (f64::NAN, f64::NAN),
+        };
+        let ok =
+            agree(period, simulated_period, 1e-6) && agree(amplitude, simulated_amplitude, 1e-6);
+        all &= ok;
+        table.push(vec![
+            number(e),
+            number(period),
+            number(simulated_period),
+            number(amplitude),
+            number(simulated_amplitude),
+            yes(ok),
+        ]);
+    }
+    summary.push(format!(
+        "beyond the paper: for beta = -0.5 a Hopf point at eps = {}, stable cycles beyond it; a \
+         long simulation {} them",
+        number(hopf),
+        if all {
+            "agrees with"
+        } else {
+            "**disagrees** with"
+        }
+    ));
+    Ok(Section {
+        title: "Beyond the paper: a Hopf point for β < 0 and its cycles".into(),
+        text: vec![
+            "With the hinge below the centre of mass (β = −0.5, the other parameters at the \
+             baseline), the trivial state loses stability as ε grows at a Hopf point \
+             (supercritical) instead of a branch point: the vehicle and the liquid start to \
+             oscillate together. `slosh cycles` follows the cycles born there by collocation \
+             (NTST = 40, NCOL = 4), with their Floquet multipliers: all stable. The table \
+             checks two of them against a simulation (Verner 9(8), 3000 time units from θ = 0.1, \
+             which the orbit attracts, then two periods sampled 4000 times each): the period \
+             between the last two upward crossings of θ = 0, and half the range of θ over it."
+                .into(),
+        ],
+        table,
+        figures: vec!["cycles.svg", "orbits.svg"],
+    })
+}
+
 /// Whether two numbers agree to a relative `tolerance` of the larger.
 fn agree(a: f64, b: f64, tolerance: f64) -> bool {
     (a - b).abs() <= tolerance * a.abs().max(b.abs()).max(1e-300)
@@ -538,6 +675,7 @@ impl Report {
             table,
             figures: vec!["fig6.svg", "fig7.svg"],
         });
+        sections.push(beyond(model, &base, eps, beta, dir, read, &mut summary)?);
         Ok(Report { sections, summary })
     }
 

@@ -493,8 +493,11 @@ pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Vec<Study>, Failure> 
                 }
                 continue;
             }
-            let is_path = matches!(key_name, "out" | "plot");
-            let is_input = key_name == "from_special";
+            let is_path = matches!(
+                key_name,
+                "out" | "plot" | "plot_orbits" | "plot_multipliers"
+            );
+            let is_input = matches!(key_name, "from_special" | "from_orbit");
             for item in option_values(value, key_name, &fail)? {
                 match item {
                     OptionValue::Flag(true) => argv.push(flag.clone()),

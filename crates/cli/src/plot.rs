@@ -110,7 +110,7 @@ pub enum ImageFormat {
 }
 
 /// The format a figure's file name asks for: `.svg` or `.png`, or an error naming it.
-pub fn image_format(path: &Path) -> Result<ImageFormat, Failure> {
+pub fn image_format(path: &Path, option: &str) -> Result<ImageFormat, Failure> {
     let extension = path
         .extension()
         .and_then(|e| e.to_str())
@@ -119,10 +119,10 @@ pub fn image_format(path: &Path) -> Result<ImageFormat, Failure> {
         Some("svg") => Ok(ImageFormat::Svg),
         Some("png") => Ok(ImageFormat::Png),
         _ => Err(Failure::input(format!(
-            "--plot {}: the file name must end in .svg or .png",
+            "{option} {}: the file name must end in .svg or .png",
             path.display()
         ))
-        .at("--plot")),
+        .at(option)),
     }
 }
 

@@ -798,3 +798,6 @@ fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
         "more than 10^12",
     );
 }
+
+#[path = "cli/cycles.rs"]
+mod cycles;

@@ -171,7 +171,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         paths
             .iter()
             .map(|path| {
-                let format = plot::image_format(path).map_err(|f| f.at(option))?;
+                let format = plot::image_format(path, option)?;
                 Ok((files.stage(path, option)?, format))
             })
             .collect::<Result<super::Figures, Failure>>()

@@ -36,7 +36,7 @@ impl PlotArgs {
         self.plot
             .iter()
             .map(|path| {
-                let format = crate::plot::image_format(path)?;
+                let format = crate::plot::image_format(path, "--plot")?;
                 Ok((files.stage(path, "--plot")?, format))
             })
             .collect()

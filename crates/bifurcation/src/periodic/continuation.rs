@@ -324,18 +324,18 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             if !changed(k) || (kind == SpecialKind::LPC && changed(1)) {
                 continue; // a branch point turns the tangent too: reported as BPC
             }
-            let tight = NewtonOptions {
-                tolerance: self.options.newton.tolerance.min(1e-11),
+            let newton = NewtonOptions {
+                tolerance: self.options.newton.tolerance,
                 max_iterations: 15,
             };
             let tolerance = 1e-12 * (1.0 + b.u.amax());
             let located = roots::illinois((0.0, a.tests[k]), (s_b, b.tests[k]), tolerance, |s| {
-                // Exactly at a symmetric branch point the corrector's system is singular: then
-                // a point a hair beside it.
-                let solved = self
-                    .correct(a, s, &tight)
-                    .or_else(|_| self.correct(a, s + 1e-9 * s_b, &tight))
-                    .ok()?;
+                // At a branch point the corrector's system is singular, and Newton does not
+                // converge near it: then a point a little beside it, which locates the branch
+                // point to that distance (1e-9 to 1e-4 of the step).
+                let solved = [0.0, 1e-9, -1e-9, 1e-6, -1e-6, 1e-4, -1e-4]
+                    .iter()
+                    .find_map(|offset| self.correct(a, s + offset * s_b, &newton).ok())?;
                 Some((solved.tests[k], solved))
             });
             let (located, unlocated) = match located {
@@ -352,6 +352,10 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                         + (mu(b) - mu(&located)) / (sb - sl).powi(2);
                     (Some(("curvature".to_string(), c)), true)
                 }
+                // The determinant also changes sign where a pivot block of the condensation
+                // (not the system) is singular, passing through infinity: a branch point has a
+                // second multiplier at 1.
+                SpecialKind::BPC => (None, located.floquet.near_one(check).is_some()),
                 SpecialKind::PD => (None, located.floquet.near_minus_one(check).is_some()),
                 SpecialKind::NS => match located.floquet.on_circle(check) {
                     Some(theta) => (Some(("theta".to_string(), theta)), true),
@@ -359,7 +363,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 },
                 _ => (None, true),
             };
-            if !genuine && !unlocated {
+            if !genuine && (!unlocated || kind == SpecialKind::BPC) {
                 continue;
             }
             found += match kind {

@@ -97,6 +97,11 @@ impl Floquet {
             .find(|z| z.im.abs() <= tolerance && (z.re + 1.0).abs() <= tolerance)
     }
 
+    /// A nontrivial multiplier near 1, if there is one (a fold or branch point of cycles).
+    pub fn near_one(&self, tolerance: f64) -> Option<C64> {
+        self.others().find(|z| (z - 1.0).norm() <= tolerance)
+    }
+
     /// The angle θ ∈ (0, π) of a complex pair on the unit circle, if there is one.
     pub fn on_circle(&self, tolerance: f64) -> Option<f64> {
         self.others()

@@ -6,7 +6,7 @@
 //! two more equations (the integral phase condition against a reference orbit, and the
 //! arclength equation or another constraint) the unknowns — the nodes, T and μ — are determined.
 
-use super::condensed::{Elimination, System};
+use super::condensed::{Elimination, Pool, System};
 use super::mesh::{Basis, Mesh};
 use crate::field::VectorField;
 use crate::newton::NewtonOptions;
@@ -19,6 +19,8 @@ pub(crate) struct Collocation<'a, F: VectorField + ?Sized> {
     pub index: usize,
     pub mesh: Mesh,
     pub basis: Basis,
+    /// Buffers of the systems solved, reused by the next (shared by the meshes of one run).
+    pub pool: std::rc::Rc<Pool>,
 }
 
 /// The two equations that close the system, each row·u = target: the phase condition and the
@@ -91,7 +93,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         let unknowns = self.unknowns();
         let period = u[unknowns - 2];
         let p = self.params_at(u);
-        let mut system = System::zeros(n, m, ntst);
+        let mut system = self.pool.system(n, m, ntst);
         let cols = System::block_columns(n, m);
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
@@ -157,18 +159,37 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
     /// Newton's method on the system closed by `border`, from u.
     pub fn solve(
         &self,
-        mut u: DVector<f64>,
+        u: DVector<f64>,
         border: &Border,
         options: &NewtonOptions,
     ) -> Result<DVector<f64>, String> {
+        let (u, system) = self.solve_keeping(u, border, options)?;
+        self.pool.recycle(system);
+        Ok(u)
+    }
+
+    /// Newton's method on the system closed by `border`, from u: the solution, and the system
+    /// assembled there (its Jacobian gives the tangent, see [`Collocation::linearized`]).
+    pub fn solve_keeping(
+        &self,
+        mut u: DVector<f64>,
+        border: &Border,
+        options: &NewtonOptions,
+    ) -> Result<(DVector<f64>, System), String> {
         let mut previous = f64::INFINITY;
         let mut last_step = f64::INFINITY;
         for _ in 0..options.max_iterations.max(1) {
             let (system, residual) = self.assemble(&u, border)?;
-            let delta = Elimination::new(system)
-                .ok_or("the collocation system is singular")?
-                .solution();
             let size = 1.0 + u.amax();
+            // After a step in the quadratic regime a residual far below the tolerance is
+            // converged: no further solve needed to see it.
+            if residual <= 1e-3 * options.tolerance * size && last_step <= 1e-2 * size {
+                return Ok((u, system));
+            }
+            let elimination =
+                Elimination::new(system).ok_or("the collocation system is singular")?;
+            let delta = elimination.solution();
+            self.pool.recycle(elimination.recycle());
             u += &delta;
             if !u.iter().all(|v| v.is_finite()) {
                 return Err("Newton's iterate is not finite".into());
@@ -184,7 +205,8 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
                 step
             };
             if left <= options.tolerance * size && step <= options.tolerance.sqrt() * size {
-                return Ok(u);
+                let (system, _) = self.assemble(&u, border)?;
+                return Ok((u, system));
             }
             if residual > 1e3 * previous && residual > 1e-6 {
                 return Err(format!("Newton diverges (residual {residual:.3e})"));
@@ -198,11 +220,11 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         ))
     }
 
-    /// The elimination of the system's Jacobian at u, with the right-hand side e (1 on the
-    /// second border row): its solution is the direction along which the first equations and
-    /// the phase condition hold to first order, with unit component on that row.
-    pub fn linearized(&self, u: &DVector<f64>, border: &Border) -> Result<Elimination, String> {
-        let (mut system, _) = self.assemble(u, border)?;
+    /// The elimination of a system assembled by [`Collocation::assemble`], with the
+    /// right-hand side e (1 on the second border row): its solution is the direction along
+    /// which the first equations and the phase condition hold to first order, with unit
+    /// component on that row.
+    pub fn linearized(&self, mut system: System) -> Result<Elimination, String> {
         let cols = System::block_columns(system.n, system.ncol);
         for block in &mut system.blocks {
             for row in block.chunks_mut(cols) {
@@ -212,6 +234,11 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         system.periodic.fill(0.0);
         system.dense_rhs = [0.0, 1.0];
         Elimination::new(system).ok_or_else(|| "the collocation system is singular".into())
+    }
+
+    /// [`Collocation::linearized`] of the system at u closed by `border`.
+    pub fn linearized_at(&self, u: &DVector<f64>, border: &Border) -> Result<Elimination, String> {
+        self.linearized(self.assemble(u, border)?.0)
     }
 
     /// The node values of u as states.

@@ -36,6 +36,34 @@ pub(crate) struct System {
     /// Two rows over all unknowns, with their right-hand sides.
     pub dense: [Vec<f64>; 2],
     pub dense_rhs: [f64; 2],
+    /// Room for the chain's eliminated rows (see [`Elimination`]).
+    chain: Vec<Vec<f64>>,
+}
+
+/// Systems already solved, whose buffers the next system of the same shape reuses: Newton's
+/// iterations allocate nothing (fresh buffers of this size cost as much as the elimination).
+#[derive(Debug, Default)]
+pub(crate) struct Pool(std::cell::RefCell<Vec<System>>);
+
+impl Pool {
+    /// A system of this shape, its entries to be overwritten.
+    pub fn system(&self, n: usize, ncol: usize, ntst: usize) -> System {
+        let mut pool = self.0.borrow_mut();
+        match pool
+            .iter()
+            .position(|s| (s.n, s.ncol, s.ntst) == (n, ncol, ntst))
+        {
+            Some(i) => pool.swap_remove(i),
+            None => System::zeros(n, ncol, ntst),
+        }
+    }
+
+    pub fn recycle(&self, system: System) {
+        let mut pool = self.0.borrow_mut();
+        if pool.len() < 8 {
+            pool.push(system);
+        }
+    }
 }
 
 impl System {
@@ -49,6 +77,7 @@ impl System {
             periodic: vec![0.0; n],
             dense: [vec![0.0; unknowns], vec![0.0; unknowns]],
             dense_rhs: [0.0; 2],
+            chain: vec![vec![0.0; 2 * n * Elimination::chain_columns(n)]; ntst.saturating_sub(1)],
         }
     }
 
@@ -159,10 +188,9 @@ pub(crate) struct Elimination {
     n: usize,
     ncol: usize,
     ntst: usize,
-    /// Per interval, its rows after condensation (the first (NCOL−1)·n are pivot rows).
-    blocks: Vec<Vec<f64>>,
-    /// Per chain step j = 1 … NTST−1, 2n rows over [x₀ | xⱼ | xⱼ₊₁ | T μ | rhs].
-    chain: Vec<Vec<f64>>,
+    /// Per interval, its rows after condensation (the first (NCOL−1)·n are pivot rows); per
+    /// chain step j = 1 … NTST−1, 2n rows over [x₀ | xⱼ | xⱼ₊₁ | T μ | rhs].
+    system: System,
     /// The n rows left in [x₀ | x_NTST | T μ | rhs].
     last: Vec<f64>,
     /// The solution of the small system: x₀, x_NTST, T, μ.
@@ -217,12 +245,13 @@ impl Elimination {
             let source = &system.blocks[0][(interior + r) * cols..(interior + r + 1) * cols];
             row[2 * n..].copy_from_slice(&source[(m + 1) * n..]);
         }
-        let mut chain = Vec::with_capacity(ntst.saturating_sub(1));
+        let mut chain = std::mem::take(&mut system.chain);
         let mut chain_global = vec![0; chain_cols - 1];
         chain_global[3 * n] = t_col;
         chain_global[3 * n + 1] = mu_col;
         for j in 1..ntst {
-            let mut a = vec![0.0; 2 * n * chain_cols];
+            let a = &mut chain[j - 1];
+            a.fill(0.0);
             for r in 0..n {
                 let old = &running[r * small_cols..(r + 1) * small_cols];
                 let row = &mut a[r * chain_cols..(r + 1) * chain_cols];
@@ -233,14 +262,14 @@ impl Elimination {
                 let source = &system.blocks[j][(interior + r) * cols..(interior + r + 1) * cols];
                 row[3 * n..].copy_from_slice(&source[(m + 1) * n..]);
             }
-            sign *= eliminate(&mut a, 2 * n, chain_cols, n, n)?;
+            sign *= eliminate(a, 2 * n, chain_cols, n, n)?;
             for c in 0..n {
                 chain_global[c] = c;
                 chain_global[n + c] = j * m * n + c;
                 chain_global[2 * n + c] = (j + 1) * m * n + c;
             }
-            eliminate_dense(&a, chain_cols, n, n, dense0, rhs0, &chain_global);
-            eliminate_dense(&a, chain_cols, n, n, dense1, rhs1, &chain_global);
+            eliminate_dense(a, chain_cols, n, n, dense0, rhs0, &chain_global);
+            eliminate_dense(a, chain_cols, n, n, dense1, rhs1, &chain_global);
             for r in 0..n {
                 let row = &a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
                 let new = &mut running[r * small_cols..(r + 1) * small_cols];
@@ -248,7 +277,6 @@ impl Elimination {
                 new[n..2 * n].copy_from_slice(&row[2 * n..3 * n]);
                 new[2 * n..].copy_from_slice(&row[3 * n..]);
             }
-            chain.push(a);
         }
         // The small system in [x₀ | x_NTST | T | μ].
         let size = 2 * n + 2;
@@ -276,16 +304,21 @@ impl Elimination {
         let lu = small.lu();
         let small_det = lu.determinant();
         let solution = lu.solve(&rhs).filter(|x| x.iter().all(|v| v.is_finite()))?;
+        system.chain = chain;
         Some(Elimination {
             n,
             ncol: m,
             ntst,
-            blocks: system.blocks,
-            chain,
+            system,
             last: running,
             small: solution,
             small_det: small_det * sign,
         })
+    }
+
+    /// The buffers, for the next system of the same shape ([`Pool`]).
+    pub fn recycle(self) -> System {
+        self.system
     }
 
     /// The solution of the whole system: every node, then T and μ.
@@ -331,7 +364,7 @@ impl Elimination {
             local[3 * n] = params[0];
             local[3 * n + 1] = params[1];
             back_substitute(
-                &self.chain[j - 1],
+                &self.system.chain[j - 1],
                 chain_cols,
                 n,
                 n,
@@ -351,7 +384,7 @@ impl Elimination {
             local[(m + 1) * n] = params[0];
             local[(m + 1) * n + 1] = params[1];
             back_substitute(
-                &self.blocks[j],
+                &self.system.blocks[j],
                 cols,
                 n,
                 (m - 1) * n,

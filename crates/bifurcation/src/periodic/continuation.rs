@@ -3,7 +3,7 @@
 //! and the special points between consecutive cycles.
 
 use super::collocation::{Border, Collocation};
-use super::condensed::Elimination;
+use super::condensed::{Elimination, System};
 use super::floquet::Floquet;
 use super::mesh::{Basis, Mesh};
 use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
@@ -64,6 +64,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             index: self.index,
             mesh,
             basis,
+            pool: Default::default(),
         }
     }
 
@@ -132,21 +133,28 @@ impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
 
 /// The cycle at u with its tangent (the direction that keeps the collocation equations and
 /// the phase condition against `reference`, with unit component along `previous`), its
-/// multipliers and its test functions.
+/// multipliers and its test functions. `assembled` is the system at u closed by the phase
+/// condition against `reference` and the row W·previous, when the corrector has it.
 pub(crate) fn solved<F: VectorField + ?Sized>(
     colloc: &Collocation<F>,
     u: DVector<f64>,
     reference: &DVector<f64>,
     previous: &DVector<f64>,
     arclength: f64,
+    assembled: Option<System>,
 ) -> Result<Solved, String> {
     let weights = colloc.weights();
-    let phase = colloc.phase_row(reference);
-    let border = Border {
-        targets: [phase.dot(reference), 0.0],
-        rows: [phase, previous.component_mul(&weights)],
+    let elimination = match assembled {
+        Some(system) => colloc.linearized(system)?,
+        None => {
+            let phase = colloc.phase_row(reference);
+            let border = Border {
+                targets: [phase.dot(reference), 0.0],
+                rows: [phase, previous.component_mul(&weights)],
+            };
+            colloc.linearized_at(&u, &border)?
+        }
     };
-    let elimination = colloc.linearized(&u, &border)?;
     let tangent = elimination.solution();
     let norm = tangent.dot(&tangent.component_mul(&weights)).sqrt();
     if !(norm.is_finite() && norm > 0.0) {
@@ -154,9 +162,11 @@ pub(crate) fn solved<F: VectorField + ?Sized>(
     }
     let tangent = tangent / norm;
     let floquet = floquet_of(&elimination)?;
+    let small_det = elimination.small_det;
+    colloc.pool.recycle(elimination.recycle());
     let tests = [
         tangent[tangent.len() - 1],
-        elimination.small_det,
+        small_det,
         floquet.period_doubling_test(),
         floquet.neimark_sacker_test(),
     ];
@@ -194,10 +204,11 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
 
     fn correct(&self, from: &Solved, ds: f64, newton: &NewtonOptions) -> Result<Solved, String> {
         let border = self.arclength_border(from, ds);
-        let u = self
-            .colloc
-            .solve(&from.u + &from.tangent * ds, &border, newton)?;
+        let (u, system) =
+            self.colloc
+                .solve_keeping(&from.u + &from.tangent * ds, &border, newton)?;
         if Stepper::<F>::period(&u) <= 0.0 {
+            self.colloc.pool.recycle(system);
             return Err("the period became negative".into());
         }
         let moved = (&u - &from.u).component_mul(&self.root_weights).norm();
@@ -207,6 +218,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             &from.u,
             &from.tangent,
             from.arclength + moved,
+            Some(system),
         )
     }
 
@@ -271,6 +283,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             index: self.colloc.index,
             basis: self.colloc.basis.clone(),
             mesh: coarse.clone(),
+            pool: self.colloc.pool.clone(),
         };
         let u = self.colloc.moved(&s.u, &coarse);
         let tangent = self.colloc.moved(&s.tangent, &coarse);
@@ -311,6 +324,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             &from.u,
             &from.tangent,
             from.arclength + moved,
+            None,
         )
         .ok()
     }
@@ -490,7 +504,16 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         let resolved = self
             .colloc
             .solve(u.clone(), &border, &self.options.newton)
-            .and_then(|v| solved(&self.colloc, v, &u, &(&tangent / norm), current.arclength));
+            .and_then(|v| {
+                solved(
+                    &self.colloc,
+                    v,
+                    &u,
+                    &(&tangent / norm),
+                    current.arclength,
+                    None,
+                )
+            });
         match resolved {
             Ok(s) => {
                 self.weights = weights;

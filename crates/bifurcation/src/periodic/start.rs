@@ -63,7 +63,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             ));
         }
         let direction = along_parameter(len, options.initial_step.signum());
-        solved(colloc, u, &guess, &direction, 0.0).map_err(|m| {
+        solved(colloc, u, &guess, &direction, 0.0, None).map_err(|m| {
             failed(format!(
                 "the cycle found cannot be continued in the parameter: {m} (a fold of cycles?)"
             ))
@@ -172,9 +172,10 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
                 targets: [phase.dot(&guess), fixed.dot(&guess)],
                 rows: [phase, fixed],
             };
+            // The corrector's rows are the tangent's: its last system gives the tangent.
             let first = colloc
-                .solve(guess.clone(), &border, &options.newton)
-                .and_then(|u| solved(&colloc, u, &guess, &direction, 0.0));
+                .solve_keeping(guess.clone(), &border, &options.newton)
+                .and_then(|(u, system)| solved(&colloc, u, &guess, &direction, 0.0, Some(system)));
             match first {
                 Ok(first) => return Ok(self.continue_from(colloc, first, options, observer)),
                 Err(m) => last_error = m,
@@ -262,7 +263,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             targets: [0.0, 0.0],
             rows: [phase, along_parameter(len, 1.0)],
         };
-        let elimination = colloc.linearized(&u, &border).map_err(failed)?;
+        let elimination = colloc.linearized_at(&u, &border).map_err(failed)?;
         let monodromy = elimination
             .monodromy()
             .ok_or_else(|| failed("the monodromy matrix is singular at the period doubling"))?;
@@ -319,7 +320,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let start = doubled
             .solve(&guess + &direction * h, &border, &options.newton)
             .map_err(|m| failed(format!("no doubled cycle near the period doubling: {m}")))?;
-        let first = solved(&doubled, start, &guess, &direction, 0.0).map_err(failed)?;
+        let first = solved(&doubled, start, &guess, &direction, 0.0, None).map_err(failed)?;
         Ok(self.continue_from(doubled, first, options, observer))
     }
 }

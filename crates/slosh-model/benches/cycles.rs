@@ -1,0 +1,123 @@
+//! Cycle continuation speed: one step and a whole branch of 100 cycles from the Hopf point of
+//! the paper's model (β = −0.5) and of the 3-mode model, on meshes of NTST = 20, 40, 80
+//! intervals with NCOL = 4, with and without the period error estimate (a second solve on
+//! half the mesh). `docs/performance.md` divides by the number of cycles.
+
+use bifurcation::{
+    ContinuationOptions, CycleContinuation, CycleOptions, CyclePoint, EquilibriumContinuation,
+    SpecialKind, SpecialPoint,
+};
+use criterion::{Criterion, criterion_group, criterion_main};
+use slosh_model::{ModelField, find};
+
+/// The model's field, its parameters at the start and the first Hopf point in `vary`.
+fn hopf(
+    name: &str,
+    vary: &str,
+    set: &[(&str, f64)],
+    from: f64,
+    to: f64,
+) -> (ModelField<'static>, Vec<f64>, usize, SpecialPoint) {
+    let model = find(name).expect("a registered model");
+    let info = model.info();
+    let field = ModelField::new(model);
+    let index = info.parameter_index(vary).unwrap();
+    let mut p = info.defaults();
+    for (n, v) in set {
+        p[info.parameter_index(n).unwrap()] = *v;
+    }
+    p[index] = from;
+    let branch = EquilibriumContinuation {
+        field: &field,
+        parameters: p.clone(),
+        index,
+    }
+    .run(
+        &vec![0.0; info.ny()],
+        &ContinuationOptions {
+            min: from,
+            max: to,
+            max_step: 0.02,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let hb = branch
+        .special_points
+        .into_iter()
+        .find(|s| s.kind == SpecialKind::HB)
+        .unwrap_or_else(|| panic!("no Hopf point of {name} in {vary}"));
+    (field, p, index, hb)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cycles");
+    group.sample_size(10);
+    let cases = [
+        (
+            "paper",
+            hopf("slosh_vehicle", "eps", &[("beta", -0.5)], 0.5, 0.95),
+        ),
+        (
+            "3 modes",
+            hopf(
+                "slosh_vehicle_3modes",
+                "eps1",
+                &[("beta1", -0.5), ("beta2", -0.5), ("beta3", -0.5)],
+                0.5,
+                0.95,
+            ),
+        ),
+    ];
+    for (name, (field, p, index, hb)) in &cases {
+        let continuation = CycleContinuation {
+            field,
+            parameters: p.clone(),
+            index: *index,
+        };
+        for ntst in [20, 40, 80] {
+            for estimate_errors in [false, true] {
+                let options = CycleOptions {
+                    ntst,
+                    max_points: 100,
+                    max: 0.95,
+                    min: 0.5,
+                    estimate_errors,
+                    ..Default::default()
+                };
+                let run = |points: usize| {
+                    let mut observer = |_: &CyclePoint| {};
+                    continuation
+                        .from_hopf(
+                            hb,
+                            &CycleOptions {
+                                max_points: points,
+                                ..options
+                            },
+                            &mut observer,
+                        )
+                        .unwrap()
+                        .points
+                        .len()
+                };
+                let cycles = run(100);
+                let errors = if estimate_errors {
+                    ", period errors"
+                } else {
+                    ""
+                };
+                group.bench_function(format!("{name}: first cycle, NTST {ntst}{errors}"), |b| {
+                    b.iter(|| run(2))
+                });
+                group.bench_function(
+                    format!("{name}: {cycles} cycles, NTST {ntst}{errors}"),
+                    |b| b.iter(|| run(100)),
+                );
+            }
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

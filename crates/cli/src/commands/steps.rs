@@ -7,13 +7,14 @@ use crate::Failure;
 /// `--step`, `--max-step` and `--max-points`.
 #[derive(clap::Args)]
 pub struct Steps {
-    /// First step in arclength (default: a fifth of the largest step). A length, so positive:
-    /// the direction is the run's (from --from to --to for `continue`, --direction for
-    /// `boundary`).
+    /// First step in arclength (default: a fifth of the largest step; for `cycles`, at most
+    /// 0.01, the first cycle's amplitude). A length, so positive: the direction is the run's
+    /// (from --from to --to for `continue` and `cycles`, --direction for `boundary`).
     #[arg(long, allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Largest step in arclength (default: 1/50 of the parameter's range for `continue`,
-    /// 1/100 of the box's diagonal for `boundary`).
+    /// 1/100 of the box's diagonal for `boundary`, 1/25 of the range but at least 0.25 for
+    /// `cycles`, whose steps also measure the orbit and the period).
     #[arg(long, allow_hyphen_values = true)]
     pub max_step: Option<f64>,
     /// Most points per branch or curve; one that needs more stops there, says so and exits

@@ -282,14 +282,28 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                     super::continuation::start_failure(info, &e)
                 ))
             })?;
-            if !matches!(branch.termination, bifurcation::Termination::Bound(_)) {
-                notes.push(format!(
-                    "the equilibria stopped before {}={} ({:?}): Hopf points beyond are not searched",
+            // Where the equilibria stopped short of --to, and why: Hopf points beyond are
+            // not searched.
+            let short = match &branch.termination {
+                bifurcation::Termination::Bound(_) => None,
+                bifurcation::Termination::PointLimit => Some(format!(
+                    "the equilibria stopped at the point limit ({} points) at {}={}, before {}={}: \
+                     Hopf points beyond are not searched (raise --max-points or --max-step)",
+                    plan.equilibria.max_points,
                     args.vary,
-                    output::number(args.to),
-                    branch.termination
-                ));
-            }
+                    output::number(branch.points.last().map_or(f64::NAN, |p| p.parameter)),
+                    args.vary,
+                    output::number(args.to)
+                )),
+                bifurcation::Termination::Failed {
+                    parameter, reason, ..
+                } => Some(format!(
+                    "the equilibria stopped at {}={}: {reason}; Hopf points beyond are not \
+                     searched",
+                    args.vary,
+                    output::number(*parameter)
+                )),
+            };
             let hopfs: Vec<_> = branch
                 .special_points
                 .iter()
@@ -297,14 +311,18 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                 .cloned()
                 .collect();
             if hopfs.is_empty() {
-                return Err(Failure::runtime(format!(
-                    "no Hopf point on the equilibria from {name}={} to {name}={}: no cycles \
-                     are born there (start from an orbit with --from-orbit)",
-                    output::number(args.from),
-                    output::number(args.to),
-                    name = args.vary
-                )));
+                return Err(Failure::runtime(match short {
+                    Some(short) => format!("no Hopf point found: {short}"),
+                    None => format!(
+                        "no Hopf point on the equilibria from {name}={} to {name}={}: no \
+                         cycles are born there (start from an orbit with --from-orbit)",
+                        output::number(args.from),
+                        output::number(args.to),
+                        name = args.vary
+                    ),
+                }));
             }
+            notes.extend(short);
             for hopf in &hopfs {
                 let mut observer = quiet;
                 let at = output::number(hopf.point.parameter);

@@ -299,7 +299,7 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
         Ok(next)
     }
 
-    fn invalid(&self, s: &Solved) -> Option<String> {
+    fn invalid(&mut self, s: &Solved) -> Option<String> {
         let c = self.continuation;
         c.not_a_branch_point(s)
             .map(|reason| format!("at {}: {reason}", c.at(&s.z)))

@@ -742,3 +742,152 @@ fn doubling_the_mesh_changes_the_period_by_less_than_its_estimated_error() {
         assert!(estimate < 1e-2 * coarse.period);
     }
 }
+
+// Finds of the sixth outside trial (docs/reliability.md), kept as regression tests.
+
+/// One period of the van der Pol cycle at μ = 1 by shooting, sampled `per_period` times, and
+/// repeated `turns` times.
+fn van_der_pol_samples(per_period: usize, turns: usize) -> bifurcation::Orbit {
+    let options = ShootingOptions::default();
+    let shot = shooting::cycle(&VanDerPol, &[1.0], &[2.0, 0.0], 6.66, &options).unwrap();
+    let dt = shot.period / per_period as f64;
+    let (mut times, mut states) = (vec![0.0], vec![shot.state.clone()]);
+    let mut x = shot.state.clone();
+    for k in 1..=per_period * turns {
+        x = shooting::flow(&VanDerPol, &[1.0], &x, dt, &options)
+            .unwrap()
+            .0;
+        times.push(k as f64 * dt);
+        states.push(x.clone());
+    }
+    bifurcation::Orbit { times, states }
+}
+
+#[test]
+fn t6_1_an_orbit_of_several_turns_gives_the_cycle_of_one() {
+    let continuation = CycleContinuation {
+        field: &VanDerPol,
+        parameters: vec![1.0],
+        index: 0,
+    };
+    for turns in [2, 3] {
+        let orbit = van_der_pol_samples(60, turns);
+        let options = CycleOptions {
+            max: 1.05,
+            max_points: 3,
+            ..Default::default()
+        };
+        let mut observer = |_: &CyclePoint| {};
+        let cycles = continuation
+            .from_orbit(&orbit, &options, &mut observer)
+            .unwrap();
+        let period = cycles.points[0].period;
+        assert!(
+            (period - 6.6632868593).abs() < 1e-8,
+            "{turns} turns: {period}"
+        );
+    }
+}
+
+#[test]
+fn t6_2_a_coarsely_sampled_trajectory_finds_its_first_return() {
+    // 10 samples a period: the exact return falls between samples.
+    let orbit = van_der_pol_samples(10, 4);
+    let last = bifurcation::Orbit::last_period(&orbit.times, &orbit.states).unwrap();
+    let period = last.period();
+    assert!((period - 6.663).abs() < 0.7, "{period}");
+}
+
+#[test]
+fn t6_4_a_branch_that_shrinks_to_a_hopf_point_ends_there_without_a_fold() {
+    let orbit = van_der_pol_samples(200, 1);
+    let options = CycleOptions {
+        min: -0.5,
+        max: 1.0,
+        initial_step: -0.01,
+        ..Default::default()
+    };
+    let mut observer = |_: &CyclePoint| {};
+    let cycles = CycleContinuation {
+        field: &VanDerPol,
+        parameters: vec![1.0],
+        index: 0,
+    }
+    .from_orbit(&orbit, &options, &mut observer)
+    .unwrap();
+    let kinds: Vec<SpecialKind> = cycles.special_points.iter().map(|s| s.kind).collect();
+    assert!(
+        !kinds.contains(&SpecialKind::LPC),
+        "{:?}",
+        cycles.special_points
+    );
+    match cycles.end {
+        CycleEnd::HopfPoint { parameter } => assert!(parameter.abs() < 1e-3, "{parameter}"),
+        other => panic!("{other:?} {kinds:?}"),
+    }
+}
+
+#[test]
+fn t6_7_a_mesh_too_coarse_for_the_cycle_ends_the_branch_unresolved() {
+    let hopf = &hopf_points(&VanDerPol, &[-0.5], 0, &[0.0, 0.0], (-0.5, 0.5))[0];
+    let options = CycleOptions {
+        max: 3.0,
+        ntst: 3,
+        ..Default::default()
+    };
+    let cycles = cycles_from_hopf(&VanDerPol, &[-0.5], hopf, &options);
+    assert!(
+        matches!(cycles.end, CycleEnd::Unresolved { .. }),
+        "{:?}",
+        cycles.end
+    );
+    for p in &cycles.points {
+        assert!(p.trivial_multiplier_error <= 1e-3, "{p:?}");
+    }
+}
+
+#[test]
+fn t6_6_a_first_cycle_lost_in_rounding_is_refused() {
+    let hopf = &hopf_points(&VanDerPol, &[-0.5], 0, &[0.0, 0.0], (-0.5, 0.5))[0];
+    let mut observer = |_: &CyclePoint| {};
+    let error = CycleContinuation {
+        field: &VanDerPol,
+        parameters: vec![-0.5],
+        index: 0,
+    }
+    .from_hopf(
+        hopf,
+        &CycleOptions {
+            initial_step: 1e-12,
+            min_step: 1e-13,
+            ..Default::default()
+        },
+        &mut observer,
+    )
+    .unwrap_err();
+    assert!(error.to_string().contains("lost in rounding"), "{error}");
+}
+
+#[test]
+fn t6_5_the_fold_curvature_does_not_depend_on_the_steps() {
+    let hopf = &hopf_points(&Bautin, &[-0.1], 0, &[0.0, 0.0], (-0.1, 0.1))[0];
+    let curvature = |max_step: f64| {
+        let options = CycleOptions {
+            min: -1.0,
+            max: 0.5,
+            max_step,
+            max_points: 2000,
+            ..Default::default()
+        };
+        let cycles = cycles_from_hopf(&Bautin, &[-0.1], hopf, &options);
+        let fold = cycles
+            .special_points
+            .iter()
+            .find(|s| s.kind == SpecialKind::LPC)
+            .unwrap();
+        fold.coefficient.clone().unwrap().1
+    };
+    let (coarse, fine) = (curvature(0.5), curvature(0.02));
+    println!("curvature {coarse} (max step 0.5), {fine} (0.02)");
+    assert!((coarse - fine).abs() < 0.02 * fine.abs(), "{coarse} {fine}");
+}

@@ -16,7 +16,7 @@ pub(crate) trait Problem {
     fn step(&mut self, from: &Self::Solved, ds: f64) -> Result<Self::Solved, String>;
     /// Why a converged point ends the run before it is reported, if it does (a point that is
     /// no longer of the kind the problem follows).
-    fn invalid(&self, _s: &Self::Solved) -> Option<String> {
+    fn invalid(&mut self, _s: &Self::Solved) -> Option<String> {
         None
     }
     /// Whether a point is beyond the bounds of the parameters.

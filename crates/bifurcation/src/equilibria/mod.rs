@@ -207,6 +207,8 @@ pub enum StartError {
     NoEquilibrium(NewtonFailure),
     /// The parameter index or a vector length is wrong.
     Invalid(String),
+    /// No periodic orbit near the given start (an orbit, a Hopf point): why.
+    NoCycle(String),
     /// ∂f/∂x is singular at every point from `from` to `to`: the equilibria are not isolated,
     /// and special points cannot be detected. `null_space` spans the directions (in the
     /// state) along which the equilibria continue, at the last point; `states` names them.
@@ -236,7 +238,7 @@ impl fmt::Display for StartError {
             StartError::NoEquilibrium(e) => {
                 write!(f, "no equilibrium near the starting point: {e}")
             }
-            StartError::Invalid(m) => f.write_str(m),
+            StartError::Invalid(m) | StartError::NoCycle(m) => f.write_str(m),
             StartError::NotSpecial { message, .. } => f.write_str(message),
             StartError::NotIsolated {
                 from,

@@ -53,7 +53,31 @@ pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
     observer: &'a mut dyn FnMut(&CyclePoint),
     /// The bound of the parameter the run ended on.
     bound: Option<f64>,
+    /// Why the run ends before a bound, when the stepper ends it.
+    stop: Option<CycleEnd>,
+    /// The largest amplitude of the branch so far (the largest over the states).
+    largest_amplitude: f64,
 }
+
+/// The largest amplitude over the states of the orbit in u, from its nodes.
+fn amplitude(u: &DVector<f64>, n: usize) -> f64 {
+    let nodes = (u.len() - 2) / n;
+    (0..n)
+        .map(|c| {
+            let (lo, hi) = (0..nodes).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| {
+                (lo.min(u[g * n + c]), hi.max(u[g * n + c]))
+            });
+            0.5 * (hi - lo)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// A cycle this much smaller than the largest of its branch has shrunk to an equilibrium.
+const SHRUNK: f64 = 1e-3;
+
+/// The largest distance of the trivial multiplier from 1 before the branch is ended as
+/// unresolved.
+const UNRESOLVED: f64 = 1e-3;
 
 impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
     pub(crate) fn collocation(&self, mesh: Mesh) -> Collocation<'a, F> {
@@ -89,15 +113,16 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let end = match end {
             End::Bound => CycleEnd::Bound(stepper.bound.expect("a bound reached is recorded")),
             End::PointLimit => CycleEnd::PointLimit,
+            End::Invalid(_) if stepper.stop.is_some() => stepper.stop.clone().expect("set"),
             End::StepTooSmall(reason) | End::Invalid(reason) => CycleEnd::Failed {
                 parameter: last_parameter(&stepper),
                 period: last_period(&stepper),
                 reason,
             },
-            End::Stopped(_) => CycleEnd::PeriodUnbounded {
+            End::Stopped(_) => stepper.stop.clone().unwrap_or(CycleEnd::PeriodUnbounded {
                 parameter: last_parameter(&stepper),
                 period: last_period(&stepper),
-            },
+            }),
         };
         let mut special_points = stepper.special_points;
         special_points.sort_by(|a, b| a.point.arclength.total_cmp(&b.point.arclength));
@@ -127,6 +152,8 @@ impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
             special_points: Vec::new(),
             observer,
             bound: None,
+            stop: None,
+            largest_amplitude: 0.0,
         }
     }
 }
@@ -359,11 +386,20 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             let check = 1e-3;
             let (coefficient, genuine) = match kind {
                 SpecialKind::LPC => {
-                    // μ(s) ≈ μ* + ½ c (s − s*)² through a, the fold and b.
-                    let mu = |s: &Solved| s.u[s.u.len() - 1];
-                    let (sa, sl, sb) = (a.arclength, located.arclength, b.arclength);
-                    let c = (mu(a) - mu(&located)) / (sa - sl).powi(2)
-                        + (mu(b) - mu(&located)) / (sb - sl).powi(2);
+                    // d²μ/ds² = dτ_μ/ds, by a central difference about the fold (its step a
+                    // hundredth of the step, so the branch's own step does not enter).
+                    let at = a
+                        .tangent
+                        .component_mul(&self.weights)
+                        .dot(&(&located.u - &a.u));
+                    let h = 1e-2 * s_b.abs();
+                    let side = |s: f64| self.correct(a, s, &newton).ok();
+                    let c = match (side(at + h), side(at - h)) {
+                        (Some(p), Some(m)) => {
+                            (p.tests[0] - m.tests[0]) / (p.arclength - m.arclength)
+                        }
+                        _ => (b.tests[0] - a.tests[0]) / (b.arclength - a.arclength),
+                    };
                     (Some(("curvature".to_string(), c)), true)
                 }
                 // The determinant also changes sign where a pivot block of the condensation
@@ -379,6 +415,26 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             };
             if !genuine && (!unlocated || kind == SpecialKind::BPC) {
                 continue;
+            }
+            // A branch that turns where its cycles have shrunk to nothing has reached a Hopf
+            // point (beyond it the same cycles come back, shifted by half a period).
+            let n = self.colloc.n();
+            if kind == SpecialKind::LPC
+                && amplitude(&located.u, n) < 10.0 * SHRUNK * self.largest_amplitude
+            {
+                let parameter = located.u[located.u.len() - 1];
+                let point = self.point(&located);
+                self.special_points.push(CycleSpecialPoint {
+                    kind: SpecialKind::HB,
+                    point,
+                    coefficient: None,
+                    note: Some(
+                        "the cycles shrink to the equilibrium: the branch ends at a Hopf point"
+                            .into(),
+                    ),
+                });
+                self.stop = Some(CycleEnd::HopfPoint { parameter });
+                return;
             }
             found += match kind {
                 SpecialKind::NS => 2,
@@ -457,10 +513,20 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
     }
 
     fn accepted(&mut self, from: &Solved, to: &mut Solved) -> Option<String> {
+        let n = self.colloc.n();
+        self.largest_amplitude = self.largest_amplitude.max(amplitude(&from.u, n));
         if self.options.detect_special_points {
             self.detect(from, to);
         }
+        if self.stop.is_some() {
+            return Some("the cycles shrink to an equilibrium".into());
+        }
+        let parameter = to.u[to.u.len() - 1];
         let period = Stepper::<F>::period(&to.u);
+        if amplitude(&to.u, n) < SHRUNK * self.largest_amplitude {
+            self.stop = Some(CycleEnd::HopfPoint { parameter });
+            return Some("the cycles shrink to an equilibrium".into());
+        }
         (period > self.options.max_period).then(|| {
             format!(
                 "the period {} exceeds the limit {}",
@@ -468,6 +534,24 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
                 crate::text::number(self.options.max_period)
             )
         })
+    }
+
+    fn invalid(&mut self, s: &Solved) -> Option<String> {
+        if s.floquet.trivial_error <= UNRESOLVED {
+            return None;
+        }
+        let reason = format!(
+            "the trivial multiplier is {} from 1: the mesh no longer resolves the cycle, or its \
+             multipliers span too many orders of magnitude for the product of the intervals' \
+             maps (raise NTST; near a homoclinic orbit the period grows without bound)",
+            crate::text::number(s.floquet.trivial_error)
+        );
+        self.stop = Some(CycleEnd::Unresolved {
+            parameter: s.u[s.u.len() - 1],
+            period: Stepper::<F>::period(&s.u),
+            reason: reason.clone(),
+        });
+        Some(reason)
     }
 
     fn report(&mut self, s: &Solved) {

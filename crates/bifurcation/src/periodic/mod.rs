@@ -173,11 +173,13 @@ impl CyclePoint {
 /// A located bifurcation of cycles.
 #[derive(Debug, Clone, Serialize)]
 pub struct CycleSpecialPoint {
-    /// LPC, BPC, PD, NS, or SC (a change of stability that none of those explains).
+    /// LPC, BPC, PD, NS, HB (the end of the branch at a Hopf point), or SC (a change of
+    /// stability that none of those explains).
     pub kind: SpecialKind,
     pub point: CyclePoint,
     /// A named coefficient: the curvature d²μ/ds² of the branch at an LPC (its sign says on
-    /// which side the two cycles are), the angle θ of the multipliers e^{±iθ} at an NS.
+    /// which side the two cycles are; a secant estimate, to first order in the step), the
+    /// angle θ of the multipliers e^{±iθ} at an NS.
     pub coefficient: Option<(String, f64)>,
     pub note: Option<String>,
 }
@@ -192,6 +194,17 @@ pub enum CycleEnd {
     PeriodUnbounded {
         parameter: f64,
         period: f64,
+    },
+    /// The cycles shrank to an equilibrium: the branch ends at a Hopf point (reported HB).
+    HopfPoint {
+        parameter: f64,
+    },
+    /// The mesh no longer resolves the cycles (the trivial multiplier is off from 1 by more
+    /// than 1e-3): the branch ends before its numbers become wrong.
+    Unresolved {
+        parameter: f64,
+        period: f64,
+        reason: String,
     },
     /// The continuation could not go on: where and why.
     Failed {

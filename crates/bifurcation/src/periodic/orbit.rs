@@ -7,6 +7,14 @@ pub struct Orbit {
     pub states: Vec<Vec<f64>>,
 }
 
+fn distance_between(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
 impl Orbit {
     /// Why these samples cannot be one period of a field with `n` states, if they cannot.
     pub fn check(&self, n: usize) -> Result<(), String> {
@@ -52,6 +60,17 @@ impl Orbit {
         self.times[self.times.len() - 1] - self.times[0]
     }
 
+    /// The samples of the first 1/k of the orbit (from its first time to a period over k).
+    pub fn fraction(&self, k: usize) -> Orbit {
+        let end = self.times[0] + self.period() / k as f64;
+        let last = self.times.partition_point(|t| *t < end);
+        let mut times = self.times[..last].to_vec();
+        let mut states = self.states[..last].to_vec();
+        times.push(end);
+        states.push(self.at_fraction(1.0 / k as f64));
+        Orbit { times, states }
+    }
+
     /// The state at the fraction s ∈ [0, 1] of the period, by linear interpolation.
     pub fn at_fraction(&self, s: f64) -> Vec<f64> {
         let t = self.times[0] + s.clamp(0.0, 1.0) * self.period();
@@ -90,11 +109,19 @@ impl Orbit {
         };
         let d: Vec<f64> = states.iter().map(distance).collect();
         // Walking back from the end: the farthest the trajectory has been so far is the
-        // orbit's size once it has come back.
+        // orbit's size once it has come back. A return is a local minimum of the distance
+        // within 2% of that size, or within the sampling's own resolution (half the distance
+        // between the neighbouring samples: a coarse sampling steps over the exact return).
         let mut far = 0.0f64;
         for i in (1..states.len() - 1).rev() {
             far = far.max(d[i]);
-            if far > 0.0 && d[i] <= 0.02 * far && d[i] <= d[i - 1] && d[i] <= d[i + 1] {
+            let resolution = 0.5 * distance_between(&states[i - 1], &states[i + 1]);
+            if far > 0.0
+                && d[i] <= 0.02 * far + resolution
+                && d[i] <= d[i - 1]
+                && d[i] <= d[i + 1]
+                && far > 2.0 * (0.02 * far + resolution)
+            {
                 return Ok(Orbit {
                     times: times[i..].to_vec(),
                     states: states[i..].to_vec(),

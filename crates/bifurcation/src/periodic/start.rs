@@ -8,17 +8,13 @@ use super::mesh::Mesh;
 use super::{CycleOptions, CyclePoint, CycleSpecialPoint, Cycles, Orbit};
 use crate::equilibria::{SpecialKind, SpecialPoint, StartError};
 use crate::field::VectorField;
-use crate::newton::NewtonFailure;
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 
 type C64 = Complex<f64>;
 
 fn failed(message: impl Into<String>) -> StartError {
-    StartError::NoEquilibrium(NewtonFailure::Evaluation {
-        iteration: 0,
-        message: message.into(),
-    })
+    StartError::NoCycle(message.into())
 }
 
 /// The unit vector along the last unknown (the parameter).
@@ -56,7 +52,14 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         };
         let u = colloc
             .solve(guess.clone(), &border, &options.newton)
-            .map_err(|m| failed(format!("no cycle near the given orbit: {m}")))?;
+            .map_err(|m| {
+                failed(format!(
+                    "no cycle near the given orbit (period {}): {m}; an orbit sampled coarsely \
+                     (fewer than about 50 samples a period) or not yet settled on its cycle is \
+                     too far from it",
+                    crate::text::number(guess[len - 2])
+                ))
+            })?;
         if u[len - 2] <= 0.0 {
             return Err(failed(
                 "no cycle near the given orbit: the period became negative",
@@ -142,6 +145,15 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let colloc = self.collocation(Mesh::uniform(options.ntst, options.ncol));
         let period = 2.0 * PI / omega;
         let mut amplitude = options.initial_step.abs();
+        let scale = 1.0 + x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if amplitude < 1e-6 * scale {
+            return Err(StartError::Invalid(format!(
+                "the first cycle's amplitude (the first step) {} is below 1e-6 of the \
+                 equilibrium's size {}: such a cycle is lost in rounding",
+                crate::text::number(amplitude),
+                crate::text::number(scale)
+            )));
+        }
         let mut last_error = String::new();
         // A smaller first cycle where the normal form's placement is too rough.
         for _ in 0..4 {
@@ -199,15 +211,23 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let n = self.field.dim();
         orbit.check(n).map_err(StartError::Invalid)?;
         let colloc = self.collocation(Mesh::uniform(options.ntst, options.ncol));
-        let nodes = colloc.mesh.nodes();
-        let mut guess = DVector::zeros(nodes * n + 2);
-        for g in 0..nodes {
-            let x = orbit.at_fraction(colloc.mesh.time(g));
-            guess.rows_mut(g * n, n).copy_from_slice(&x);
+        let solve = |orbit: &Orbit| {
+            let nodes = colloc.mesh.nodes();
+            let mut guess = DVector::zeros(nodes * n + 2);
+            for g in 0..nodes {
+                let x = orbit.at_fraction(colloc.mesh.time(g));
+                guess.rows_mut(g * n, n).copy_from_slice(&x);
+            }
+            guess[nodes * n] = orbit.period();
+            guess[nodes * n + 1] = self.parameters[self.index];
+            self.start_at_parameter(&colloc, guess, options)
+        };
+        let mut first = solve(orbit)?;
+        // Samples that step over the cycle's return can make the orbit given several turns of
+        // its cycle: then the cycle from its first turn.
+        if let Some(turns) = turns(&colloc, &first.u) {
+            first = solve(&orbit.fraction(turns))?;
         }
-        guess[nodes * n] = orbit.period();
-        guess[nodes * n + 1] = self.parameters[self.index];
-        let first = self.start_at_parameter(&colloc, guess, options)?;
         Ok(self.continue_from(colloc, first, options, observer))
     }
 
@@ -331,4 +351,38 @@ fn cycle_vector(cycle: &CyclePoint) -> DVector<f64> {
     u.push(cycle.period);
     u.push(cycle.parameter);
     DVector::from_vec(u)
+}
+
+/// How many times the orbit in u goes round the same cycle, when more than once: x(t + 1/k)
+/// = x(t) at 16 times, to 1e-3 of the orbit's size (a coarse mesh of many turns is not exact), for
+/// the largest such k up to 12.
+fn turns<F: VectorField + ?Sized>(colloc: &Collocation<F>, u: &DVector<f64>) -> Option<usize> {
+    let n = colloc.n();
+    let x = &u.as_slice()[..colloc.mesh.nodes() * n];
+    let at = |t: f64| colloc.mesh.value_at(&colloc.basis, x, n, t.rem_euclid(1.0));
+    let samples: Vec<Vec<f64>> = (0..16).map(|i| at(i as f64 / 16.0 + 0.013)).collect();
+    let size = samples
+        .iter()
+        .flat_map(|a| {
+            samples.iter().map(move |b| {
+                a.iter()
+                    .zip(b)
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0, f64::max)
+            })
+        })
+        .fold(0.0, f64::max);
+    if size == 0.0 {
+        return None;
+    }
+    (2..=12).rev().find(|&k| {
+        (0..16).all(|i| {
+            let t = i as f64 / 16.0 + 0.013;
+            let shifted = at(t + 1.0 / k as f64);
+            samples[i]
+                .iter()
+                .zip(&shifted)
+                .all(|(p, q)| (p - q).abs() <= 1e-3 * size)
+        })
+    })
 }

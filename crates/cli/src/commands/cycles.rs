@@ -46,7 +46,8 @@ pub struct Args {
     /// A branch ends where the period exceeds this (the cycles approach a homoclinic orbit).
     #[arg(long, allow_hyphen_values = true, default_value_t = 1e4)]
     max_period: f64,
-    /// At the first period doubling (PD) of each branch, also follow the doubled cycles.
+    /// At the first period doubling (PD) of each branch, also follow the doubled cycles
+    /// (once: the doubled branch's own period doublings are reported, not followed).
     #[arg(long)]
     period_doubling: bool,
     #[command(flatten)]
@@ -150,6 +151,12 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         };
         Failure::input(m).at(option)
     })?;
+    if args.orbits && args.format != Format::Json {
+        return Err(Failure::input(
+            "--orbits adds every cycle's orbit to the JSON output: give --format json too",
+        )
+        .at("--orbits"));
+    }
     let plotted = match &args.plot_state {
         Some(name) => Some(
             info.state_index(name)
@@ -205,26 +212,45 @@ struct Started {
     cycles: Cycles,
 }
 
-/// Why a branch of cycles stopped before its bound, if it did.
-fn shortfall(name: &str, k: usize, cycles: &Cycles, options: &CycleOptions) -> Option<String> {
+/// How a branch of cycles ended before its bound: Err where it stopped short (a point
+/// limit, a failure, cycles the mesh no longer resolves: the run is partial), Ok with a note
+/// where the branch itself ends (at a Hopf point, or at a homoclinic orbit).
+fn ending(
+    name: &str,
+    k: usize,
+    cycles: &Cycles,
+    options: &CycleOptions,
+) -> Result<Option<String>, String> {
+    let last = || output::number(cycles.points.last().map_or(f64::NAN, |p| p.parameter));
     match &cycles.end {
-        CycleEnd::Bound(_) => None,
-        CycleEnd::PointLimit => Some(format!(
+        CycleEnd::Bound(_) => Ok(None),
+        CycleEnd::PointLimit => Err(format!(
             "cycle branch {k} stopped at the point limit ({} cycles) at {name}={}, before the \
              bound: raise --max-points or --max-step",
             options.max_points,
-            output::number(cycles.points.last().map_or(f64::NAN, |p| p.parameter))
+            last()
         )),
-        CycleEnd::PeriodUnbounded { parameter, period } => Some(format!(
-            "cycle branch {k} ended at {name}={} where the period {} exceeds --max-period {}: \
+        CycleEnd::PeriodUnbounded { parameter, period } => Ok(Some(format!(
+            "cycle branch {k} ends at {name}={} where the period {} exceeds --max-period {}: \
              the cycles approach a homoclinic orbit (or a very slow cycle) there",
             output::number(*parameter),
             output::number(*period),
             output::number(options.max_period)
+        ))),
+        CycleEnd::HopfPoint { parameter } => Ok(Some(format!(
+            "cycle branch {k} ends at {name}={}, where its cycles shrink to the equilibrium: a \
+             Hopf point",
+            output::number(*parameter)
+        ))),
+        CycleEnd::Unresolved {
+            parameter, reason, ..
+        } => Err(format!(
+            "cycle branch {k} stopped at {name}={}: {reason}",
+            output::number(*parameter)
         )),
         CycleEnd::Failed {
             parameter, reason, ..
-        } => Some(format!(
+        } => Err(format!(
             "cycle branch {k} stopped at {name}={}: {reason}; try a smaller --max-step or a \
              finer mesh (--ntst)",
             output::number(*parameter)
@@ -380,12 +406,20 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         }
         started.extend(doubled);
     }
-    let shortfalls: Vec<String> = started
-        .iter()
-        .enumerate()
-        .filter_map(|(k, s)| shortfall(&args.vary, k + 1, &s.cycles, &plan.cycles))
-        .chain(notes)
-        .collect();
+    let mut shortfalls = Vec::new();
+    let mut ends = Vec::new();
+    for (k, s) in started.iter().enumerate() {
+        match ending(&args.vary, k + 1, &s.cycles, &plan.cycles) {
+            Ok(note) => ends.extend(note),
+            Err(short) => shortfalls.push(short),
+        }
+    }
+    shortfalls.extend(notes);
+    if !crate::quiet() {
+        for note in &ends {
+            eprintln!("note: {note}");
+        }
+    }
     let state = plan.plotted.unwrap_or_else(|| {
         let states = started
             .iter()
@@ -425,8 +459,13 @@ fn diagram(
     let symbol = plot::symbol(info.state_names[state]);
     let mut figure = Figure {
         title: format!(
-            "{}: equilibria and cycles (min and max of {symbol}; solid stable, dashed unstable)",
-            info.name
+            "{}: {}cycles (min and max of {symbol}; solid stable, dashed unstable)",
+            info.name,
+            if equilibria.is_some() {
+                "equilibria and "
+            } else {
+                ""
+            }
         ),
         x_label: plot::axis_label(parameter.name, parameter.unit),
         y_label: symbol,
@@ -526,7 +565,10 @@ fn multipliers(info: &ModelInfo, started: &[Started]) -> Plot {
         })
         .collect();
     let mut figure = Figure {
-        title: format!("{}: Floquet multipliers of the cycles", info.name),
+        title: format!(
+            "{}: Floquet multipliers of the cycles (drawn within |Re|, |Im| ≤ 3)",
+            info.name
+        ),
         x_label: "Re μ".into(),
         y_label: "Im μ".into(),
         curves: vec![Curve {
@@ -610,6 +652,16 @@ fn end_json(end: &CycleEnd) -> Value {
         CycleEnd::PointLimit => json!({ "kind": "point_limit" }),
         CycleEnd::PeriodUnbounded { parameter, period } => {
             json!({ "kind": "period_unbounded", "parameter": parameter, "period": period })
+        }
+        CycleEnd::HopfPoint { parameter } => {
+            json!({ "kind": "hopf_point", "parameter": parameter })
+        }
+        CycleEnd::Unresolved {
+            parameter,
+            period,
+            reason,
+        } => {
+            json!({ "kind": "unresolved", "parameter": parameter, "period": period, "reason": reason })
         }
         CycleEnd::Failed {
             parameter, reason, ..
@@ -740,10 +792,20 @@ fn render(
     }
     for (k, s) in started.iter().enumerate() {
         out.push_str(&format!(
-            "cycle branch {} from {}: {} cycles\n",
+            "cycle branch {} from {}: {} cycles, {}\n",
             k + 1,
             s.origin,
-            s.cycles.points.len()
+            s.cycles.points.len(),
+            match &s.cycles.end {
+                CycleEnd::Bound(at) => format!("to the bound {name} = {}", output::number(*at)),
+                CycleEnd::PointLimit => "stopped at the point limit".into(),
+                CycleEnd::PeriodUnbounded { .. } =>
+                    "ending where the period grows without bound".into(),
+                CycleEnd::HopfPoint { .. } => "ending at a Hopf point".into(),
+                CycleEnd::Unresolved { .. } =>
+                    "stopped: the mesh no longer resolves the cycles".into(),
+                CycleEnd::Failed { .. } => "stopped: the continuation failed".into(),
+            }
         ));
         for sp in &s.cycles.special_points {
             out.push_str(&format!(

@@ -79,6 +79,17 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         row
     }
 
+    /// The closing rows that hold the parameter at `value`, the phase against `reference`.
+    pub fn parameter_border(&self, reference: &DVector<f64>, value: f64) -> Border {
+        let phase = self.phase_row(reference);
+        let mut fixed = DVector::zeros(self.unknowns());
+        fixed[self.unknowns() - 1] = 1.0;
+        Border {
+            targets: [phase.dot(reference), value],
+            rows: [phase, fixed],
+        }
+    }
+
     /// The parameters at u.
     pub fn params_at(&self, u: &DVector<f64>) -> Vec<f64> {
         let mut p = self.parameters.clone();

@@ -327,13 +327,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     /// The cycle after `from` where the parameter equals `bound`.
     fn end_at(&self, from: &Solved, bound: f64) -> Option<Solved> {
         let last = from.u.len() - 1;
-        let phase = self.colloc.phase_row(&from.u);
-        let mut fixed = DVector::zeros(from.u.len());
-        fixed[last] = 1.0;
-        let border = Border {
-            targets: [phase.dot(&from.u), bound],
-            rows: [phase, fixed],
-        };
+        let border = self.colloc.parameter_border(&from.u, bound);
         let slope = from.tangent[last];
         let guess = if slope.abs() > 1e-12 {
             &from.u + &from.tangent * ((bound - from.u[last]) / slope)
@@ -575,14 +569,7 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         let tangent = self.colloc.moved(&current.tangent, &mesh);
         let old = std::mem::replace(&mut self.colloc.mesh, mesh);
         // The cycle re-solved on the new mesh at the same parameter, or the old mesh kept.
-        let last = u.len() - 1;
-        let phase = self.colloc.phase_row(&u);
-        let mut fixed = DVector::zeros(u.len());
-        fixed[last] = 1.0;
-        let border = Border {
-            targets: [phase.dot(&u), u[last]],
-            rows: [phase, fixed],
-        };
+        let border = self.colloc.parameter_border(&u, u[u.len() - 1]);
         let weights = self.colloc.weights();
         let norm = tangent.dot(&tangent.component_mul(&weights)).sqrt();
         let resolved = self

@@ -45,11 +45,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         options: &CycleOptions,
     ) -> Result<Solved, StartError> {
         let len = guess.len();
-        let phase = colloc.phase_row(&guess);
-        let border = Border {
-            targets: [phase.dot(&guess), guess[len - 1]],
-            rows: [phase, along_parameter(len, 1.0)],
-        };
+        let border = colloc.parameter_border(&guess, guess[len - 1]);
         let u = colloc
             .solve(guess.clone(), &border, &options.newton)
             .map_err(|m| {
@@ -278,11 +274,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         });
         let u = cycle_vector(cycle);
         let len = u.len();
-        let phase = colloc.phase_row(&u);
-        let border = Border {
-            targets: [0.0, 0.0],
-            rows: [phase, along_parameter(len, 1.0)],
-        };
+        let border = colloc.parameter_border(&u, u[len - 1]);
         let elimination = colloc.linearized_at(&u, &border).map_err(failed)?;
         let monodromy = elimination
             .monodromy()

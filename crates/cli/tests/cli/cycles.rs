@@ -237,3 +237,91 @@ fn bad_inputs_are_refused_before_any_work() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Rössler's system as a spec (its states the velocities of three ignorable coordinates).
+const ROSSLER: &str = r#"[coordinates]
+X = { ignorable = true }
+Y = { ignorable = true }
+Z = { ignorable = true }
+[parameters]
+a = { default = 0.2 }
+b = { default = 0.2 }
+c = { default = 2.5 }
+[energy]
+T = "0.5*(dt(X).powi(2) + dt(Y).powi(2) + dt(Z).powi(2))"
+[forces]
+X = "-dt(Y) - dt(Z)"
+Y = "dt(X) + a*dt(Y)"
+Z = "b + dt(Z)*(dt(X) - c)"
+"#;
+
+#[test]
+fn a_spec_of_rossler_doubles_its_period_twice_with_period_doubling() {
+    let dir = scratch("cycles-rossler");
+    let spec = dir.join("rossler.toml");
+    std::fs::write(&spec, ROSSLER).unwrap();
+    let orbit = dir.join("orbit.csv");
+    succeeds(&[
+        "simulate",
+        &arg(&spec),
+        "--init",
+        "X_dot=1,Y_dot=1",
+        "--t-end",
+        "300",
+        "--every",
+        "0.01",
+        "--format",
+        "csv",
+        "--out",
+        &arg(&orbit),
+    ]);
+    let v = json(&[
+        "cycles",
+        &arg(&spec),
+        "--vary",
+        "c",
+        "--from",
+        "2.5",
+        "--to",
+        "4",
+        "--from-orbit",
+        &arg(&orbit),
+        "--period-doubling",
+        "--format",
+        "json",
+    ]);
+    let branches = v["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 2, "{v}");
+    let pd = |b: &serde_json::Value| -> Vec<f64> {
+        b["special_points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["kind"] == "PD")
+            .map(|s| s["params"]["c"].as_f64().unwrap())
+            .collect()
+    };
+    // The literature's c = 2.8324 and 3.8374 (a = b = 0.2); the library's test checks the
+    // first against shooting.
+    let first = pd(&branches[0]);
+    assert!((first[0] - 2.83245).abs() < 1e-4, "{first:?}");
+    assert!(
+        branches[1]["origin"]
+            .as_str()
+            .unwrap()
+            .starts_with("PD of branch 1")
+    );
+    let period = |b: &serde_json::Value| b["points"][0]["period"].as_f64().unwrap();
+    let special_period = branches[0]["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["kind"] == "PD")
+        .unwrap()["period"]
+        .as_f64()
+        .unwrap();
+    assert!((period(&branches[1]) - 2.0 * special_period).abs() < 1e-3 * special_period);
+    let second = pd(&branches[1]);
+    assert!((second[0] - 3.8374).abs() < 1e-3, "{second:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -323,30 +323,31 @@ impl Elimination {
 
     /// The solution of the whole system: every node, then T and μ.
     pub fn solution(&self) -> DVector<f64> {
-        let (n, m) = (self.n, self.ncol);
+        let n = self.n;
         let x0 = self.small.rows(0, n).clone_owned();
         let xn = self.small.rows(n, n).clone_owned();
         let params = [self.small[2 * n], self.small[2 * n + 1]];
-        self.fill(&x0, &xn, params, false, m)
+        self.fill(&x0, &xn, params, false)
     }
 
     /// Every node of the solution of the homogeneous variational problem (no right-hand side,
     /// T and μ fixed) with x(0) = x0 and x(1) = x1: an eigenfunction of the monodromy matrix,
     /// with x1 = μ x0.
     pub fn propagate(&self, x0: &DVector<f64>, x1: &DVector<f64>) -> DVector<f64> {
-        let v = self.fill(x0, x1, [0.0, 0.0], true, self.ncol);
+        let v = self.fill(x0, x1, [0.0, 0.0], true);
         v.rows(0, v.len() - 2).clone_owned()
     }
 
+    /// Every node by back substitution, from the two end nodes and (T, μ); the right-hand side
+    /// taken as zero when `homogeneous`.
     fn fill(
         &self,
         x0: &DVector<f64>,
         xn: &DVector<f64>,
         params: [f64; 2],
         homogeneous: bool,
-        m: usize,
     ) -> DVector<f64> {
-        let n = self.n;
+        let (n, m) = (self.n, self.ncol);
         let ntst = self.ntst;
         let unknowns = (ntst * m + 1) * n + 2;
         let mut u = DVector::zeros(unknowns);

@@ -1,13 +1,13 @@
 //! Periodic orbits: continuation of cycles in one parameter, their Floquet multipliers and
-//! their bifurcations, for any [`VectorField`].
+//! their bifurcations, for any [`crate::VectorField`].
 //!
 //! A cycle is a boundary-value problem on t ∈ [0, 1], x' = T f(x, μ), x(0) = x(1), with the
 //! integral phase condition ∫⟨x, x̂'⟩ dt = 0 against the previous cycle x̂, solved by
-//! orthogonal collocation (AUTO-07p's method: [`mesh`], [`collocation`]) and condensation in
-//! O(NTST) ([`condensed`]). The continuation is pseudo-arclength in the norm
+//! orthogonal collocation (AUTO-07p's method: `mesh.rs`, `collocation.rs`) and condensation in
+//! O(NTST) (`condensed.rs`). The continuation is pseudo-arclength in the norm
 //! ∫|x|² dt + T² + μ², the mesh redistributed every few steps to equidistribute the error.
 //!
-//! Every cycle carries its Floquet multipliers ([`floquet`]), from the monodromy matrix that
+//! Every cycle carries its Floquet multipliers (`floquet.rs`), from the monodromy matrix that
 //! the condensation yields; the trivial multiplier's distance from 1 is reported as a check.
 //! Special points are zeros of test functions between consecutive cycles, located on the
 //! arclength (labels as in AUTO and MATCONT):

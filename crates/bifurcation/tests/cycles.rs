@@ -844,6 +844,30 @@ fn t6_7_a_mesh_too_coarse_for_the_cycle_ends_the_branch_unresolved() {
     for p in &cycles.points {
         assert!(p.trivial_multiplier_error <= 1e-3, "{p:?}");
     }
+    // A first cycle the mesh cannot resolve: reported, and the branch ends at once.
+    let orbit = van_der_pol_samples(200, 1);
+    let mut observer = |_: &CyclePoint| {};
+    let cycles = CycleContinuation {
+        field: &VanDerPol,
+        parameters: vec![1.0],
+        index: 0,
+    }
+    .from_orbit(
+        &orbit,
+        &CycleOptions {
+            ntst: 2,
+            max: 2.0,
+            ..Default::default()
+        },
+        &mut observer,
+    )
+    .unwrap();
+    assert_eq!(cycles.points.len(), 1);
+    assert!(
+        matches!(cycles.end, CycleEnd::Unresolved { .. }),
+        "{:?}",
+        cycles.end
+    );
 }
 
 #[test]

@@ -109,7 +109,14 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         };
         let last_parameter = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.parameter);
         let last_period = |s: &Stepper<F>| s.points.last().map_or(f64::NAN, |p| p.period);
-        let end = driver::run(&mut stepper, first, &steps);
+        // A first cycle the mesh does not resolve is reported, and the branch ends there.
+        let end = if first.floquet.trivial_error > UNRESOLVED {
+            let reason = stepper.invalid(&first).expect("unresolved");
+            stepper.report(&first);
+            End::Invalid(reason)
+        } else {
+            driver::run(&mut stepper, first, &steps)
+        };
         let end = match end {
             End::Bound => CycleEnd::Bound(stepper.bound.expect("a bound reached is recorded")),
             End::PointLimit => CycleEnd::PointLimit,

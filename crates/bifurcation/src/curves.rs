@@ -918,13 +918,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
         let (_, jx, _) = self.derivatives(&z.as_slice()[..n], &p)?;
         let mut a = jx.map(|x| C64::new(x, 0.0));
         if self.kind == CurveKind::Hopf {
-            let omega = eigen::eigenvalues(&jx)
-                .map_err(|e| e.0)?
-                .eigenvalues
-                .iter()
-                .filter(|l| l.im > 0.0)
-                .min_by(|l, m| l.re.abs().total_cmp(&m.re.abs()))
-                .map(|l| l.im)
+            let spectrum = eigen::eigenvalues(&jx).map_err(|e| e.0)?;
+            let omega = crate::equilibria::hopf_frequency(&spectrum.eigenvalues)
                 .ok_or("no complex eigenvalue pair at the start of a Hopf curve")?;
             z[n + 2] = omega;
             a -= DMatrix::identity(n, n) * C64::new(0.0, omega);

@@ -995,7 +995,7 @@ pub(crate) fn sorted(eigenvalues: &[Complex<f64>]) -> Vec<(f64, f64)> {
 }
 
 /// The frequency ω > 0 of the pair nearest the imaginary axis.
-fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
+pub(crate) fn hopf_frequency(eigenvalues: &[Complex<f64>]) -> Option<f64> {
     eigenvalues
         .iter()
         .filter(|l| l.im > 0.0)

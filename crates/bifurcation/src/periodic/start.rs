@@ -99,13 +99,8 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         self.field
             .jacobians(x, &p, &mut f, &mut jx, &mut jp)
             .map_err(|e| failed(e.to_string()))?;
-        let omega = crate::eigen::eigenvalues(&jx)
-            .map_err(|e| failed(e.to_string()))?
-            .eigenvalues
-            .into_iter()
-            .filter(|l| l.im > 0.0)
-            .min_by(|a, b| a.re.abs().total_cmp(&b.re.abs()))
-            .map(|l| l.im)
+        let spectrum = crate::eigen::eigenvalues(&jx).map_err(|e| failed(e.to_string()))?;
+        let omega = crate::equilibria::hopf_frequency(&spectrum.eigenvalues)
             .ok_or_else(|| failed("no pair of complex eigenvalues at the Hopf point"))?;
         let (q, pl) = crate::normal_forms::hopf_vectors(&jx, omega).map_err(|e| failed(e.0))?;
         // The equilibrium's drift dx/dμ and the eigenvalues' speed α' = d Re λ/dμ.

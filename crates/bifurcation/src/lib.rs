@@ -35,6 +35,7 @@ pub use field::{FieldError, VectorField};
 pub use newton::{NewtonFailure, NewtonOptions};
 pub use normal_forms::Estimate;
 pub use periodic::{
-    CycleContinuation, CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles, Orbit,
+    CycleContinuation, CycleCurve, CycleCurveEnd, CycleCurveKind, CycleCurvePoint,
+    CycleCurveSpecialPoint, CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles, Orbit,
 };
 pub use stability::{ABSOLUTE_TOLERANCE, Classification, RELATIVE_TOLERANCE, Stability};

@@ -1,6 +1,8 @@
 //! Periodic orbits of textbook systems against their known answers, and collocation against
 //! shooting (a second method on the project's integrator).
 
+#[path = "cycles/curves.rs"]
+mod curves;
 mod systems;
 
 use bifurcation::periodic::shooting::{self, ShootingOptions};

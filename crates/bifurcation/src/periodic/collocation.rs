@@ -3,8 +3,10 @@
 //! With time scaled by the period, x(t) on t ∈ [0, 1] solves x' = T f(x, μ). On interval j
 //! (width hⱼ) the orbit is the polynomial through its NCOL + 1 nodes, and at each Gauss point
 //! zₖ the equation Σᵢ ℓᵢ'(zₖ) xⱼ,ᵢ − hⱼ T f(Σᵢ ℓᵢ(zₖ) xⱼ,ᵢ, μ) = 0 holds. With x(0) = x(1) and
-//! two more equations (the integral phase condition against a reference orbit, and the
-//! arclength equation or another constraint) the unknowns — the nodes, T and μ — are determined.
+//! as many more equations as scalar unknowns (the integral phase condition against a reference
+//! orbit, the arclength equation, other constraints) the unknowns — the nodes, T and the free
+//! parameters μ — are determined. Components may be antiperiodic instead, x(0) = −x(1): the
+//! eigenfunction of a period doubling is.
 
 use super::condensed::{Elimination, Pool, System};
 use super::mesh::{Basis, Mesh};
@@ -12,32 +14,72 @@ use crate::field::VectorField;
 use crate::newton::NewtonOptions;
 use nalgebra::{DMatrix, DVector};
 
-/// The orbits of `field` in the parameter `index`, the others held at `parameters`, on one mesh.
+/// The orbits of `field` with the parameters `free` unknown (the first is the continuation
+/// parameter), the others held at `parameters`, on one mesh.
 pub(crate) struct Collocation<'a, F: VectorField + ?Sized> {
     pub field: &'a F,
     pub parameters: Vec<f64>,
-    pub index: usize,
+    pub free: Vec<usize>,
+    /// Per state, −1 when x(1) = x(0), +1 when x(1) = −x(0).
+    pub end_signs: Vec<f64>,
     pub mesh: Mesh,
     pub basis: Basis,
     /// Buffers of the systems solved, reused by the next (shared by the meshes of one run).
     pub pool: std::rc::Rc<Pool>,
 }
 
-/// The two equations that close the system, each row·u = target: the phase condition and the
-/// arclength equation (or a fixed parameter, or a fixed amplitude).
+/// The equations that close the system, one per scalar unknown, each row·u = target: the
+/// phase condition and the arclength equation (or a fixed parameter, or a fixed amplitude),
+/// the last being the one a tangent has unit component on.
 #[derive(Debug, Clone)]
 pub(crate) struct Border {
-    pub rows: [DVector<f64>; 2],
-    pub targets: [f64; 2],
+    pub rows: Vec<DVector<f64>>,
+    pub targets: Vec<f64>,
 }
 
 impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
+    /// Periodic orbits on `mesh` with the parameters `free` unknown.
+    pub fn new(field: &'a F, parameters: Vec<f64>, free: Vec<usize>, mesh: Mesh) -> Self {
+        Collocation {
+            field,
+            parameters,
+            free,
+            end_signs: vec![-1.0; field.dim()],
+            basis: Basis::new(mesh.ncol),
+            mesh,
+            pool: Default::default(),
+        }
+    }
+
+    /// The same problem on another mesh of the same NCOL, sharing the buffers.
+    pub fn on_mesh(&self, mesh: Mesh) -> Self {
+        Collocation {
+            field: self.field,
+            parameters: self.parameters.clone(),
+            free: self.free.clone(),
+            end_signs: self.end_signs.clone(),
+            basis: self.basis.clone(),
+            mesh,
+            pool: self.pool.clone(),
+        }
+    }
+
     pub fn n(&self) -> usize {
         self.field.dim()
     }
 
+    /// The scalar unknowns: T and the free parameters.
+    pub fn scalars(&self) -> usize {
+        1 + self.free.len()
+    }
+
     pub fn unknowns(&self) -> usize {
-        self.mesh.nodes() * self.n() + 2
+        self.mesh.nodes() * self.n() + self.scalars()
+    }
+
+    /// Where the period is among the unknowns (the free parameters follow it).
+    pub fn period_index(&self) -> usize {
+        self.mesh.nodes() * self.n()
     }
 
     /// The weight of each unknown in the norm of steps: ∫|x|² dt for the orbit, 1 for T and μ.
@@ -54,23 +96,35 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
     /// The phase row of the reference orbit `reference`: ∫⟨x, x̂'⟩ dt = Σ row·x, zero when x is
     /// x̂ shifted by no time (to first order), by Gauss quadrature.
     pub fn phase_row(&self, reference: &DVector<f64>) -> DVector<f64> {
+        self.phase_row_of(reference, 0..self.n(), 0)
+    }
+
+    /// ∫⟨y, x̂'⟩ dt as a row, with x̂ the components `of` of the reference and y the same
+    /// number of components from `onto` on.
+    pub fn phase_row_of(
+        &self,
+        reference: &DVector<f64>,
+        of: std::ops::Range<usize>,
+        onto: usize,
+    ) -> DVector<f64> {
         let (n, m) = (self.n(), self.mesh.ncol);
+        let width = of.len();
         let mut row = DVector::zeros(self.unknowns());
-        let mut slope = vec![0.0; n];
+        let mut slope = vec![0.0; width];
         for j in 0..self.mesh.intervals() {
             for k in 0..m {
                 // hⱼ x̂'(zₖ) = Σᵢ ℓᵢ'(zₖ) x̂ⱼ,ᵢ.
                 slope.fill(0.0);
                 for i in 0..=m {
-                    let node = (j * m + i) * n;
-                    for c in 0..n {
+                    let node = (j * m + i) * n + of.start;
+                    for c in 0..width {
                         slope[c] += self.basis.slope[k][i] * reference[node + c];
                     }
                 }
                 for i in 0..=m {
-                    let node = (j * m + i) * n;
+                    let node = (j * m + i) * n + onto;
                     let weight = self.basis.weights[k] * self.basis.value[k][i];
-                    for c in 0..n {
+                    for c in 0..width {
                         row[node + c] += weight * slope[c];
                     }
                 }
@@ -79,21 +133,26 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         row
     }
 
-    /// The closing rows that hold the parameter at `value`, the phase against `reference`.
+    /// The closing rows of a cycle (one free parameter) that hold the parameter at `value`,
+    /// the phase against `reference`.
     pub fn parameter_border(&self, reference: &DVector<f64>, value: f64) -> Border {
+        debug_assert_eq!(self.free.len(), 1);
         let phase = self.phase_row(reference);
         let mut fixed = DVector::zeros(self.unknowns());
         fixed[self.unknowns() - 1] = 1.0;
         Border {
-            targets: [phase.dot(reference), value],
-            rows: [phase, fixed],
+            targets: vec![phase.dot(reference), value],
+            rows: vec![phase, fixed],
         }
     }
 
     /// The parameters at u.
     pub fn params_at(&self, u: &DVector<f64>) -> Vec<f64> {
         let mut p = self.parameters.clone();
-        p[self.index] = u[u.len() - 1];
+        let first = self.period_index() + 1;
+        for (i, &q) in self.free.iter().enumerate() {
+            p[q] = u[first + i];
+        }
         p
     }
 
@@ -101,11 +160,12 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
     /// largest entry.
     pub fn assemble(&self, u: &DVector<f64>, border: &Border) -> Result<(System, f64), String> {
         let (n, m, ntst) = (self.n(), self.mesh.ncol, self.mesh.intervals());
-        let unknowns = self.unknowns();
-        let period = u[unknowns - 2];
+        let k = self.scalars();
+        let period = u[self.period_index()];
         let p = self.params_at(u);
-        let mut system = self.pool.system(n, m, ntst);
-        let cols = System::block_columns(n, m);
+        let mut system = self.pool.system(n, m, ntst, k);
+        system.end_signs.copy_from_slice(&self.end_signs);
+        let cols = System::block_columns(n, m, k);
         let mut x = vec![0.0; n];
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
@@ -143,19 +203,22 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
                         row[i * n + a] += d;
                     }
                     row[(m + 1) * n] = -h * f[a];
-                    row[(m + 1) * n + 1] = -h * period * jp[(a, self.index)];
+                    for (i, &q) in self.free.iter().enumerate() {
+                        row[(m + 1) * n + 1 + i] = -h * period * jp[(a, q)];
+                    }
                     row[cols - 1] = -residual;
                     largest = largest.max(residual.abs());
                 }
             }
         }
-        let last = (unknowns - 2) - n;
+        let last = self.period_index() - n;
         for c in 0..n {
-            let r = u[c] - u[last + c];
+            let r = u[c] + self.end_signs[c] * u[last + c];
             system.periodic[c] = -r;
             largest = largest.max(r.abs());
         }
-        for d in 0..2 {
+        debug_assert_eq!(border.rows.len(), k);
+        for d in 0..k {
             system.dense[d].copy_from_slice(border.rows[d].as_slice());
             let r = border.rows[d].dot(u) - border.targets[d];
             system.dense_rhs[d] = -r;
@@ -232,18 +295,18 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
     }
 
     /// The elimination of a system assembled by [`Collocation::assemble`], with the
-    /// right-hand side e (1 on the second border row): its solution is the direction along
-    /// which the first equations and the phase condition hold to first order, with unit
-    /// component on that row.
+    /// right-hand side e (1 on the last border row): its solution is the direction along
+    /// which the other equations hold to first order, with unit component on that row.
     pub fn linearized(&self, mut system: System) -> Result<Elimination, String> {
-        let cols = System::block_columns(system.n, system.ncol);
+        let cols = System::block_columns(system.n, system.ncol, system.scalars);
         for block in &mut system.blocks {
             for row in block.chunks_mut(cols) {
                 row[cols - 1] = 0.0;
             }
         }
         system.periodic.fill(0.0);
-        system.dense_rhs = [0.0, 1.0];
+        system.dense_rhs.fill(0.0);
+        *system.dense_rhs.last_mut().expect("a border row") = 1.0;
         Elimination::new(system).ok_or_else(|| "the collocation system is singular".into())
     }
 
@@ -286,15 +349,14 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         out
     }
 
-    /// u moved onto the mesh `other` (same NCOL): the orbit interpolated, T and μ kept.
+    /// u moved onto the mesh `other` (same NCOL): the orbit interpolated, the scalars kept.
     pub fn moved(&self, u: &DVector<f64>, other: &Mesh) -> DVector<f64> {
         let n = self.n();
-        let nodes = self.mesh.nodes() * n;
+        let nodes = self.period_index();
         let mut x = self
             .mesh
             .interpolate(&self.basis, &u.as_slice()[..nodes], n, other);
-        x.push(u[u.len() - 2]);
-        x.push(u[u.len() - 1]);
+        x.extend_from_slice(&u.as_slice()[nodes..]);
         DVector::from_vec(x)
     }
 }

@@ -1,19 +1,19 @@
 //! The linear systems of collocation, solved in O(NTST) by condensation (AUTO-07p's method).
 //!
-//! The unknowns are the orbit's values at the mesh nodes, the period T and the parameter μ;
-//! the equations are the NCOL·n collocation equations of every interval, the n periodicity
-//! equations x(0) − x(1) = 0 and two dense rows (the phase condition and the arclength
-//! equation, or whatever else borders the system). Each interval's equations involve only its
-//! own NCOL + 1 nodes and (T, μ):
+//! The unknowns are the orbit's values at the mesh nodes and k scalars (the period T and the
+//! free parameters); the equations are the NCOL·n collocation equations of every interval, the
+//! n boundary equations x(0) − x(1) = 0 (x(0) + x(1) = 0 for antiperiodic components) and k
+//! dense rows (the phase condition and the arclength equation, or whatever else borders the
+//! system). Each interval's equations involve only its own NCOL + 1 nodes and the scalars:
 //!
 //! 1. *condensation of the interior*: Gaussian elimination with partial pivoting within each
 //!    interval removes its NCOL − 1 interior nodes, leaving n equations in its two boundary
 //!    nodes and (T, μ);
 //! 2. *the chain*: the boundary nodes x₁ … x_{NTST−1} are eliminated in turn, each from the
 //!    2n equations that hold it (partial pivoting over both), leaving n equations in x₀, x_NTST
-//!    and (T, μ): P₀ x₀ + P₁ x_NTST + … = r;
-//! 3. *the small system*: those n equations, the periodicity rows and the two dense rows (whose
-//!    coefficients on the eliminated nodes were eliminated along) form a (2n + 2) system, solved
+//!    and the scalars: P₀ x₀ + P₁ x_NTST + … = r;
+//! 3. *the small system*: those n equations, the boundary rows and the k dense rows (whose
+//!    coefficients on the eliminated nodes were eliminated along) form a (2n + k) system, solved
 //!    by LU; back substitution then recovers every node.
 //!
 //! The same elimination gives the monodromy matrix of the linearized flow, −P₁⁻¹P₀ (the
@@ -28,14 +28,18 @@ pub(crate) struct System {
     pub n: usize,
     pub ncol: usize,
     pub ntst: usize,
-    /// Per interval, the (NCOL·n) × ((NCOL+1)·n + 2 + 1) rows, row-major: the coefficients of
-    /// its nodes, of T and μ, then the right-hand side.
+    /// The scalar unknowns after the nodes: T, then the free parameters.
+    pub scalars: usize,
+    /// Per interval, the (NCOL·n) × ((NCOL+1)·n + k + 1) rows, row-major: the coefficients of
+    /// its nodes, of the scalars, then the right-hand side.
     pub blocks: Vec<Vec<f64>>,
-    /// Right-hand side of x(0) − x(1) = r.
+    /// Right-hand side of the boundary rows x(0) + s∘x(1) = r.
     pub periodic: Vec<f64>,
-    /// Two rows over all unknowns, with their right-hand sides.
-    pub dense: [Vec<f64>; 2],
-    pub dense_rhs: [f64; 2],
+    /// The signs s: −1 for a periodic component, +1 for an antiperiodic one.
+    pub end_signs: Vec<f64>,
+    /// k rows over all unknowns, with their right-hand sides.
+    pub dense: Vec<Vec<f64>>,
+    pub dense_rhs: Vec<f64>,
     /// Room for the chain's eliminated rows (see [`Elimination`]).
     chain: Vec<Vec<f64>>,
 }
@@ -47,14 +51,14 @@ pub(crate) struct Pool(std::cell::RefCell<Vec<System>>);
 
 impl Pool {
     /// A system of this shape, its entries to be overwritten.
-    pub fn system(&self, n: usize, ncol: usize, ntst: usize) -> System {
+    pub fn system(&self, n: usize, ncol: usize, ntst: usize, scalars: usize) -> System {
         let mut pool = self.0.borrow_mut();
         match pool
             .iter()
-            .position(|s| (s.n, s.ncol, s.ntst) == (n, ncol, ntst))
+            .position(|s| (s.n, s.ncol, s.ntst, s.scalars) == (n, ncol, ntst, scalars))
         {
             Some(i) => pool.swap_remove(i),
-            None => System::zeros(n, ncol, ntst),
+            None => System::zeros(n, ncol, ntst, scalars),
         }
     }
 
@@ -67,27 +71,32 @@ impl Pool {
 }
 
 impl System {
-    pub fn zeros(n: usize, ncol: usize, ntst: usize) -> System {
-        let unknowns = (ntst * ncol + 1) * n + 2;
+    pub fn zeros(n: usize, ncol: usize, ntst: usize, scalars: usize) -> System {
+        let unknowns = (ntst * ncol + 1) * n + scalars;
         System {
             n,
             ncol,
             ntst,
-            blocks: vec![vec![0.0; ncol * n * System::block_columns(n, ncol)]; ntst],
+            scalars,
+            blocks: vec![vec![0.0; ncol * n * System::block_columns(n, ncol, scalars)]; ntst],
             periodic: vec![0.0; n],
-            dense: [vec![0.0; unknowns], vec![0.0; unknowns]],
-            dense_rhs: [0.0; 2],
-            chain: vec![vec![0.0; 2 * n * Elimination::chain_columns(n)]; ntst.saturating_sub(1)],
+            end_signs: vec![-1.0; n],
+            dense: vec![vec![0.0; unknowns]; scalars],
+            dense_rhs: vec![0.0; scalars],
+            chain: vec![
+                vec![0.0; 2 * n * Elimination::chain_columns(n, scalars)];
+                ntst.saturating_sub(1)
+            ],
         }
     }
 
-    /// Columns of an interval's rows: its NCOL + 1 nodes, T and μ, the right-hand side.
-    pub fn block_columns(n: usize, ncol: usize) -> usize {
-        (ncol + 1) * n + 3
+    /// Columns of an interval's rows: its NCOL + 1 nodes, the k scalars, the right-hand side.
+    pub fn block_columns(n: usize, ncol: usize, scalars: usize) -> usize {
+        (ncol + 1) * n + scalars + 1
     }
 
     pub fn unknowns(&self) -> usize {
-        (self.ntst * self.ncol + 1) * self.n + 2
+        (self.ntst * self.ncol + 1) * self.n + self.scalars
     }
 }
 
@@ -188,12 +197,13 @@ pub(crate) struct Elimination {
     n: usize,
     ncol: usize,
     ntst: usize,
+    scalars: usize,
     /// Per interval, its rows after condensation (the first (NCOL−1)·n are pivot rows); per
-    /// chain step j = 1 … NTST−1, 2n rows over [x₀ | xⱼ | xⱼ₊₁ | T μ | rhs].
+    /// chain step j = 1 … NTST−1, 2n rows over [x₀ | xⱼ | xⱼ₊₁ | scalars | rhs].
     system: System,
-    /// The n rows left in [x₀ | x_NTST | T μ | rhs].
+    /// The n rows left in [x₀ | x_NTST | scalars | rhs].
     last: Vec<f64>,
-    /// The solution of the small system: x₀, x_NTST, T, μ.
+    /// The solution of the small system: x₀, x_NTST, the scalars.
     small: DVector<f64>,
     /// The small system's determinant times the sign of the pivots before it: the sign of the
     /// whole system's determinant, from a factor that is continuous where it vanishes.
@@ -201,54 +211,59 @@ pub(crate) struct Elimination {
 }
 
 impl Elimination {
-    fn chain_columns(n: usize) -> usize {
-        3 * n + 3
+    fn chain_columns(n: usize, scalars: usize) -> usize {
+        3 * n + scalars + 1
     }
 
     /// Eliminates the system; None where it is singular.
     pub fn new(mut system: System) -> Option<Elimination> {
-        let (n, m, ntst) = (system.n, system.ncol, system.ntst);
-        let cols = System::block_columns(n, m);
+        let (n, m, ntst, k) = (system.n, system.ncol, system.ntst, system.scalars);
+        let cols = System::block_columns(n, m, k);
         let interior = (m - 1) * n;
-        let unknowns = system.unknowns();
-        let (t_col, mu_col) = (unknowns - 2, unknowns - 1);
+        let first_scalar = system.unknowns() - k;
         let mut sign = 1.0;
         // Where each column of an interval's rows is among all the unknowns.
         let mut global = vec![0; cols - 1];
-        global[(m + 1) * n] = t_col;
-        global[(m + 1) * n + 1] = mu_col;
-        let [dense0, dense1] = &mut system.dense;
-        let [rhs0, rhs1] = &mut system.dense_rhs;
-        for (j, block) in system.blocks.iter_mut().enumerate() {
+        for (i, g) in global[(m + 1) * n..].iter_mut().enumerate() {
+            *g = first_scalar + i;
+        }
+        let System {
+            blocks,
+            dense,
+            dense_rhs,
+            ..
+        } = &mut system;
+        for (j, block) in blocks.iter_mut().enumerate() {
             sign *= eliminate(block, m * n, cols, n, interior)?;
             for (c, g) in global.iter_mut().enumerate().take((m + 1) * n) {
                 *g = j * m * n + c;
             }
-            eliminate_dense(block, cols, n, interior, dense0, rhs0, &global);
-            eliminate_dense(block, cols, n, interior, dense1, rhs1, &global);
+            for (row, rhs) in dense.iter_mut().zip(dense_rhs.iter_mut()) {
+                eliminate_dense(block, cols, n, interior, row, rhs, &global);
+            }
         }
-        // The condensed rows of interval j: [left | right | T μ | rhs].
+        // The condensed rows of interval j: [left | right | scalars | rhs].
         let condensed = |block: &[f64], r: usize, out: &mut [f64], left: usize, right: usize| {
             let row = &block[(interior + r) * cols..(interior + r + 1) * cols];
             for c in 0..n {
                 out[left + c] = row[c];
                 out[right + c] = row[m * n + c];
             }
+            out[right + n..].copy_from_slice(&row[(m + 1) * n..]);
         };
-        let chain_cols = Elimination::chain_columns(n);
-        let small_cols = 2 * n + 3;
-        // The running rows over [x₀ | x_current | T μ | rhs].
+        let chain_cols = Elimination::chain_columns(n, k);
+        let small_cols = 2 * n + k + 1;
+        // The running rows over [x₀ | x_current | scalars | rhs].
         let mut running = vec![0.0; n * small_cols];
         for r in 0..n {
             let row = &mut running[r * small_cols..(r + 1) * small_cols];
             condensed(&system.blocks[0], r, row, 0, n);
-            let source = &system.blocks[0][(interior + r) * cols..(interior + r + 1) * cols];
-            row[2 * n..].copy_from_slice(&source[(m + 1) * n..]);
         }
         let mut chain = std::mem::take(&mut system.chain);
         let mut chain_global = vec![0; chain_cols - 1];
-        chain_global[3 * n] = t_col;
-        chain_global[3 * n + 1] = mu_col;
+        for (i, g) in chain_global[3 * n..].iter_mut().enumerate() {
+            *g = first_scalar + i;
+        }
         for j in 1..ntst {
             let a = &mut chain[j - 1];
             a.fill(0.0);
@@ -259,8 +274,6 @@ impl Elimination {
                 row[3 * n..].copy_from_slice(&old[2 * n..]);
                 let row = &mut a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
                 condensed(&system.blocks[j], r, row, n, 2 * n);
-                let source = &system.blocks[j][(interior + r) * cols..(interior + r + 1) * cols];
-                row[3 * n..].copy_from_slice(&source[(m + 1) * n..]);
             }
             sign *= eliminate(a, 2 * n, chain_cols, n, n)?;
             for c in 0..n {
@@ -268,8 +281,9 @@ impl Elimination {
                 chain_global[n + c] = j * m * n + c;
                 chain_global[2 * n + c] = (j + 1) * m * n + c;
             }
-            eliminate_dense(a, chain_cols, n, n, dense0, rhs0, &chain_global);
-            eliminate_dense(a, chain_cols, n, n, dense1, rhs1, &chain_global);
+            for (row, rhs) in system.dense.iter_mut().zip(system.dense_rhs.iter_mut()) {
+                eliminate_dense(a, chain_cols, n, n, row, rhs, &chain_global);
+            }
             for r in 0..n {
                 let row = &a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
                 let new = &mut running[r * small_cols..(r + 1) * small_cols];
@@ -278,8 +292,8 @@ impl Elimination {
                 new[2 * n..].copy_from_slice(&row[3 * n..]);
             }
         }
-        // The small system in [x₀ | x_NTST | T | μ].
-        let size = 2 * n + 2;
+        // The small system in [x₀ | x_NTST | scalars].
+        let size = 2 * n + k;
         let last_node = ntst * m * n;
         let mut small = DMatrix::zeros(size, size);
         let mut rhs = DVector::zeros(size);
@@ -289,17 +303,18 @@ impl Elimination {
             }
             rhs[r] = running[r * small_cols + size];
             small[(n + r, r)] = 1.0;
-            small[(n + r, n + r)] = -1.0;
+            small[(n + r, n + r)] = system.end_signs[r];
             rhs[n + r] = system.periodic[r];
         }
-        for (d, (row, value)) in [(dense0, *rhs0), (dense1, *rhs1)].into_iter().enumerate() {
+        for (d, (row, value)) in system.dense.iter().zip(&system.dense_rhs).enumerate() {
             for c in 0..n {
                 small[(2 * n + d, c)] = row[c];
                 small[(2 * n + d, n + c)] = row[last_node + c];
             }
-            small[(2 * n + d, 2 * n)] = row[t_col];
-            small[(2 * n + d, 2 * n + 1)] = row[mu_col];
-            rhs[2 * n + d] = value;
+            for i in 0..k {
+                small[(2 * n + d, 2 * n + i)] = row[first_scalar + i];
+            }
+            rhs[2 * n + d] = *value;
         }
         let lu = small.lu();
         let small_det = lu.determinant();
@@ -309,6 +324,7 @@ impl Elimination {
             n,
             ncol: m,
             ntst,
+            scalars: k,
             system,
             last: running,
             small: solution,
@@ -321,49 +337,52 @@ impl Elimination {
         self.system
     }
 
-    /// The solution of the whole system: every node, then T and μ.
+    /// The solution of the whole system: every node, then the scalars.
     pub fn solution(&self) -> DVector<f64> {
         let n = self.n;
         let x0 = self.small.rows(0, n).clone_owned();
         let xn = self.small.rows(n, n).clone_owned();
-        let params = [self.small[2 * n], self.small[2 * n + 1]];
-        self.fill(&x0, &xn, params, false)
+        let scalars: Vec<f64> = self
+            .small
+            .rows(2 * n, self.scalars)
+            .iter()
+            .copied()
+            .collect();
+        self.fill(&x0, &xn, &scalars, false)
     }
 
     /// Every node of the solution of the homogeneous variational problem (no right-hand side,
-    /// T and μ fixed) with x(0) = x0 and x(1) = x1: an eigenfunction of the monodromy matrix,
-    /// with x1 = μ x0.
+    /// the scalars fixed) with x(0) = x0 and x(1) = x1: an eigenfunction of the monodromy
+    /// matrix, with x1 = μ x0.
     pub fn propagate(&self, x0: &DVector<f64>, x1: &DVector<f64>) -> DVector<f64> {
-        let v = self.fill(x0, x1, [0.0, 0.0], true);
-        v.rows(0, v.len() - 2).clone_owned()
+        let v = self.fill(x0, x1, &vec![0.0; self.scalars], true);
+        v.rows(0, v.len() - self.scalars).clone_owned()
     }
 
-    /// Every node by back substitution, from the two end nodes and (T, μ); the right-hand side
-    /// taken as zero when `homogeneous`.
+    /// Every node by back substitution, from the two end nodes and the scalars; the
+    /// right-hand side taken as zero when `homogeneous`.
     fn fill(
         &self,
         x0: &DVector<f64>,
         xn: &DVector<f64>,
-        params: [f64; 2],
+        scalars: &[f64],
         homogeneous: bool,
     ) -> DVector<f64> {
-        let (n, m) = (self.n, self.ncol);
+        let (n, m, k) = (self.n, self.ncol, self.scalars);
         let ntst = self.ntst;
-        let unknowns = (ntst * m + 1) * n + 2;
+        let unknowns = (ntst * m + 1) * n + k;
         let mut u = DVector::zeros(unknowns);
         u.rows_mut(0, n).copy_from(x0);
         u.rows_mut(ntst * m * n, n).copy_from(xn);
-        u[unknowns - 2] = params[0];
-        u[unknowns - 1] = params[1];
+        u.rows_mut(unknowns - k, k).copy_from_slice(scalars);
         // Boundary nodes, from the last chain step back.
-        let chain_cols = Elimination::chain_columns(n);
+        let chain_cols = Elimination::chain_columns(n, k);
         let mut local = vec![0.0; chain_cols];
+        local[3 * n..3 * n + k].copy_from_slice(scalars);
         for j in (1..ntst).rev() {
             local[..n].copy_from_slice(x0.as_slice());
             local[2 * n..3 * n]
                 .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
-            local[3 * n] = params[0];
-            local[3 * n + 1] = params[1];
             back_substitute(
                 &self.system.chain[j - 1],
                 chain_cols,
@@ -375,15 +394,14 @@ impl Elimination {
             u.rows_mut(j * m * n, n).copy_from_slice(&local[n..2 * n]);
         }
         // Interior nodes of every interval.
-        let cols = System::block_columns(n, m);
+        let cols = System::block_columns(n, m, k);
         let mut local = vec![0.0; cols];
+        local[(m + 1) * n..(m + 1) * n + k].copy_from_slice(scalars);
         for j in 0..ntst {
             local[..(m + 1) * n].fill(0.0);
             local[..n].copy_from_slice(&u.as_slice()[j * m * n..j * m * n + n]);
             local[m * n..(m + 1) * n]
                 .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
-            local[(m + 1) * n] = params[0];
-            local[(m + 1) * n + 1] = params[1];
             back_substitute(
                 &self.system.blocks[j],
                 cols,
@@ -402,7 +420,7 @@ impl Elimination {
     /// singular (a multiplier at infinity).
     pub fn monodromy(&self) -> Option<DMatrix<f64>> {
         let n = self.n;
-        let cols = 2 * n + 3;
+        let cols = 2 * n + self.scalars + 1;
         let p0 = DMatrix::from_fn(n, n, |r, c| self.last[r * cols + c]);
         let p1 = DMatrix::from_fn(n, n, |r, c| self.last[r * cols + n + c]);
         let m = p1.lu().solve(&p0)?;

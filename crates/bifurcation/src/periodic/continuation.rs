@@ -5,7 +5,7 @@
 use super::collocation::{Border, Collocation};
 use super::condensed::{Elimination, System};
 use super::floquet::Floquet;
-use super::mesh::{Basis, Mesh};
+use super::mesh::Mesh;
 use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
 use crate::continuation::driver::{self, AtBound, End, Problem, Steps};
 use crate::equilibria::SpecialKind;
@@ -81,15 +81,7 @@ const UNRESOLVED: f64 = 1e-3;
 
 impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
     pub(crate) fn collocation(&self, mesh: Mesh) -> Collocation<'a, F> {
-        let basis = Basis::new(mesh.ncol);
-        Collocation {
-            field: self.field,
-            parameters: self.parameters.clone(),
-            index: self.index,
-            mesh,
-            basis,
-            pool: Default::default(),
-        }
+        Collocation::new(self.field, self.parameters.clone(), vec![self.index], mesh)
     }
 
     /// Continues from a solved first cycle of `colloc`.
@@ -183,8 +175,8 @@ pub(crate) fn solved<F: VectorField + ?Sized>(
         None => {
             let phase = colloc.phase_row(reference);
             let border = Border {
-                targets: [phase.dot(reference), 0.0],
-                rows: [phase, previous.component_mul(&weights)],
+                targets: vec![phase.dot(reference), 0.0],
+                rows: vec![phase, previous.component_mul(&weights)],
             };
             colloc.linearized_at(&u, &border)?
         }
@@ -220,6 +212,53 @@ pub(crate) fn floquet_of(elimination: &Elimination) -> Result<Floquet, String> {
     Floquet::of(&monodromy)
 }
 
+/// The reported cycle at u (one free parameter), with its multipliers.
+pub(crate) fn cycle_point<F: VectorField + ?Sized>(
+    colloc: &Collocation<F>,
+    u: &DVector<f64>,
+    floquet: &Floquet,
+    arclength: f64,
+    period_error: Option<f64>,
+) -> CyclePoint {
+    let n = colloc.n();
+    let orbit = colloc.orbit(u);
+    let samples = colloc.fine_samples(u);
+    let fold = |pick: fn(f64, f64) -> f64, start: f64| {
+        (0..n)
+            .map(|c| samples.iter().fold(start, |m, x| pick(m, x[c])))
+            .collect::<Vec<f64>>()
+    };
+    let (min, max) = (
+        fold(f64::min, f64::INFINITY),
+        fold(f64::max, f64::NEG_INFINITY),
+    );
+    let nodes = colloc.mesh.nodes();
+    let w = colloc.mesh.node_weights();
+    let l2_norm = (0..nodes * n)
+        .map(|i| w[i / n] * u[i] * u[i])
+        .sum::<f64>()
+        .sqrt();
+    let f = floquet;
+    CyclePoint {
+        parameter: u[colloc.period_index() + 1],
+        period: u[colloc.period_index()],
+        amplitude: min.iter().zip(&max).map(|(a, b)| 0.5 * (b - a)).collect(),
+        min,
+        max,
+        l2_norm,
+        multipliers: f.multipliers.iter().map(|z| (z.re, z.im)).collect(),
+        trivial_multiplier_error: f.trivial_error,
+        unstable: f.unstable,
+        neutral: f.neutral,
+        stable: f.unstable == 0 && f.neutral == 0,
+        period_error,
+        arclength,
+        mesh: colloc.mesh.tau.clone(),
+        ncol: colloc.mesh.ncol,
+        orbit,
+    }
+}
+
 impl<F: VectorField + ?Sized> Stepper<'_, F> {
     fn period(u: &DVector<f64>) -> f64 {
         u[u.len() - 2]
@@ -231,8 +270,8 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         let phase = self.colloc.phase_row(&from.u);
         let row = from.tangent.component_mul(&self.weights);
         Border {
-            targets: [phase.dot(&from.u), row.dot(&from.u) + ds],
-            rows: [phase, row],
+            targets: vec![phase.dot(&from.u), row.dot(&from.u) + ds],
+            rows: vec![phase, row],
         }
     }
 
@@ -257,43 +296,13 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     }
 
     pub fn point(&self, s: &Solved) -> CyclePoint {
-        let n = self.colloc.n();
-        let orbit = self.colloc.orbit(&s.u);
-        let samples = self.colloc.fine_samples(&s.u);
-        let fold = |pick: fn(f64, f64) -> f64, start: f64| {
-            (0..n)
-                .map(|c| samples.iter().fold(start, |m, x| pick(m, x[c])))
-                .collect::<Vec<f64>>()
-        };
-        let (min, max) = (
-            fold(f64::min, f64::INFINITY),
-            fold(f64::max, f64::NEG_INFINITY),
-        );
-        let nodes = self.colloc.mesh.nodes();
-        let w = &self.weights;
-        let l2_norm = (0..nodes * n)
-            .map(|i| w[i] * s.u[i] * s.u[i])
-            .sum::<f64>()
-            .sqrt();
-        let f = &s.floquet;
-        CyclePoint {
-            parameter: s.u[s.u.len() - 1],
-            period: Stepper::<F>::period(&s.u),
-            amplitude: min.iter().zip(&max).map(|(a, b)| 0.5 * (b - a)).collect(),
-            min,
-            max,
-            l2_norm,
-            multipliers: f.multipliers.iter().map(|z| (z.re, z.im)).collect(),
-            trivial_multiplier_error: f.trivial_error,
-            unstable: f.unstable,
-            neutral: f.neutral,
-            stable: f.unstable == 0 && f.neutral == 0,
-            period_error: self.period_error(s),
-            arclength: s.arclength,
-            mesh: self.colloc.mesh.tau.clone(),
-            ncol: self.colloc.mesh.ncol,
-            orbit,
-        }
+        cycle_point(
+            &self.colloc,
+            &s.u,
+            &s.floquet,
+            s.arclength,
+            self.period_error(s),
+        )
     }
 
     /// |T − T'| with T' the period on every other interval of the mesh, for the cycle on the
@@ -311,21 +320,14 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             tau: mesh.tau.iter().step_by(2).copied().collect(),
             ncol: mesh.ncol,
         };
-        let colloc = Collocation {
-            field: self.colloc.field,
-            parameters: self.colloc.parameters.clone(),
-            index: self.colloc.index,
-            basis: self.colloc.basis.clone(),
-            mesh: coarse.clone(),
-            pool: self.colloc.pool.clone(),
-        };
+        let colloc = self.colloc.on_mesh(coarse.clone());
         let u = self.colloc.moved(&s.u, &coarse);
         let tangent = self.colloc.moved(&s.tangent, &coarse);
         let phase = colloc.phase_row(&u);
         let normal = tangent.component_mul(&colloc.weights());
         let border = Border {
-            targets: [phase.dot(&u), normal.dot(&u)],
-            rows: [phase, normal],
+            targets: vec![phase.dot(&u), normal.dot(&u)],
+            rows: vec![phase, normal],
         };
         let coarse_u = colloc.solve(u, &border, &self.options.newton).ok()?;
         Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())

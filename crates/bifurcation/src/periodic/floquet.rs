@@ -58,7 +58,7 @@ impl Floquet {
 
     /// How far from the unit circle a multiplier must be to count as off it: ten times the
     /// error of the trivial multiplier (the discretization's), at least 1e-8.
-    fn band_for(trivial_error: f64) -> f64 {
+    pub(crate) fn band_for(trivial_error: f64) -> f64 {
         (10.0 * trivial_error).max(MIN_BAND)
     }
 

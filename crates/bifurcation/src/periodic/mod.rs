@@ -23,6 +23,8 @@
 pub(crate) mod collocation;
 pub(crate) mod condensed;
 mod continuation;
+mod curves;
+mod doubled;
 pub(crate) mod floquet;
 pub(crate) mod mesh;
 mod orbit;
@@ -30,6 +32,9 @@ pub mod shooting;
 mod start;
 
 pub use continuation::CycleContinuation;
+pub use curves::{
+    CycleCurve, CycleCurveEnd, CycleCurveKind, CycleCurvePoint, CycleCurveSpecialPoint,
+};
 pub use orbit::Orbit;
 
 use crate::equilibria::SpecialKind;

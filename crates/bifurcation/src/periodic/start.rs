@@ -25,7 +25,7 @@ fn along_parameter(len: usize, sign: f64) -> DVector<f64> {
 }
 
 impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
-    fn checked(&self, options: &CycleOptions) -> Result<(), StartError> {
+    pub(crate) fn checked(&self, options: &CycleOptions) -> Result<(), StartError> {
         options.check().map_err(StartError::Invalid)?;
         if self.index >= self.parameters.len() {
             return Err(StartError::Invalid(format!(
@@ -172,8 +172,8 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             let phase = colloc.phase_row(&guess);
             let fixed = direction.component_mul(&weights);
             let border = Border {
-                targets: [phase.dot(&guess), fixed.dot(&guess)],
-                rows: [phase, fixed],
+                targets: vec![phase.dot(&guess), fixed.dot(&guess)],
+                rows: vec![phase, fixed],
             };
             // The corrector's rows are the tangent's: its last system gives the tangent.
             let first = colloc
@@ -269,23 +269,7 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         });
         let u = cycle_vector(cycle);
         let len = u.len();
-        let border = colloc.parameter_border(&u, u[len - 1]);
-        let elimination = colloc.linearized_at(&u, &border).map_err(failed)?;
-        let monodromy = elimination
-            .monodromy()
-            .ok_or_else(|| failed("the monodromy matrix is singular at the period doubling"))?;
-        let floquet = floquet_of(&elimination).map_err(failed)?;
-        let minus_one = floquet
-            .near_minus_one(1e-2)
-            .ok_or_else(|| failed("no multiplier near −1 at this point"))?;
-        // The eigenvector: the null vector of M + I (to the located multiplier).
-        let shifted = &monodromy - DMatrix::identity(n, n) * minus_one.re;
-        let svd = crate::eigen::svd(shifted).map_err(|e| failed(e.0))?;
-        let v_t = svd
-            .v_t
-            .ok_or_else(|| failed("no SVD at the period doubling"))?;
-        let v0: DVector<f64> = v_t.row(svd.singular_values.imin()).transpose();
-        let v = elimination.propagate(&v0, &(-&v0));
+        let v = period_doubling_eigenfunction(&colloc, &u)?;
         // The doubled mesh and orbit: the cycle twice, the eigenfunction then its negative.
         let half: Vec<f64> = cycle.mesh.iter().map(|t| 0.5 * t).collect();
         let mut tau = half.clone();
@@ -321,8 +305,8 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
         let phase = doubled.phase_row(&guess);
         let fixed = direction.component_mul(&weights);
         let border = Border {
-            targets: [phase.dot(&guess), fixed.dot(&guess) + h],
-            rows: [phase, fixed],
+            targets: vec![phase.dot(&guess), fixed.dot(&guess) + h],
+            rows: vec![phase, fixed],
         };
         let start = doubled
             .solve(&guess + &direction * h, &border, &options.newton)
@@ -332,8 +316,35 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
     }
 }
 
+/// The eigenfunction v of the multiplier −1 of the cycle u (v(1) = −v(0)), at its nodes.
+pub(crate) fn period_doubling_eigenfunction<F: VectorField + ?Sized>(
+    colloc: &Collocation<F>,
+    u: &DVector<f64>,
+) -> Result<DVector<f64>, StartError> {
+    let n = colloc.n();
+    let border = colloc.parameter_border(u, u[u.len() - 1]);
+    let elimination = colloc.linearized_at(u, &border).map_err(failed)?;
+    let monodromy = elimination
+        .monodromy()
+        .ok_or_else(|| failed("the monodromy matrix is singular at the period doubling"))?;
+    let floquet = floquet_of(&elimination).map_err(failed)?;
+    let minus_one = floquet
+        .near_minus_one(1e-2)
+        .ok_or_else(|| failed("no multiplier near −1 at this point"))?;
+    // The eigenvector: the null vector of M + I (to the located multiplier).
+    let shifted = &monodromy - DMatrix::identity(n, n) * minus_one.re;
+    let svd = crate::eigen::svd(shifted).map_err(|e| failed(e.0))?;
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| failed("no SVD at the period doubling"))?;
+    let v0: DVector<f64> = v_t.row(svd.singular_values.imin()).transpose();
+    let v = elimination.propagate(&v0, &(-&v0));
+    colloc.pool.recycle(elimination.recycle());
+    Ok(v)
+}
+
 /// The unknowns of a reported cycle: its nodes, period and parameter.
-fn cycle_vector(cycle: &CyclePoint) -> DVector<f64> {
+pub(crate) fn cycle_vector(cycle: &CyclePoint) -> DVector<f64> {
     let mut u: Vec<f64> = cycle.orbit.iter().flatten().copied().collect();
     u.push(cycle.period);
     u.push(cycle.parameter);

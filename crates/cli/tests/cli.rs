@@ -799,5 +799,7 @@ fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
     );
 }
 
+#[path = "cli/cycle_curves.rs"]
+mod cycle_curves;
 #[path = "cli/cycles.rs"]
 mod cycles;

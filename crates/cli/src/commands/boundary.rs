@@ -116,24 +116,25 @@ pub struct Plan {
     out: Option<FileId>,
 }
 
-pub fn parse_range(text: &str) -> Result<(String, f64, f64), String> {
+/// `NAME=LO:HI` as given to `option`.
+pub fn parse_range(text: &str, option: &str) -> Result<(String, f64, f64), String> {
     let (name, bounds) = text
         .split_once('=')
-        .ok_or_else(|| format!("--range `{text}`: expected NAME=LO:HI, e.g. beta=0:4"))?;
+        .ok_or_else(|| format!("{option} `{text}`: expected NAME=LO:HI, e.g. beta=0:4"))?;
     let (lo, hi) = bounds
         .split_once(':')
-        .ok_or_else(|| format!("--range `{text}`: expected NAME=LO:HI, e.g. beta=0:4"))?;
+        .ok_or_else(|| format!("{option} `{text}`: expected NAME=LO:HI, e.g. beta=0:4"))?;
     let number = |s: &str| {
         s.trim()
             .parse::<f64>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| format!("--range `{text}`: `{s}` is not a finite number"))
+            .ok_or_else(|| format!("{option} `{text}`: `{s}` is not a finite number"))
     };
     let (lo, hi) = (number(lo)?, number(hi)?);
     if lo >= hi {
         return Err(format!(
-            "--range `{text}`: the lower bound must be below the upper"
+            "{option} `{text}`: the lower bound must be below the upper"
         ));
     }
     Ok((name.trim().to_string(), lo, hi))
@@ -279,7 +280,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     }
     let range = |m: String| Failure::input(m).at("--range");
     for text in &args.range {
-        let (name, lo, hi) = parse_range(text).map_err(range)?;
+        let (name, lo, hi) = parse_range(text, "--range").map_err(range)?;
         let i = info
             .parameter_index(&name)
             .map_err(|e| range(e.to_string()))?;

@@ -50,6 +50,15 @@ pub struct Args {
     /// (once: the doubled branch's own period doublings are reported, not followed).
     #[arg(long)]
     period_doubling: bool,
+    /// Follow the first fold (`lpc`) or period doubling (`pd`) of each cycle branch in two
+    /// parameters, --vary and --second, both ways from where it was found; the output (and
+    /// --plot) is then the curve, the first parameter kept within [--from, --to].
+    #[arg(long, value_enum, requires = "second")]
+    curve: Option<super::cycle_curves::CurveKind>,
+    /// The second parameter of --curve and its range, `NAME=LO:HI` (negative bounds work as
+    /// written: `beta=-1:0`).
+    #[arg(long, value_name = "NAME=LO:HI", allow_hyphen_values = true)]
+    second: Option<String>,
     #[command(flatten)]
     steps: super::Steps,
     /// Include every cycle's orbit (mesh times and states) in the JSON output.
@@ -87,8 +96,16 @@ pub struct Plan {
     equilibria: ContinuationOptions,
     cycles: CycleOptions,
     plotted: Option<usize>,
+    curve: Option<super::cycle_curves::Request>,
     figures: [super::Figures; 3],
     out: Option<FileId>,
+}
+
+impl Plan {
+    /// The varied parameter.
+    pub fn index(&self) -> usize {
+        self.index
+    }
 }
 
 pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
@@ -102,6 +119,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     }
     parameters[index] = args.from;
     let guess = super::state(info, "--guess", &args.guess)?;
+    let curve =
+        super::cycle_curves::request(info, args.curve, args.second.as_deref(), index, &parameters)?;
     if args.from_orbit.is_some() && !args.guess.is_empty() {
         return Err(Failure::input(
             "--guess is the equilibrium searched for Hopf points; with --from-orbit the orbit \
@@ -201,15 +220,16 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         equilibria,
         cycles,
         plotted,
+        curve,
         figures,
         out: output::stage_out(files, &args.out)?,
     })
 }
 
 /// A branch of cycles and where it was started.
-struct Started {
-    origin: String,
-    cycles: Cycles,
+pub struct Started {
+    pub origin: String,
+    pub cycles: Cycles,
 }
 
 /// How a branch of cycles ended before its bound: Err where it stopped short (a point
@@ -414,6 +434,29 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             Err(short) => shortfalls.push(short),
         }
     }
+    let curves = plan.curve.map(|request| {
+        let (traced, curve_notes) = super::cycle_curves::follow(
+            &continuation,
+            &started,
+            &request,
+            &plan.cycles,
+            &args.vary,
+        );
+        let names = [plan.index, request.second].map(|i| info.parameters[i].name);
+        let (curve_ends, short) = super::cycle_curves::endings(names, &traced);
+        ends.extend(curve_ends);
+        shortfalls.extend(short);
+        shortfalls.extend(curve_notes);
+        (request, traced)
+    });
+    if let Some((_, traced)) = &curves
+        && traced.is_empty()
+    {
+        return Err(Failure::runtime(format!(
+            "no curve followed: {}",
+            shortfalls.join("; ")
+        )));
+    }
     shortfalls.extend(notes);
     if !crate::quiet() {
         for note in &ends {
@@ -426,13 +469,23 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             .flat_map(|s| s.cycles.points.iter().map(|p| p.amplitude.as_slice()));
         plot::widest_state(info.ny(), states)
     });
-    super::draw(io.files, &plan.figures[0], || {
-        diagram(info, plan.index, state, equilibria.as_ref(), &started)
+    super::draw(io.files, &plan.figures[0], || match &curves {
+        Some((request, traced)) => {
+            super::cycle_curves::diagram(info, [plan.index, request.second], traced)
+        }
+        None => diagram(info, plan.index, state, equilibria.as_ref(), &started),
     })?;
     super::draw(io.files, &plan.figures[1], || orbits(info, state, &started))?;
     super::draw(io.files, &plan.figures[2], || multipliers(info, &started))?;
     let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
-    let text = render(info, &plan, &started, args, partial.as_deref());
+    let text = render(
+        info,
+        &plan,
+        &started,
+        curves.as_ref(),
+        args,
+        partial.as_deref(),
+    );
     io.emit(plan.out, &text)?;
     Failure::unless_short(&shortfalls)
 }
@@ -601,7 +654,7 @@ fn named(info: &ModelInfo, values: &[f64]) -> Map<String, Value> {
         .collect()
 }
 
-fn cycle_json(info: &ModelInfo, plan: &Plan, p: &CyclePoint, orbits: bool) -> Value {
+pub fn cycle_json(info: &ModelInfo, plan: &Plan, p: &CyclePoint, orbits: bool) -> Value {
     let mut params: Map<String, Value> = Map::new();
     for (i, q) in info.parameters.iter().enumerate() {
         let value = if i == plan.index {
@@ -689,10 +742,24 @@ fn render(
     info: &ModelInfo,
     plan: &Plan,
     started: &[Started],
+    curves: Option<&(
+        super::cycle_curves::Request,
+        Vec<super::cycle_curves::Traced>,
+    )>,
     args: &Args,
     partial: Option<&str>,
 ) -> String {
     let name = info.parameters[plan.index].name;
+    if let Some((request, traced)) = curves
+        && args.format != Format::Json
+    {
+        let names = [name, info.parameters[request.second].name];
+        let mut out = super::cycle_curves::rows(info, names, traced, args.format);
+        if let Some(reason) = partial {
+            out.push_str(&output::partial_line(reason));
+        }
+        return out;
+    }
     if args.format == Format::Json {
         let branches: Vec<Value> = started
             .iter()
@@ -707,7 +774,7 @@ fn render(
                 })
             })
             .collect();
-        return output::json(&json!({
+        let mut value = json!({
             "model": info.name,
             "vary": name,
             "ntst": plan.cycles.ntst,
@@ -715,7 +782,11 @@ fn render(
             "branches": branches,
             "complete": partial.is_none(),
             "stopped": partial,
-        }));
+        });
+        if let Some((request, traced)) = curves {
+            value["curves"] = super::cycle_curves::json(info, plan, request, traced);
+        }
+        return output::json(&value);
     }
     let csv = args.format == Format::Csv;
     let mut header = vec![

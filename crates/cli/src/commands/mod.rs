@@ -2,6 +2,7 @@
 
 pub mod boundary;
 pub mod continuation;
+pub mod cycle_curves;
 pub mod cycles;
 pub mod eval;
 pub mod linear;

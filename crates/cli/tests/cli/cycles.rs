@@ -239,7 +239,7 @@ fn bad_inputs_are_refused_before_any_work() {
 }
 
 /// Rössler's system as a spec (its states the velocities of three ignorable coordinates).
-const ROSSLER: &str = r#"[coordinates]
+pub const ROSSLER: &str = r#"[coordinates]
 X = { ignorable = true }
 Y = { ignorable = true }
 Z = { ignorable = true }

@@ -3,6 +3,8 @@
 
 #[path = "cycles/curves.rs"]
 mod curves;
+#[path = "cycles/seventh_trial.rs"]
+mod seventh_trial;
 mod systems;
 
 use bifurcation::periodic::shooting::{self, ShootingOptions};

@@ -1,11 +1,12 @@
 //! Cycle continuation speed: one step and a whole branch of 100 cycles from the Hopf point of
 //! the paper's model (β = −0.5) and of the 3-mode model, on meshes of NTST = 20, 40, 80
 //! intervals with NCOL = 4, with and without the period error estimate (a second solve on
-//! half the mesh). `docs/performance.md` divides by the number of cycles.
+//! half the mesh); and 20 points of the 3-mode model's fold-of-cycles curve in (ε₁, β₁).
+//! `docs/performance.md` divides by the number of cycles.
 
 use bifurcation::{
-    ContinuationOptions, CycleContinuation, CycleOptions, CyclePoint, EquilibriumContinuation,
-    SpecialKind, SpecialPoint,
+    ContinuationOptions, CycleContinuation, CycleCurvePoint, CycleOptions, CyclePoint,
+    EquilibriumContinuation, SpecialKind, SpecialPoint,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use slosh_model::{ModelField, find};
@@ -119,5 +120,60 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn curve(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cycle curves");
+    group.sample_size(10);
+    let set = [("beta1", -0.5), ("beta2", -0.5), ("beta3", -0.5)];
+    let (field, p, index, hb) = hopf("slosh_vehicle_3modes", "eps1", &set, 0.5, 0.95);
+    let continuation = CycleContinuation {
+        field: &field,
+        parameters: p.clone(),
+        index,
+    };
+    let options = CycleOptions {
+        min: 0.5,
+        max: 0.95,
+        max_points: 300,
+        ..Default::default()
+    };
+    let mut observer = |_: &CyclePoint| {};
+    let cycles = continuation
+        .from_hopf(&hb, &options, &mut observer)
+        .unwrap();
+    let lpc = cycles
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::LPC)
+        .expect("the 3-mode model's cycles fold");
+    let second = find("slosh_vehicle_3modes")
+        .unwrap()
+        .info()
+        .parameter_index("beta1")
+        .unwrap();
+    let run = || {
+        let mut observer = |_: &CycleCurvePoint| {};
+        continuation
+            .curve(
+                lpc,
+                second,
+                (-1.0, 0.0),
+                &CycleOptions {
+                    max_points: 20,
+                    ..options
+                },
+                &mut observer,
+            )
+            .unwrap()
+            .points
+            .len()
+    };
+    let points = run();
+    group.bench_function(
+        format!("3 modes: LPC curve, {points} points, NTST 40"),
+        |b| b.iter(run),
+    );
+    group.finish();
+}
+
+criterion_group!(benches, bench, curve);
 criterion_main!(benches);

@@ -23,6 +23,12 @@ pub(crate) trait Problem {
     fn outside(&self, s: &Self::Solved) -> bool;
     /// The point on the bound crossed between `from` (inside) and `next` (outside).
     fn at_bound(&mut self, from: &Self::Solved, next: &Self::Solved) -> AtBound<Self::Solved>;
+    /// Called with every accepted step before anything else: Some(reason) ends the run at
+    /// `from`, `to` not reported (a step that went past where the problem ends, and would be
+    /// wrong to show).
+    fn ends_before(&mut self, _from: &Self::Solved, _to: &Self::Solved) -> Option<String> {
+        None
+    }
     /// Called with every accepted step (after `from`, before `to` is reported): special points
     /// between the two are found here, and `to` may be replaced by the point where the run
     /// ends. Some(reason) ends the run after `to`.
@@ -121,6 +127,9 @@ pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) 
                 continue;
             }
         };
+        if let Some(reason) = problem.ends_before(&current, &next) {
+            return End::Stopped(reason);
+        }
         let stop = problem.accepted(&current, &mut next);
         problem.report(&next);
         points += 1;

@@ -57,6 +57,8 @@ pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
     stop: Option<CycleEnd>,
     /// The largest amplitude of the branch so far (the largest over the states).
     largest_amplitude: f64,
+    /// The last step went through a Hopf point (the orbits reversed).
+    reversed: bool,
 }
 
 /// The largest amplitude over the states of the orbit in u, from its nodes.
@@ -70,6 +72,34 @@ fn amplitude(u: &DVector<f64>, n: usize) -> f64 {
             0.5 * (hi - lo)
         })
         .fold(0.0, f64::max)
+}
+
+/// Where a parameter p of cycles of amplitude A reaches the Hopf point A = 0, from two cycles
+/// on either side of it (the second reversed, of amplitude A₂ along the same branch): p is even
+/// in the signed amplitude, p ≈ p* + c A², fitted to both; the smaller cycle's p where the two
+/// amplitudes are too close for the fit.
+pub(crate) fn at_vanishing_amplitude(p: [f64; 2], a: [f64; 2]) -> f64 {
+    let (a1, a2) = (a[0] * a[0], a[1] * a[1]);
+    if (a1 - a2).abs() > 1e-3 * a1.max(a2) {
+        let c = (p[1] - p[0]) / (a2 - a1);
+        p[0] - c * a1
+    } else if a1 <= a2 {
+        p[0]
+    } else {
+        p[1]
+    }
+}
+
+/// The note of a Hopf point estimated at `parameter`, its cycle data those of the last cycle
+/// (at `last`).
+fn estimated_hopf(parameter: f64, last: f64) -> String {
+    format!(
+        "the cycles shrink to the equilibrium near parameter {} (estimated from the last \
+         cycles, where the corrector no longer converges; period, amplitudes and multipliers \
+         are those of the last cycle, at {}): the branch ends at a Hopf point",
+        crate::text::number(parameter),
+        crate::text::number(last)
+    )
 }
 
 /// A cycle this much smaller than the largest of its branch has shrunk to an equilibrium.
@@ -153,6 +183,7 @@ impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
             bound: None,
             stop: None,
             largest_amplitude: 0.0,
+            reversed: false,
         }
     }
 }
@@ -423,18 +454,34 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             // point (beyond it the same cycles come back, shifted by half a period).
             let n = self.colloc.n();
             if kind == SpecialKind::LPC
-                && amplitude(&located.u, n) < 10.0 * SHRUNK * self.largest_amplitude
+                && (self.reversed
+                    || amplitude(&located.u, n) < 10.0 * SHRUNK * self.largest_amplitude)
             {
-                let parameter = located.u[located.u.len() - 1];
-                let point = self.point(&located);
+                let last = a.u.len() - 1;
+                let (parameter, point, note) = if unlocated {
+                    // Near the equilibrium the phase condition degenerates and the corrector
+                    // may not converge: the parameter where the amplitude vanishes, estimated.
+                    let parameter = at_vanishing_amplitude(
+                        [a.u[last], b.u[last]],
+                        [amplitude(&a.u, n), amplitude(&b.u, n)],
+                    );
+                    (
+                        parameter,
+                        self.point(a),
+                        estimated_hopf(parameter, a.u[last]),
+                    )
+                } else {
+                    let note = "the cycles shrink to the equilibrium: the branch ends at a Hopf \
+                                point";
+                    (located.u[last], self.point(&located), note.to_string())
+                };
+                let mut point = point;
+                point.parameter = parameter;
                 self.special_points.push(CycleSpecialPoint {
                     kind: SpecialKind::HB,
                     point,
                     coefficient: None,
-                    note: Some(
-                        "the cycles shrink to the equilibrium: the branch ends at a Hopf point"
-                            .into(),
-                    ),
+                    note: Some(note),
                 });
                 self.stop = Some(CycleEnd::HopfPoint { parameter });
                 return;
@@ -504,6 +551,10 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         } else {
             self.options.min
         };
+        if (from.u[last] - bound).abs() <= 1e-12 * (1.0 + bound.abs()) {
+            self.bound = Some(bound);
+            return AtBound::Here;
+        }
         match self.end_at(from, bound) {
             Some(end) => {
                 self.bound = Some(bound);
@@ -530,13 +581,46 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
             self.stop = Some(CycleEnd::HopfPoint { parameter });
             return Some("the cycles shrink to an equilibrium".into());
         }
-        (period > self.options.max_period).then(|| {
+        // Only a period that grows beyond the limit: a branch may start above it and fall.
+        (period > self.options.max_period && period > Stepper::<F>::period(&from.u)).then(|| {
             format!(
                 "the period {} exceeds the limit {}",
                 crate::text::number(period),
                 crate::text::number(self.options.max_period)
             )
         })
+    }
+
+    fn ends_before(&mut self, from: &Solved, to: &Solved) -> Option<String> {
+        let n = self.colloc.n();
+        let mesh = &self.colloc.mesh;
+        if mesh.covariance(from.u.as_slice(), to.u.as_slice(), n, n) >= 0.0 {
+            return None;
+        }
+        // The orbits reversed: a step longer than the cycles are large went through the Hopf
+        // point where they shrink to the equilibrium, and back along the same cycles. There
+        // the parameter turns: located as a fold, reported as HB.
+        self.reversed = true;
+        if self.options.detect_special_points {
+            self.detect(from, to);
+        }
+        if self.stop.is_none() {
+            let last = from.u.len() - 1;
+            let parameter = at_vanishing_amplitude(
+                [from.u[last], to.u[last]],
+                [amplitude(&from.u, n), amplitude(&to.u, n)],
+            );
+            let mut point = self.point(from);
+            point.parameter = parameter;
+            self.special_points.push(CycleSpecialPoint {
+                kind: SpecialKind::HB,
+                point,
+                coefficient: None,
+                note: Some(estimated_hopf(parameter, from.u[last])),
+            });
+            self.stop = Some(CycleEnd::HopfPoint { parameter });
+        }
+        Some("the cycles shrink to an equilibrium".into())
     }
 
     fn invalid(&mut self, s: &Solved) -> Option<String> {
@@ -577,23 +661,20 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         let u = self.colloc.moved(&current.u, &mesh);
         let tangent = self.colloc.moved(&current.tangent, &mesh);
         let old = std::mem::replace(&mut self.colloc.mesh, mesh);
-        // The cycle re-solved on the new mesh at the same parameter, or the old mesh kept.
-        let border = self.colloc.parameter_border(&u, u[u.len() - 1]);
+        // The cycle interpolated onto the new mesh, not solved again there: its residual is
+        // the interpolation's error, which the next corrector removes; its tangent, multipliers
+        // and test functions are those of the new mesh (test functions of two meshes do not
+        // compare).
         let weights = self.colloc.weights();
         let norm = tangent.dot(&tangent.component_mul(&weights)).sqrt();
-        let resolved = self
-            .colloc
-            .solve(u.clone(), &border, &self.options.newton)
-            .and_then(|v| {
-                solved(
-                    &self.colloc,
-                    v,
-                    &u,
-                    &(&tangent / norm),
-                    current.arclength,
-                    None,
-                )
-            });
+        let resolved = solved(
+            &self.colloc,
+            u.clone(),
+            &u,
+            &(&tangent / norm),
+            current.arclength,
+            None,
+        );
         match resolved {
             Ok(s) => {
                 self.weights = weights;

@@ -12,7 +12,7 @@
 
 use super::collocation::{Border, Collocation};
 use super::condensed::System;
-use super::continuation::{CycleContinuation, cycle_point, floquet_of};
+use super::continuation::{CycleContinuation, at_vanishing_amplitude, cycle_point, floquet_of};
 use super::doubled::Doubled;
 use super::floquet::Floquet;
 use super::mesh::Mesh;
@@ -294,34 +294,6 @@ impl<F: VectorField + ?Sized> CurveStepper<'_, '_, F> {
         }
     }
 
-    /// ∫⟨x_a − x̄_a, x_b − x̄_b⟩ dt over the x parts of a and b (on one mesh): negative when
-    /// the orbits are opposite, as on either side of a point where the cycles shrink to
-    /// an equilibrium and come back shifted by half a period.
-    fn correlation(&self, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
-        let n = self.n();
-        let w = self.doubled.mesh.node_weights();
-        let mean = |u: &DVector<f64>| -> Vec<f64> {
-            (0..n)
-                .map(|c| {
-                    w.iter()
-                        .enumerate()
-                        .map(|(g, wg)| wg * u[g * 2 * n + c])
-                        .sum()
-                })
-                .collect()
-        };
-        let (ma, mb) = (mean(a), mean(b));
-        w.iter()
-            .enumerate()
-            .map(|(g, wg)| {
-                (0..n)
-                    .map(|c| (a[g * 2 * n + c] - ma[c]) * (b[g * 2 * n + c] - mb[c]))
-                    .sum::<f64>()
-                    * wg
-            })
-            .sum()
-    }
-
     fn amplitude(&self, u: &DVector<f64>) -> f64 {
         let n = self.n();
         let nodes = self.doubled.mesh.nodes();
@@ -387,6 +359,10 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
             return AtBound::Failed("no bound crossed".into());
         };
         let index = self.period_index() + 1 + which;
+        if (from.u[index] - value).abs() <= 1e-12 * (1.0 + value.abs()) {
+            self.bound = Some((which, value));
+            return AtBound::Here; // a start on the bound, stepping out
+        }
         let slope = from.tangent[index];
         let guess = if slope.abs() > 1e-12 {
             &from.u + &from.tangent * ((value - from.u[index]) / slope)
@@ -409,17 +385,8 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
     fn accepted(&mut self, from: &OnCurve, to: &mut OnCurve) -> Option<String> {
         self.largest_amplitude = self.largest_amplitude.max(self.amplitude(&from.u));
         let parameters = self.parameters(&to.u);
-        let (before, after) = (self.amplitude(&from.u), self.amplitude(&to.u));
-        if after < SHRUNK * self.largest_amplitude || self.correlation(&from.u, &to.u) < 0.0 {
-            // Where the amplitude, falling linearly in the arclength, vanishes.
-            let share = if self.correlation(&from.u, &to.u) < 0.0 {
-                before / (before + after)
-            } else {
-                1.0
-            };
-            let a = self.parameters(&from.u);
-            let at = [0, 1].map(|i| a[i] + share * (parameters[i] - a[i]));
-            self.stop = Some(CycleCurveEnd::HopfPoint { parameters: at });
+        if self.amplitude(&to.u) < SHRUNK * self.largest_amplitude {
+            self.stop = Some(CycleCurveEnd::HopfPoint { parameters });
             return Some("the cycles shrink to an equilibrium".into());
         }
         let (before, after) = (
@@ -447,7 +414,8 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
             });
         }
         let period = to.u[self.period_index()];
-        (period > self.options.max_period).then(|| {
+        let growing = period > from.u[self.period_index()];
+        (period > self.options.max_period && growing).then(|| {
             self.stop = Some(CycleCurveEnd::PeriodUnbounded { parameters, period });
             format!(
                 "the period {} exceeds the limit {}",
@@ -455,6 +423,20 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
                 crate::text::number(self.options.max_period)
             )
         })
+    }
+
+    fn ends_before(&mut self, from: &OnCurve, to: &OnCurve) -> Option<String> {
+        let n = self.n();
+        let mesh = &self.doubled.mesh;
+        if mesh.covariance(from.u.as_slice(), to.u.as_slice(), n, 2 * n) >= 0.0 {
+            return None;
+        }
+        // The orbits reversed: the cycles shrank to the equilibrium between the two points.
+        let amplitudes = [self.amplitude(&from.u), self.amplitude(&to.u)];
+        let (a, b) = (self.parameters(&from.u), self.parameters(&to.u));
+        let parameters = [0, 1].map(|i| at_vanishing_amplitude([a[i], b[i]], amplitudes));
+        self.stop = Some(CycleCurveEnd::HopfPoint { parameters });
+        Some("the cycles shrink to an equilibrium".into())
     }
 
     fn invalid(&mut self, s: &OnCurve) -> Option<String> {

@@ -155,6 +155,34 @@ impl Mesh {
         w
     }
 
+    /// ∫⟨x_a − x̄_a, x_b − x̄_b⟩ dt of two orbits on this mesh, the state at node g being the n
+    /// values from g·stride in each: negative when the orbits are opposite, as the cycles on
+    /// either side of a Hopf point are (shrunk to the equilibrium, and back shifted by half a
+    /// period).
+    pub fn covariance(&self, a: &[f64], b: &[f64], n: usize, stride: usize) -> f64 {
+        let w = self.node_weights();
+        let mean = |u: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|c| {
+                    w.iter()
+                        .enumerate()
+                        .map(|(g, wg)| wg * u[g * stride + c])
+                        .sum()
+                })
+                .collect()
+        };
+        let (ma, mb) = (mean(a), mean(b));
+        w.iter()
+            .enumerate()
+            .map(|(g, wg)| {
+                let (xa, xb) = (&a[g * stride..], &b[g * stride..]);
+                wg * (0..n)
+                    .map(|c| (xa[c] - ma[c]) * (xb[c] - mb[c]))
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
     /// The interval holding t and the local coordinate there.
     fn locate(&self, t: f64) -> (usize, f64) {
         let t = t.clamp(0.0, 1.0);

@@ -27,6 +27,11 @@ fn along_parameter(len: usize, sign: f64) -> DVector<f64> {
 impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
     pub(crate) fn checked(&self, options: &CycleOptions) -> Result<(), StartError> {
         options.check().map_err(StartError::Invalid)?;
+        if self.field.dim() < 2 {
+            return Err(StartError::Invalid(
+                "a field of one state has no periodic orbits (its solutions are monotone)".into(),
+            ));
+        }
         if self.index >= self.parameters.len() {
             return Err(StartError::Invalid(format!(
                 "parameter index {} out of range",
@@ -50,9 +55,9 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             .solve(guess.clone(), &border, &options.newton)
             .map_err(|m| {
                 failed(format!(
-                    "no cycle near the given orbit (period {}): {m}; an orbit sampled coarsely \
-                     (fewer than about 50 samples a period) or not yet settled on its cycle is \
-                     too far from it",
+                    "no cycle near the given orbit (period {}): {m}; an orbit sampled too \
+                     coarsely or not yet settled on its cycle is too far from it, and a mesh \
+                     of too few intervals (NTST) cannot hold the cycle",
                     crate::text::number(guess[len - 2])
                 ))
             })?;
@@ -145,16 +150,27 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
                 crate::text::number(scale)
             )));
         }
+        // The parameter of the normal form's cycle of this amplitude: |z|² of the normal form
+        // ż = (α + iω)z + c₁z|z|² (⟨q, q⟩ = 1), whose cycles have x − x* = 2 Re(z q), of L²
+        // norm √2 |z|.
+        let shift_for = |amplitude: f64| {
+            let z2 = 0.5 * amplitude * amplitude;
+            match l1 {
+                Some(l1) if speed.is_finite() && speed.abs() > 1e-12 => -omega * l1 * z2 / speed,
+                _ => 0.0,
+            }
+        };
+        // A field whose cycles grow slowly with the parameter (a large l₁) would place the
+        // first cycle far from the Hopf point: smaller, within a tenth of the range.
+        let range = options.max - options.min;
+        let limit = 0.1 * range;
+        if range.is_finite() && shift_for(amplitude).abs() > limit {
+            amplitude = (amplitude * (limit / shift_for(amplitude).abs()).sqrt()).max(1e-6 * scale);
+        }
         let mut last_error = String::new();
         // A smaller first cycle where the normal form's placement is too rough.
         for _ in 0..4 {
-            // |z|² of the normal form ż = (α + iω)z + c₁z|z|² (⟨q, q⟩ = 1), whose cycles have
-            // x − x* = 2 Re(z q), of L² norm √2 |z|.
-            let z2 = 0.5 * amplitude * amplitude;
-            let shift = match l1 {
-                Some(l1) if speed.is_finite() && speed.abs() > 1e-12 => -omega * l1 * z2 / speed,
-                _ => 0.0,
-            };
+            let shift = shift_for(amplitude);
             let nodes = colloc.mesh.nodes();
             let mut guess = DVector::zeros(nodes * n + 2);
             let mut direction = DVector::zeros(nodes * n + 2);

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 /// ṙ = r(μ + νr² − r⁴), θ̇ = 1 + r², parameters [μ, ν]. For ν > 0 the Hopf point at μ = 0
 /// is subcritical and its cycles fold at μ = −ν²/4, where r² = ν/2 and T = 2π/(1 + ν/2): the
 /// LPC curve, which ends at the Bautin point (0, 0).
-struct Quintic;
+pub(crate) struct Quintic;
 
 impl VectorField for Quintic {
     fn dim(&self) -> usize {
@@ -229,7 +229,14 @@ fn the_fold_of_cycles_follows_mu_equals_minus_nu_squared_over_four_to_the_bautin
             assert!(
                 parameters[0].abs() < 1e-4 && parameters[1].abs() < 1e-2,
                 "{parameters:?}"
-            )
+            );
+            // The estimate is nearer the Bautin point than the last point, and no point is
+            // reported past it (t7_8).
+            let last = down.points.last().unwrap();
+            assert!(
+                last.second > 0.0 && parameters[1].abs() < last.second,
+                "{last:?}"
+            );
         }
         ref end => panic!("{end:?}"),
     }

@@ -103,12 +103,13 @@ pub struct Traced {
     pub kind: SpecialKind,
     pub points: Vec<CycleCurvePoint>,
     pub special_points: Vec<CycleCurveSpecialPoint>,
-    /// The end of the way towards smaller, then towards larger second parameter.
-    pub ends: [CycleCurveEnd; 2],
+    /// The end of the way towards smaller, then towards larger second parameter, each with
+    /// the last point's two parameters.
+    pub ends: [(CycleCurveEnd, [f64; 2]); 2],
 }
 
-/// The curves of the first LPC or PD of every branch; notes for branches without one or whose
-/// curve does not start.
+/// The curves of the first LPC or PD of every branch, at most `options.max_points` points
+/// each (both ways together); notes for branches without one or whose curve does not start.
 pub fn follow<F: VectorField>(
     continuation: &CycleContinuation<F>,
     started: &[Started],
@@ -124,9 +125,10 @@ pub fn follow<F: VectorField>(
             notes.push(format!("--curve: cycle branch {} has no {kind}", k + 1));
             continue;
         };
-        let way = |sign: f64| -> Result<CycleCurve, String> {
+        let way = |sign: f64, max_points: usize| -> Result<CycleCurve, String> {
             let options = CycleOptions {
                 initial_step: sign * options.initial_step.abs(),
+                max_points,
                 ..*options
             };
             let mut observer = |_: &CycleCurvePoint| {};
@@ -141,8 +143,20 @@ pub fn follow<F: VectorField>(
                 .map_err(|e| e.to_string())
         };
         let at = format!("{vary}={}", output::number(start.point.parameter));
-        match (way(-1.0), way(1.0)) {
+        let down = way(-1.0, options.max_points);
+        let left = |down: &CycleCurve| (options.max_points + 1).saturating_sub(down.points.len());
+        let up = match &down {
+            Ok(down) => way(1.0, left(down).max(2)),
+            Err(e) => Err(e.clone()),
+        };
+        match (down, up) {
             (Ok(down), Ok(up)) => {
+                let last = |c: &CycleCurve| {
+                    c.points
+                        .last()
+                        .map_or([f64::NAN; 2], |p| [p.cycle.parameter, p.second])
+                };
+                let ends = [(down.end.clone(), last(&down)), (up.end.clone(), last(&up))];
                 let mut points: Vec<CycleCurvePoint> = down.points.into_iter().rev().collect();
                 points.extend(up.points.into_iter().skip(1));
                 let mut special_points = down.special_points;
@@ -152,7 +166,7 @@ pub fn follow<F: VectorField>(
                     kind,
                     points,
                     special_points,
-                    ends: [down.end, up.end],
+                    ends,
                 });
             }
             (Err(e), _) | (_, Err(e)) => notes.push(format!(
@@ -165,7 +179,11 @@ pub fn follow<F: VectorField>(
 
 /// How one way of a curve ended: Err where it stopped short (partial), Ok with a note where
 /// the curve itself ends.
-fn ending(names: [&str; 2], k: usize, end: &CycleCurveEnd) -> Result<Option<String>, String> {
+fn ending(
+    names: [&str; 2],
+    k: usize,
+    (end, last): &(CycleCurveEnd, [f64; 2]),
+) -> Result<Option<String>, String> {
     let pair = |p: &[f64; 2]| {
         format!(
             "{}={}, {}={}",
@@ -178,7 +196,9 @@ fn ending(names: [&str; 2], k: usize, end: &CycleCurveEnd) -> Result<Option<Stri
     match end {
         CycleCurveEnd::Bound { .. } => Ok(None),
         CycleCurveEnd::PointLimit => Err(format!(
-            "curve {k} stopped at the point limit: raise --max-points or --max-step"
+            "curve {k} stopped at the point limit (--max-points counts both ways of a curve) \
+             at {}: raise --max-points or --max-step",
+            pair(last)
         )),
         CycleCurveEnd::HopfPoint { parameters } => Ok(Some(format!(
             "curve {k} ends near {} where its cycles shrink to the equilibrium: on a Hopf curve \
@@ -187,7 +207,7 @@ fn ending(names: [&str; 2], k: usize, end: &CycleCurveEnd) -> Result<Option<Stri
         ))),
         CycleCurveEnd::PeriodUnbounded { parameters, period } => Ok(Some(format!(
             "curve {k} ends at {} where the period {} exceeds --max-period: the cycles approach \
-             a homoclinic orbit",
+             a homoclinic orbit (or a very slow cycle) there",
             pair(parameters),
             output::number(*period)
         ))),
@@ -226,8 +246,9 @@ fn point_json(
     plan: &super::cycles::Plan,
     second: usize,
     p: &CycleCurvePoint,
+    orbits: bool,
 ) -> Value {
-    let mut v = cycle_json(info, plan, &p.cycle, false);
+    let mut v = cycle_json(info, plan, &p.cycle, orbits);
     v["params"][info.parameters[second].name] = json!(p.second);
     v["critical_multiplier_error"] = json!(p.critical_multiplier_error);
     if let Some(map) = v.as_object_mut() {
@@ -237,12 +258,12 @@ fn point_json(
     v
 }
 
-fn end_json(end: &CycleCurveEnd) -> Value {
+fn end_json((end, last): &(CycleCurveEnd, [f64; 2])) -> Value {
     match end {
         CycleCurveEnd::Bound { parameter, value } => {
             json!({ "kind": "bound", "parameter": parameter, "at": value })
         }
-        CycleCurveEnd::PointLimit => json!({ "kind": "point_limit" }),
+        CycleCurveEnd::PointLimit => json!({ "kind": "point_limit", "parameters": last }),
         CycleCurveEnd::HopfPoint { parameters } => {
             json!({ "kind": "hopf_point", "parameters": parameters })
         }
@@ -268,6 +289,7 @@ pub fn json(
     plan: &super::cycles::Plan,
     request: &Request,
     traced: &[Traced],
+    orbits: bool,
 ) -> Value {
     traced
         .iter()
@@ -278,9 +300,9 @@ pub fn json(
                 "kind": t.kind.to_string(),
                 "origin": t.origin,
                 "parameters": [info.parameters[plan.index()].name, info.parameters[request.second].name],
-                "points": t.points.iter().map(|p| point_json(info, plan, request.second, p)).collect::<Vec<_>>(),
+                "points": t.points.iter().map(|p| point_json(info, plan, request.second, p, orbits)).collect::<Vec<_>>(),
                 "special_points": t.special_points.iter().map(|s| {
-                    let mut v = point_json(info, plan, request.second, &s.point);
+                    let mut v = point_json(info, plan, request.second, &s.point, false);
                     v["kind"] = json!(s.kind.to_string());
                     v["note"] = json!(s.note);
                     v
@@ -404,7 +426,7 @@ pub fn diagram(info: &ModelInfo, indices: [usize; 2], traced: &[Traced]) -> Plot
                 label: s.kind.to_string(),
                 shape: Shape::Dot,
             }));
-        for end in &t.ends {
+        for (end, _) in &t.ends {
             if let CycleCurveEnd::HopfPoint { parameters } = end {
                 figure.markers.push(Marker {
                     at: (parameters[0], parameters[1]),

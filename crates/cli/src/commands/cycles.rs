@@ -449,14 +449,8 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         shortfalls.extend(curve_notes);
         (request, traced)
     });
-    if let Some((_, traced)) = &curves
-        && traced.is_empty()
-    {
-        return Err(Failure::runtime(format!(
-            "no curve followed: {}",
-            shortfalls.join("; ")
-        )));
-    }
+    // With no curve the branches are the output, marked partial by the notes.
+    let curves = curves.filter(|(_, traced)| !traced.is_empty());
     shortfalls.extend(notes);
     if !crate::quiet() {
         for note in &ends {
@@ -784,7 +778,7 @@ fn render(
             "stopped": partial,
         });
         if let Some((request, traced)) = curves {
-            value["curves"] = super::cycle_curves::json(info, plan, request, traced);
+            value["curves"] = super::cycle_curves::json(info, plan, request, traced, args.orbits);
         }
         return output::json(&value);
     }

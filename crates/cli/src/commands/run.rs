@@ -145,15 +145,20 @@ pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
                 )));
             }
         }
-        // A study that reads what an earlier one writes is checked when it runs.
+        // A study that reads what an earlier one writes is checked too, all but the file it
+        // reads (which does not exist yet; it is read, and checked, when the study runs):
+        // the commands read such files after checking every other option.
         let written_before = studies[..k]
             .iter()
             .flat_map(|s| s.outputs.iter().map(|(path, _, _)| path))
             .any(|path| study.reads.contains(path));
-        if written_before {
-            continue;
+        match crate::check(&study.cli.command, &mut scratch) {
+            Err(f)
+                if written_before
+                    && matches!(f.option.as_deref(), Some("--from-orbit" | "--from-special")) => {}
+            Err(f) => return Err(study.locate(f)),
+            Ok(()) => {}
         }
-        crate::check(&study.cli.command, &mut scratch).map_err(|f| study.locate(f))?;
     }
     Ok(())
 }

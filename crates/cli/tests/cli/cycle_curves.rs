@@ -244,3 +244,163 @@ fn curve_options_are_checked_before_any_work() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn t7_3_a_job_checks_its_curve_options_before_its_first_study_runs() {
+    let dir = scratch("cycle-curves-t7-3");
+    let spec = quintic(&dir);
+    let job = dir.join("job.toml");
+    std::fs::write(
+        &job,
+        format!(
+            r#"model = "{}"
+
+[[study]]
+name = "settle"
+command = "simulate"
+init = {{ X_dot = 0.8 }}
+set = {{ mu = -0.2 }}
+t_end = 50
+every = 0.01
+format = "csv"
+out = "orbit.csv"
+
+[[study]]
+name = "fold"
+command = "cycles"
+vary = "mu"
+from = -0.2
+to = 1
+from_orbit = "orbit.csv"
+curve = "lpc"
+second = "nu=1.5:0.5"
+"#,
+            spec.replace('\\', "/")
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    fails(
+        &["run", &arg(&job), "--out", &arg(&out)],
+        2,
+        "the lower bound must be below the upper",
+    );
+    assert!(!out.join("orbit.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn t7_5_the_point_limit_counts_both_ways_of_a_curve_and_says_where() {
+    let dir = scratch("cycle-curves-t7-5");
+    let spec = quintic(&dir);
+    let output = fails(
+        &[
+            "cycles",
+            spec.as_str(),
+            "--vary",
+            "mu",
+            "--from",
+            "-1",
+            "--to",
+            "1",
+            "--curve",
+            "lpc",
+            "--second",
+            "nu=0.2:1.8",
+            "--max-points",
+            "30",
+            "--format",
+            "json",
+        ],
+        1,
+        "stopped at the point limit",
+    );
+    let v: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(v["complete"], false);
+    let stopped = v["stopped"].as_str().unwrap();
+    assert!(stopped.contains("stopped at the point limit"), "{stopped}");
+    assert!(stopped.contains("at mu="), "{stopped}");
+    let curve = &v["curves"][0];
+    assert!(curve["points"].as_array().unwrap().len() <= 30, "{curve}");
+    let limited = curve["ends"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "point_limit")
+        .unwrap();
+    assert_eq!(limited["parameters"].as_array().unwrap().len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn t7_6_a_curve_of_a_bifurcation_the_branch_lacks_still_writes_the_branch() {
+    let dir = scratch("cycle-curves-t7-6");
+    let spec = quintic(&dir);
+    let out = dir.join("cycles.csv");
+    fails(
+        &[
+            "cycles",
+            spec.as_str(),
+            "--vary",
+            "mu",
+            "--from",
+            "-1",
+            "--to",
+            "1",
+            "--curve",
+            "pd",
+            "--second",
+            "nu=0:2",
+            "--format",
+            "csv",
+            "--out",
+            &arg(&out),
+        ],
+        1,
+        "cycle branch 1 has no PD",
+    );
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert!(csv.starts_with("branch,label,mu,period"), "{csv}");
+    assert!(csv.contains(",LPC,"), "{csv}");
+    assert!(
+        csv.trim_end().ends_with("cycle branch 1 has no PD"),
+        "{csv}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn t7_7_a_field_of_one_state_is_told_it_has_no_cycles() {
+    let dir = scratch("cycle-curves-t7-7");
+    let spec = dir.join("one.toml");
+    std::fs::write(
+        &spec,
+        "[coordinates]\nX = { ignorable = true }\n[parameters]\nmu = { default = 1.0 }\n\
+         [energy]\nT = \"0.5*dt(X).powi(2)\"\n[forces]\nX = \"mu - dt(X)\"\n",
+    )
+    .unwrap();
+    let orbit = dir.join("orbit.csv");
+    let mut text = String::from("t,X_dot\n");
+    for k in 0..100 {
+        let t = k as f64 * 0.1;
+        text.push_str(&format!("{t},{}\n", t.sin()));
+    }
+    std::fs::write(&orbit, text).unwrap();
+    fails(
+        &[
+            "cycles",
+            &arg(&spec),
+            "--vary",
+            "mu",
+            "--from",
+            "0",
+            "--to",
+            "1",
+            "--from-orbit",
+            &arg(&orbit),
+        ],
+        1,
+        "a field of one state has no periodic orbits",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

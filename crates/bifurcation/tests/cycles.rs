@@ -174,6 +174,8 @@ fn hopf_normal_form_cycles_are_exact_circles_of_period_two_pi_over_omega() {
     for p in &cycles.points {
         let radius = HopfNormalForm::cycle_radius(p.parameter, ell).unwrap();
         worst[0] = worst[0].max((p.amplitude[0] - radius).abs());
+        // (∫|x|² dt)^½ of a circle of radius r is r (AUTO's L2-NORM).
+        worst[0] = worst[0].max((p.l2_norm - radius).abs());
         worst[1] = worst[1].max((p.period - HopfNormalForm::cycle_period(omega)).abs());
         // The nontrivial multiplier exp(−4πμ/ω).
         let expected = (-4.0 * PI * p.parameter / omega).exp();

@@ -243,6 +243,29 @@ pub(crate) fn floquet_of(elimination: &Elimination) -> Result<Floquet, String> {
     Floquet::of(&monodromy)
 }
 
+/// (∫₀¹ |x|² dt)^½ of the collocation polynomials, by Gauss quadrature at the collocation
+/// points (exact for them; AUTO-07p's L2-NORM).
+fn l2_norm<F: VectorField + ?Sized>(colloc: &Collocation<F>, u: &DVector<f64>) -> f64 {
+    let (n, m) = (colloc.n(), colloc.mesh.ncol);
+    let basis = &colloc.basis;
+    let mut sum = 0.0;
+    for j in 0..colloc.mesh.intervals() {
+        let h = colloc.mesh.width(j);
+        for k in 0..m {
+            let square: f64 = (0..n)
+                .map(|c| {
+                    (0..=m)
+                        .map(|i| basis.value[k][i] * u[(j * m + i) * n + c])
+                        .sum::<f64>()
+                        .powi(2)
+                })
+                .sum();
+            sum += h * basis.weights[k] * square;
+        }
+    }
+    sum.sqrt()
+}
+
 /// The reported cycle at u (one free parameter), with its multipliers.
 pub(crate) fn cycle_point<F: VectorField + ?Sized>(
     colloc: &Collocation<F>,
@@ -263,12 +286,7 @@ pub(crate) fn cycle_point<F: VectorField + ?Sized>(
         fold(f64::min, f64::INFINITY),
         fold(f64::max, f64::NEG_INFINITY),
     );
-    let nodes = colloc.mesh.nodes();
-    let w = colloc.mesh.node_weights();
-    let l2_norm = (0..nodes * n)
-        .map(|i| w[i / n] * u[i] * u[i])
-        .sum::<f64>()
-        .sqrt();
+    let l2_norm = l2_norm(colloc, u);
     let f = floquet;
     CyclePoint {
         parameter: u[colloc.period_index() + 1],

@@ -140,7 +140,7 @@ pub struct CyclePoint {
     pub min: Vec<f64>,
     pub max: Vec<f64>,
     pub amplitude: Vec<f64>,
-    /// (∫₀¹ |x|² dt)^½, AUTO's L2-NORM.
+    /// (∫₀¹ |x|² dt)^½ by Gauss quadrature of the collocation polynomials, AUTO's L2-NORM.
     pub l2_norm: f64,
     /// Floquet multipliers as (re, im), by decreasing modulus.
     pub multipliers: Vec<(f64, f64)>,

@@ -104,6 +104,7 @@ impl System {
 /// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s and
 /// zeros in the pivot columns before it, and rows k.. are zero in all of them. Returns the
 /// sign of the product of the pivots (with the row exchanges), None if one is zero.
+#[inline(always)]
 fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) -> Option<f64> {
     let mut sign = 1.0;
     for s in 0..k {
@@ -143,6 +144,7 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
 
 /// Removes the pivot columns of the eliminated rows (as left by [`eliminate`]) from a dense row:
 /// `global[col]` is where local column col (all but the right-hand side) is in the dense row.
+#[inline(always)]
 fn eliminate_dense(
     a: &[f64],
     cols: usize,
@@ -168,6 +170,7 @@ fn eliminate_dense(
 
 /// The pivot columns of the eliminated rows, by back substitution, given every other column's
 /// value in `x` (the right-hand side taken as zero when `homogeneous`).
+#[inline(always)]
 fn back_substitute(
     a: &[f64],
     cols: usize,
@@ -215,8 +218,14 @@ impl Elimination {
         3 * n + scalars + 1
     }
 
-    /// Eliminates the system; None where it is singular.
-    pub fn new(mut system: System) -> Option<Elimination> {
+    /// Eliminates the system; None where it is singular. The row operations are compiled for
+    /// the widest vectors the machine has (AVX2 and FMA on x86-64), chosen when run.
+    pub fn new(system: System) -> Option<Elimination> {
+        pulp::Arch::new().dispatch(|| Elimination::eliminated(system))
+    }
+
+    #[inline(always)]
+    fn eliminated(mut system: System) -> Option<Elimination> {
         let (n, m, ntst, k) = (system.n, system.ncol, system.ntst, system.scalars);
         let cols = System::block_columns(n, m, k);
         let interior = (m - 1) * n;
@@ -362,6 +371,17 @@ impl Elimination {
     /// Every node by back substitution, from the two end nodes and the scalars; the
     /// right-hand side taken as zero when `homogeneous`.
     fn fill(
+        &self,
+        x0: &DVector<f64>,
+        xn: &DVector<f64>,
+        scalars: &[f64],
+        homogeneous: bool,
+    ) -> DVector<f64> {
+        pulp::Arch::new().dispatch(|| self.filled(x0, xn, scalars, homogeneous))
+    }
+
+    #[inline(always)]
+    fn filled(
         &self,
         x0: &DVector<f64>,
         xn: &DVector<f64>,

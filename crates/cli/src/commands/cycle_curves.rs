@@ -1,7 +1,7 @@
 //! `slosh cycles … --curve lpc|pd --second P2=LO:HI`: the first fold (LPC) or period doubling
 //! (PD) of each cycle branch followed in two parameters, both ways from where it was found.
 
-use super::cycles::{Started, cycle_json};
+use super::cycles::{Started, amplitude_cells, amplitude_columns, cycle_json};
 use crate::Failure;
 use crate::output::{self, Format};
 use crate::plot::{self, Curve, Figure, Line, Marker, Plot, Shape};
@@ -323,13 +323,7 @@ pub fn rows(info: &ModelInfo, names: [&str; 2], traced: &[Traced], format: Forma
         names[1].to_string(),
         "period".into(),
     ];
-    for state in info.state_names {
-        header.push(format!("amplitude {state}"));
-        if csv {
-            header.push(format!("min {state}"));
-            header.push(format!("max {state}"));
-        }
-    }
+    header.extend(amplitude_columns(info, csv));
     header.extend([
         "critical error".into(),
         "trivial error".into(),
@@ -346,13 +340,7 @@ pub fn rows(info: &ModelInfo, names: [&str; 2], traced: &[Traced], format: Forma
                 output::number(p.second),
                 output::number(c.period),
             ];
-            for s in 0..info.ny() {
-                row.push(output::number(c.amplitude[s]));
-                if csv {
-                    row.push(output::number(c.min[s]));
-                    row.push(output::number(c.max[s]));
-                }
-            }
+            row.extend(amplitude_cells(c, csv));
             row.push(output::number(p.critical_multiplier_error));
             row.push(output::number(c.trivial_multiplier_error));
             row.push(c.unstable.to_string());

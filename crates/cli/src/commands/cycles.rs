@@ -732,6 +732,32 @@ fn largest_multiplier(p: &CyclePoint) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The header of every state's amplitude (and in CSV its minimum and maximum).
+pub fn amplitude_columns(info: &ModelInfo, csv: bool) -> Vec<String> {
+    let mut columns = Vec::new();
+    for state in info.state_names {
+        columns.push(format!("amplitude {state}"));
+        if csv {
+            columns.push(format!("min {state}"));
+            columns.push(format!("max {state}"));
+        }
+    }
+    columns
+}
+
+/// A cycle's cells under [`amplitude_columns`].
+pub fn amplitude_cells(p: &CyclePoint, csv: bool) -> Vec<String> {
+    let mut cells = Vec::new();
+    for c in 0..p.amplitude.len() {
+        cells.push(output::number(p.amplitude[c]));
+        if csv {
+            cells.push(output::number(p.min[c]));
+            cells.push(output::number(p.max[c]));
+        }
+    }
+    cells
+}
+
 fn render(
     info: &ModelInfo,
     plan: &Plan,
@@ -790,13 +816,7 @@ fn render(
         "period".into(),
         "period error".into(),
     ];
-    for state in info.state_names {
-        header.push(format!("amplitude {state}"));
-        if csv {
-            header.push(format!("min {state}"));
-            header.push(format!("max {state}"));
-        }
-    }
+    header.extend(amplitude_columns(info, csv));
     header.extend([
         "stability".into(),
         "unstable".into(),
@@ -827,13 +847,7 @@ fn render(
                 output::number(p.period),
                 p.period_error.map_or(String::new(), output::number),
             ];
-            for c in 0..info.ny() {
-                row.push(output::number(p.amplitude[c]));
-                if csv {
-                    row.push(output::number(p.min[c]));
-                    row.push(output::number(p.max[c]));
-                }
-            }
+            row.extend(amplitude_cells(p, csv));
             row.push(stability(p).to_string());
             row.push(p.unstable.to_string());
             row.push(output::number(largest_multiplier(p)));

@@ -1,6 +1,8 @@
 //! `bifurcation`: numerical continuation of equilibria and periodic orbits of any smooth
 //! vector field, with the stability of every point and special points (folds, branch points,
-//! Hopf points; folds, period doublings and tori of cycles) located precisely.
+//! Hopf points; folds, period doublings and tori of cycles) located precisely, and followed in
+//! two parameters (fold, branch-point and Hopf curves; fold and period-doubling curves of
+//! cycles).
 //!
 //! The problem ([`VectorField`] and [`EquilibriumContinuation`]), the algorithm's options
 //! ([`ContinuationOptions`]) and the result ([`Branch`]) are separate values; a run reports

@@ -19,6 +19,10 @@
 //!
 //! A branch whose period grows beyond [`CycleOptions::max_period`] ends there: the cycles
 //! approach a homoclinic orbit (or a very slow one), said so.
+//!
+//! An LPC or a PD is followed in two parameters by [`CycleContinuation::curve`]: the cycle and
+//! its critical direction solved together as one orbit of the doubled field (`doubled.rs`,
+//! `curves.rs`), on the same collocation and condensation.
 
 pub(crate) mod collocation;
 pub(crate) mod condensed;

@@ -72,8 +72,8 @@ pub trait VectorField {
         false
     }
 
-    /// The derivatives of the Jacobians along the state direction u, D(∂f/∂x)[u] (dim × dim)
-    /// and D(∂f/∂p)[u] (dim × parameters): the bordered systems of bifurcation curves
+    /// The derivatives of the Jacobians along the state direction u, D(∂f/∂x)\[u\] (dim × dim)
+    /// and D(∂f/∂p)\[u\] (dim × parameters): the bordered systems of bifurcation curves
     /// differentiate their test functions with them. By default a central difference of the
     /// Jacobians along u ([`jacobians_along_by_differences`], error O(h²)).
     fn jacobians_along(
@@ -159,7 +159,7 @@ pub fn hessian_by_differences<F: VectorField + ?Sized>(
     Ok((jp - jm) * DVector::from_column_slice(v) / (2.0 * h))
 }
 
-/// D(∂f/∂x)[u] and D(∂f/∂p)[u] by central differences of the exact Jacobians along u.
+/// D(∂f/∂x)\[u\] and D(∂f/∂p)\[u\] by central differences of the exact Jacobians along u.
 pub fn jacobians_along_by_differences<F: VectorField + ?Sized>(
     field: &F,
     x: &[f64],

@@ -3,7 +3,7 @@
 //! nalgebra's Schur iteration has no iteration cap in `complex_eigenvalues` and never returns
 //! on some real matrices, for instance the Jacobian of an undamped circulatory system with two
 //! pairs of imaginary eigenvalues near each other (about one in ten random matrices of that
-//! class). Here the crate's own capped Hessenberg QR iteration ([`super::hessenberg_qr`])
+//! class). Here the crate's own capped Hessenberg QR iteration (`hessenberg_qr`)
 //! comes first; where it gives up, nalgebra's Schur form with a capped number of iterations,
 //! on the matrix and then on the matrix balanced (a diagonal similarity, which keeps the
 //! eigenvalues); and faer's eigenvalue solver (itself capped) last, and first on graded
@@ -35,7 +35,7 @@ pub struct Spectrum {
     /// For each eigenvalue, the size its rounding error goes with: it is within about ε
     /// times this of the exact one. The Frobenius norm of the matrix balanced (see
     /// `Sizes::balanced_norm`), or, for an eigenvalue within the neutral band of that,
-    /// the smaller scale its own sensitivity gives ([`super::sensitivity`]).
+    /// the smaller scale its own sensitivity gives (`sensitivity`).
     pub scales: Vec<f64>,
 }
 

@@ -921,3 +921,40 @@ fn t6_5_the_fold_curvature_does_not_depend_on_the_steps() {
     println!("curvature {coarse} (max step 0.5), {fine} (0.02)");
     assert!((coarse - fine).abs() < 0.02 * fine.abs(), "{coarse} {fine}");
 }
+
+#[test]
+fn the_condensation_solves_the_collocation_system_as_faer_sparse_lu_does() {
+    // A second solver of the same linear system: faer's sparse LU of the whole matrix.
+    let parameters = [2.5, 0.2, 0.2];
+    let orbit = settled_orbit(&Rossler, &parameters, &[1.0, 1.0, 0.0]);
+    for ntst in [10, 40, 160] {
+        let options = CycleOptions {
+            ntst,
+            max: 2.6,
+            max_points: 3,
+            ..Default::default()
+        };
+        let mut observer = |_: &CyclePoint| {};
+        let cycles = CycleContinuation {
+            field: &Rossler,
+            parameters: parameters.to_vec(),
+            index: 0,
+        }
+        .from_orbit(&orbit, &options, &mut observer)
+        .unwrap();
+        let cycle = cycles.points.last().unwrap();
+        // A cycle a little off its branch, so that the right-hand side is not zero.
+        let mut off = cycle.clone();
+        off.period *= 1.001;
+        let system =
+            bifurcation::periodic::SolverComparison::at(&Rossler, &parameters, 0, &off).unwrap();
+        let condensed = system.condensed().unwrap();
+        let sparse = system.sparse_lu(&system.symbolic().unwrap()).unwrap();
+        let difference = (&condensed - &sparse).amax() / condensed.amax();
+        println!(
+            "NTST {ntst}: {} unknowns, relative difference {difference:.1e}",
+            system.size()
+        );
+        assert!(difference < 1e-10, "{difference}");
+    }
+}

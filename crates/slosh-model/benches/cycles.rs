@@ -1,9 +1,11 @@
 //! Cycle continuation speed: one step and a whole branch of 100 cycles from the Hopf point of
 //! the paper's model (β = −0.5) and of the 3-mode model, on meshes of NTST = 20, 40, 80
 //! intervals with NCOL = 4, with and without the period error estimate (a second solve on
-//! half the mesh); and 20 points of the 3-mode model's fold-of-cycles curve in (ε₁, β₁).
+//! half the mesh); 20 points of the 3-mode model's fold-of-cycles curve in (ε₁, β₁); and one
+//! Newton system of a cycle solved by condensation against faer's sparse LU, NTST up to 640.
 //! `docs/performance.md` divides by the number of cycles.
 
+use bifurcation::periodic::SolverComparison;
 use bifurcation::{
     ContinuationOptions, CycleContinuation, CycleCurvePoint, CycleOptions, CyclePoint,
     EquilibriumContinuation, SpecialKind, SpecialPoint,
@@ -175,5 +177,62 @@ fn curve(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, curve);
+fn solvers(c: &mut Criterion) {
+    let mut group = c.benchmark_group("collocation solvers");
+    group.sample_size(10);
+    let cases = [
+        (
+            "paper",
+            hopf("slosh_vehicle", "eps", &[("beta", -0.5)], 0.5, 0.95),
+        ),
+        (
+            "3 modes",
+            hopf(
+                "slosh_vehicle_3modes",
+                "eps1",
+                &[("beta1", -0.5), ("beta2", -0.5), ("beta3", -0.5)],
+                0.5,
+                0.95,
+            ),
+        ),
+    ];
+    for (name, (field, p, index, hb)) in &cases {
+        let continuation = CycleContinuation {
+            field,
+            parameters: p.clone(),
+            index: *index,
+        };
+        for ntst in [40, 160, 640] {
+            let options = CycleOptions {
+                ntst,
+                max_points: 10,
+                max: 0.95,
+                min: 0.5,
+                adapt_every: 0,
+                ..Default::default()
+            };
+            let mut observer = |_: &CyclePoint| {};
+            let cycles = continuation.from_hopf(hb, &options, &mut observer).unwrap();
+            let cycle = cycles.points.last().unwrap();
+            let system = SolverComparison::at(field, p, *index, cycle).unwrap();
+            let unknowns = system.size();
+            let symbolic = system.symbolic().unwrap();
+            group.bench_function(
+                format!("{name}: condensation, NTST {ntst} ({unknowns} unknowns)"),
+                |b| b.iter(|| system.condensed().unwrap()),
+            );
+            group.bench_function(
+                format!("{name}: faer sparse LU, NTST {ntst}, numeric only"),
+                |b| b.iter(|| system.sparse_lu(&symbolic).unwrap()),
+            );
+            group.bench_function(
+                format!("{name}: faer sparse LU, NTST {ntst}, with its symbolic analysis"),
+                |b| b.iter(|| system.sparse_lu(&system.symbolic().unwrap()).unwrap()),
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, curve, solvers);
 criterion_main!(benches);

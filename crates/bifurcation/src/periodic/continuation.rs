@@ -491,7 +491,13 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 } else {
                     let note = "the cycles shrink to the equilibrium: the branch ends at a Hopf \
                                 point";
-                    (located.u[last], self.point(&located), note.to_string())
+                    // A cycle of no amplitude has a second multiplier at 1: neutral, whichever
+                    // side of 1 rounding puts it.
+                    let mut point = self.point(&located);
+                    let (unstable, neutral) =
+                        super::curves::counts(super::CycleCurveKind::LPC, &located.floquet);
+                    (point.unstable, point.neutral, point.stable) = (unstable, neutral + 1, false);
+                    (located.u[last], point, note.to_string())
                 };
                 let mut point = point;
                 point.parameter = parameter;

@@ -150,7 +150,7 @@ fn critical(kind: CycleCurveKind, floquet: &Floquet) -> (usize, f64) {
 }
 
 /// Nontrivial multipliers outside the unit circle but the critical one, and on it.
-fn counts(kind: CycleCurveKind, floquet: &Floquet) -> (usize, usize) {
+pub(crate) fn counts(kind: CycleCurveKind, floquet: &Floquet) -> (usize, usize) {
     let (skip, _) = critical(kind, floquet);
     let band = Floquet::band_for(floquet.trivial_error);
     let others = || {

@@ -33,6 +33,7 @@ pub(crate) mod floquet;
 pub(crate) mod mesh;
 mod orbit;
 pub mod shooting;
+mod sparse;
 mod start;
 
 pub use continuation::CycleContinuation;
@@ -40,6 +41,8 @@ pub use curves::{
     CycleCurve, CycleCurveEnd, CycleCurveKind, CycleCurvePoint, CycleCurveSpecialPoint,
 };
 pub use orbit::Orbit;
+#[doc(hidden)]
+pub use sparse::SolverComparison;
 
 use crate::equilibria::SpecialKind;
 use crate::newton::NewtonOptions;

@@ -161,10 +161,15 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             }
         };
         // A field whose cycles grow slowly with the parameter (a large l₁) would place the
-        // first cycle far from the Hopf point: smaller, within a tenth of the range.
-        let range = options.max - options.min;
-        let limit = 0.1 * range;
-        if range.is_finite() && shift_for(amplitude).abs() > limit {
+        // first cycle far from the Hopf point: smaller, within a tenth of the range and of the
+        // way to the bound on the side the cycles are.
+        let room = if shift_for(amplitude) > 0.0 {
+            options.max - mu
+        } else {
+            mu - options.min
+        };
+        let limit = 0.1 * (options.max - options.min).min(room.max(0.0));
+        if limit.is_finite() && shift_for(amplitude).abs() > limit {
             amplitude = (amplitude * (limit / shift_for(amplitude).abs()).sqrt()).max(1e-6 * scale);
         }
         let mut last_error = String::new();
@@ -196,7 +201,21 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
                 .solve_keeping(guess.clone(), &border, &options.newton)
                 .and_then(|(u, system)| solved(&colloc, u, &guess, &direction, 0.0, Some(system)));
             match first {
-                Ok(first) => return Ok(self.continue_from(colloc, first, options, observer)),
+                Ok(first) => {
+                    let at = first.u[first.u.len() - 1];
+                    let beyond = 1e-12 * (1.0 + at.abs());
+                    if at > options.max + beyond || at < options.min - beyond {
+                        return Err(failed(format!(
+                            "the cycles born at the Hopf point at parameter {} lie beyond the \
+                             range [{}, {}] (the first is at {}): widen the range on that side",
+                            crate::text::number(mu),
+                            crate::text::number(options.min),
+                            crate::text::number(options.max),
+                            crate::text::number(at)
+                        )));
+                    }
+                    return Ok(self.continue_from(colloc, first, options, observer));
+                }
                 Err(m) => last_error = m,
             }
             amplitude *= 0.25;

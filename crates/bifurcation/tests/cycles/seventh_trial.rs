@@ -150,3 +150,77 @@ fn t7_9_a_curve_that_starts_on_a_bound_of_its_range_does_not_repeat_its_first_po
         assert!(seconds.windows(2).all(|w| w[1] > w[0]), "{seconds:?}");
     }
 }
+
+#[test]
+fn t7_4_the_first_cycle_stays_within_a_bound_near_the_hopf_point() {
+    let parameters = [-0.5, 1.0, -1.0];
+    let hopf = &hopf_points(&HopfNormalForm, &parameters, 0, &[0.0, 0.0], (-0.5, 0.5))[0];
+    let continuation = CycleContinuation {
+        field: &HopfNormalForm,
+        parameters: parameters.to_vec(),
+        index: 0,
+    };
+    let options = CycleOptions {
+        min: -0.5,
+        max: 0.001,
+        ..Default::default()
+    };
+    let mut observer = |_: &CyclePoint| {};
+    let cycles = continuation
+        .from_hopf(hopf, &options, &mut observer)
+        .unwrap();
+    assert!(
+        cycles.points.iter().all(|p| p.parameter <= 0.001 + 1e-12),
+        "{:?}",
+        cycles
+            .points
+            .iter()
+            .map(|p| p.parameter)
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        matches!(cycles.end, CycleEnd::Bound(b) if b == 0.001),
+        "{:?}",
+        cycles.end
+    );
+    // With the bound on the Hopf point the cycles lie beyond it: said so.
+    let options = CycleOptions {
+        max: 0.0,
+        ..options
+    };
+    let mut observer = |_: &CyclePoint| {};
+    let error = continuation
+        .from_hopf(hopf, &options, &mut observer)
+        .unwrap_err();
+    assert!(
+        format!("{error}").contains("lie beyond the range"),
+        "{error}"
+    );
+}
+
+#[test]
+fn t7_11_the_cycle_located_at_a_hopf_end_is_neutral() {
+    let options = CycleOptions {
+        min: -0.5,
+        max: 0.5,
+        initial_step: -0.01,
+        max_step: 0.05,
+        ..Default::default()
+    };
+    let mut observer = |_: &CyclePoint| {};
+    let cycles = CycleContinuation {
+        field: &HopfNormalForm,
+        parameters: vec![0.5, 1.0, -1.0],
+        index: 0,
+    }
+    .from_orbit(&circle(0.5f64.sqrt(), 400), &options, &mut observer)
+    .unwrap();
+    let hb = cycles
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::HB)
+        .unwrap();
+    assert!(hb.point.parameter.abs() < 1e-6, "{:?}", hb.point.parameter);
+    assert_eq!(hb.point.unstable, 0, "{:?}", hb.point.multipliers);
+    assert!(hb.point.neutral >= 1 && !hb.point.stable);
+}

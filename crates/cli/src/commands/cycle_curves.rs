@@ -144,9 +144,16 @@ pub fn follow<F: VectorField>(
         };
         let at = format!("{vary}={}", output::number(start.point.parameter));
         let down = way(-1.0, options.max_points);
+        // The other way gets the points left (the start is shared); none when none are left.
         let left = |down: &CycleCurve| (options.max_points + 1).saturating_sub(down.points.len());
         let up = match &down {
-            Ok(down) => way(1.0, left(down).max(2)),
+            Ok(down) if left(down) < 2 => Ok(CycleCurve {
+                points: down.points[..1].to_vec(),
+                special_points: Vec::new(),
+                end: CycleCurveEnd::PointLimit,
+                ..down.clone()
+            }),
+            Ok(down) => way(1.0, left(down)),
             Err(e) => Err(e.clone()),
         };
         match (down, up) {

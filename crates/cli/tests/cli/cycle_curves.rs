@@ -329,6 +329,31 @@ fn t7_5_the_point_limit_counts_both_ways_of_a_curve_and_says_where() {
         .find(|e| e["kind"] == "point_limit")
         .unwrap();
     assert_eq!(limited["parameters"].as_array().unwrap().len(), 2);
+    // Both ways at the limit: still no more points than it.
+    let args = vec![
+        "cycles",
+        spec.as_str(),
+        "--vary",
+        "mu",
+        "--from",
+        "-1",
+        "--to",
+        "1",
+        "--curve",
+        "lpc",
+        "--second",
+        "nu=0:2",
+        "--max-step",
+        "0.5",
+        "--max-points",
+        "18",
+        "--format",
+        "csv",
+    ];
+    let output = fails(&args, 1, "stopped at the point limit");
+    let csv = String::from_utf8(output.stdout).unwrap();
+    let rows = csv.lines().filter(|l| l.contains(",LPC,")).count();
+    assert!(rows <= 18, "{rows}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

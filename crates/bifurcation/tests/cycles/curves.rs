@@ -260,7 +260,7 @@ fn the_fold_of_cycles_follows_mu_equals_minus_nu_squared_over_four_to_the_bautin
         worst[2]
     );
     assert!(
-        worst[0] < 1e-8 && worst[1] < 1e-8 && worst[2] < 1e-4,
+        worst[0] < 1e-10 && worst[1] < 1e-9 && worst[2] < 1e-9,
         "{worst:?}"
     );
     assert!(up.special_points.is_empty() && down.special_points.is_empty());
@@ -341,7 +341,7 @@ fn the_period_doubling_follows_nu_equals_mu_minus_root_mu_through_its_turn() {
         worst[2]
     );
     assert!(
-        worst[0] < 1e-8 && worst[1] < 1e-8 && worst[2] < 1e-7,
+        worst[0] < 1e-9 && worst[1] < 1e-9 && worst[2] < 1e-9,
         "{worst:?}"
     );
 }
@@ -405,8 +405,8 @@ fn rossler_period_doubling_curve_has_a_multiplier_minus_one_by_shooting() {
                 p.second,
                 (shot.period - p.cycle.period).abs()
             );
-            assert!(nearest < 1e-6, "{:?}", shot.multipliers);
-            assert!((shot.period - p.cycle.period).abs() < 1e-7);
+            assert!(nearest < 1e-8, "{:?}", shot.multipliers);
+            assert!((shot.period - p.cycle.period).abs() < 1e-9);
         }
     }
 }

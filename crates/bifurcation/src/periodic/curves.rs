@@ -307,21 +307,33 @@ impl<F: VectorField + ?Sized> CurveStepper<'_, '_, F> {
             .fold(0.0, f64::max)
     }
 
-    /// Which bound of which parameter `s` is beyond, if any.
-    fn beyond(&self, s: &OnCurve) -> Option<(usize, f64)> {
+    /// The bounds (which parameter, value) that `s` is beyond.
+    fn beyond(&self, s: &OnCurve) -> Vec<(usize, f64)> {
         let [a, b] = self.parameters(&s.u);
         let (o, (lo, hi)) = (&self.options, self.second_bounds);
+        let mut crossed = Vec::new();
         if a >= o.max {
-            Some((0, o.max))
+            crossed.push((0, o.max));
         } else if a <= o.min {
-            Some((0, o.min))
-        } else if b >= hi {
-            Some((1, hi))
-        } else if b <= lo {
-            Some((1, lo))
-        } else {
-            None
+            crossed.push((0, o.min));
         }
+        if b >= hi {
+            crossed.push((1, hi));
+        } else if b <= lo {
+            crossed.push((1, lo));
+        }
+        crossed
+    }
+
+    /// Whether `s` is within the bounds of both parameters, to rounding.
+    fn within(&self, s: &OnCurve) -> bool {
+        let [a, b] = self.parameters(&s.u);
+        let (o, (lo, hi)) = (&self.options, self.second_bounds);
+        let inside = |x: f64, lo: f64, hi: f64| {
+            let slack = 1e-12 * (1.0 + x.abs());
+            x >= lo - slack && x <= hi + slack
+        };
+        inside(a, o.min, o.max) && inside(b, lo, hi)
     }
 }
 
@@ -351,35 +363,46 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
     }
 
     fn outside(&self, s: &OnCurve) -> bool {
-        self.beyond(s).is_some()
+        !self.beyond(s).is_empty()
     }
 
     fn at_bound(&mut self, from: &OnCurve, next: &OnCurve) -> AtBound<OnCurve> {
-        let Some((which, value)) = self.beyond(next) else {
-            return AtBound::Failed("no bound crossed".into());
+        // The bounds crossed, the first along the step first (a step may cross both
+        // parameters' bounds: the curve leaves the box where it meets the first).
+        let first = self.period_index() + 1;
+        let share = |&(which, value): &(usize, f64)| {
+            let (a, b) = (from.u[first + which], next.u[first + which]);
+            (value - a) / (b - a)
         };
-        let index = self.period_index() + 1 + which;
-        if (from.u[index] - value).abs() <= 1e-12 * (1.0 + value.abs()) {
-            self.bound = Some((which, value));
-            return AtBound::Here; // a start on the bound, stepping out
-        }
-        let slope = from.tangent[index];
-        let guess = if slope.abs() > 1e-12 {
-            &from.u + &from.tangent * ((value - from.u[index]) / slope)
-        } else {
-            from.u.clone()
-        };
-        let mut row = DVector::zeros(guess.len());
-        row[index] = 1.0;
-        match self.solve((&from.u, &from.tangent, from.arclength), guess, row, value) {
-            Ok(end) => {
+        let mut crossed = self.beyond(next);
+        crossed.sort_by(|p, q| share(p).total_cmp(&share(q)));
+        let mut failure = "no bound crossed".to_string();
+        for (which, value) in crossed {
+            let index = first + which;
+            if (from.u[index] - value).abs() <= 1e-12 * (1.0 + value.abs()) {
                 self.bound = Some((which, value));
-                AtBound::Point(end)
+                return AtBound::Here; // a start on the bound, stepping out
             }
-            Err(reason) => AtBound::Failed(format!(
-                "the point on the bound {value} did not converge: {reason}"
-            )),
+            let slope = from.tangent[index];
+            let guess = if slope.abs() > 1e-12 {
+                &from.u + &from.tangent * ((value - from.u[index]) / slope)
+            } else {
+                from.u.clone()
+            };
+            let mut row = DVector::zeros(guess.len());
+            row[index] = 1.0;
+            match self.solve((&from.u, &from.tangent, from.arclength), guess, row, value) {
+                Ok(end) if self.within(&end) => {
+                    self.bound = Some((which, value));
+                    return AtBound::Point(end);
+                }
+                Ok(_) => failure = format!("the point on the bound {value} is beyond the other"),
+                Err(reason) => {
+                    failure = format!("the point on the bound {value} did not converge: {reason}")
+                }
+            }
         }
+        AtBound::Failed(failure)
     }
 
     fn accepted(&mut self, from: &OnCurve, to: &mut OnCurve) -> Option<String> {

@@ -455,3 +455,43 @@ fn a_curve_starts_only_at_a_fold_or_a_period_doubling() {
         "{error:?}"
     );
 }
+
+#[test]
+fn a_curve_leaves_its_box_where_it_first_meets_a_bound() {
+    // μ = −ν²/4 meets ν = 1.4 at μ = −0.49, before μ = −0.5 (at ν = 1.414): a long step that
+    // crosses both must end on the first.
+    let options = CycleOptions {
+        min: -1.0,
+        max: 1.0,
+        initial_step: -0.01,
+        ..Default::default()
+    };
+    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
+    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), 2);
+    let cycles = branch(&Quintic, &[-0.2, 1.0], &orbit, &options);
+    let lpc = cycles
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::LPC)
+        .unwrap();
+    for max_step in [0.05, 0.2, 0.5, 1.0] {
+        let options = CycleOptions {
+            min: -0.5,
+            max: 1.0,
+            max_step,
+            ..Default::default()
+        };
+        let [up, _] = both_ways(&Quintic, &[-0.2, 1.0], lpc, (0.2, 1.4), &options);
+        assert!(
+            matches!(up.end, CycleCurveEnd::Bound { parameter: 1, value } if value == 1.4),
+            "max step {max_step}: {:?}",
+            up.end
+        );
+        for p in &up.points {
+            assert!(
+                p.cycle.parameter >= -0.5 - 1e-12 && p.second <= 1.4 + 1e-12,
+                "{p:?}"
+            );
+        }
+    }
+}

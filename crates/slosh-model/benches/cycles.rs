@@ -53,10 +53,14 @@ fn hopf(
     (field, p, index, hb)
 }
 
-fn bench(c: &mut Criterion) {
-    let mut group = c.benchmark_group("cycles");
-    group.sample_size(10);
-    let cases = [
+type Case = (
+    &'static str,
+    (ModelField<'static>, Vec<f64>, usize, SpecialPoint),
+);
+
+/// The paper's model (β = −0.5) and the 3-mode model (every β = −0.5), each at its Hopf point.
+fn cases() -> [Case; 2] {
+    [
         (
             "paper",
             hopf("slosh_vehicle", "eps", &[("beta", -0.5)], 0.5, 0.95),
@@ -71,7 +75,13 @@ fn bench(c: &mut Criterion) {
                 0.95,
             ),
         ),
-    ];
+    ]
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cycles");
+    group.sample_size(10);
+    let cases = cases();
     for (name, (field, p, index, hb)) in &cases {
         let continuation = CycleContinuation {
             field,
@@ -180,22 +190,7 @@ fn curve(c: &mut Criterion) {
 fn solvers(c: &mut Criterion) {
     let mut group = c.benchmark_group("collocation solvers");
     group.sample_size(10);
-    let cases = [
-        (
-            "paper",
-            hopf("slosh_vehicle", "eps", &[("beta", -0.5)], 0.5, 0.95),
-        ),
-        (
-            "3 modes",
-            hopf(
-                "slosh_vehicle_3modes",
-                "eps1",
-                &[("beta1", -0.5), ("beta2", -0.5), ("beta3", -0.5)],
-                0.5,
-                0.95,
-            ),
-        ),
-    ];
+    let cases = cases();
     for (name, (field, p, index, hb)) in &cases {
         let continuation = CycleContinuation {
             field,

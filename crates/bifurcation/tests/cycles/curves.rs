@@ -167,6 +167,26 @@ fn branch<F: VectorField>(
     .unwrap()
 }
 
+/// The quintic's fold of cycles at ν = 1 (parameters [−0.2, 1]): its unstable small cycles from
+/// μ = 0 fold at μ = −1/4 into stable large ones; the branch from the large cycle at μ = −0.2,
+/// r² = (1 + √0.2)/2, towards the fold.
+pub(crate) fn quintic_fold() -> bifurcation::CycleSpecialPoint {
+    let options = CycleOptions {
+        min: -1.0,
+        max: 1.0,
+        initial_step: -0.01,
+        ..Default::default()
+    };
+    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
+    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), 2);
+    let cycles = branch(&Quintic, &[-0.2, 1.0], &orbit, &options);
+    cycles
+        .special_points
+        .into_iter()
+        .find(|s| s.kind == SpecialKind::LPC)
+        .expect("the quintic's cycles fold")
+}
+
 /// The curve from `start` along both directions of the second parameter (index 1).
 fn both_ways<F: VectorField>(
     field: &F,
@@ -194,22 +214,7 @@ fn both_ways<F: VectorField>(
 
 #[test]
 fn the_fold_of_cycles_follows_mu_equals_minus_nu_squared_over_four_to_the_bautin_point() {
-    // ν = 1: unstable small cycles from μ = 0 fold at μ = −1/4 into stable large ones.
-    let options = CycleOptions {
-        min: -1.0,
-        max: 1.0,
-        initial_step: -0.01,
-        ..Default::default()
-    };
-    // The large cycle at μ = −0.2: r² = (1 + √0.2)/2.
-    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
-    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), 2);
-    let cycles = branch(&Quintic, &[-0.2, 1.0], &orbit, &options);
-    let lpc = cycles
-        .special_points
-        .iter()
-        .find(|s| s.kind == SpecialKind::LPC)
-        .unwrap_or_else(|| panic!("{:?}", cycles.special_points));
+    let lpc = &quintic_fold();
     assert!((lpc.point.parameter + 0.25).abs() < 1e-8);
     let options = CycleOptions {
         min: -2.0,
@@ -460,20 +465,7 @@ fn a_curve_starts_only_at_a_fold_or_a_period_doubling() {
 fn a_curve_leaves_its_box_where_it_first_meets_a_bound() {
     // μ = −ν²/4 meets ν = 1.4 at μ = −0.49, before μ = −0.5 (at ν = 1.414): a long step that
     // crosses both must end on the first.
-    let options = CycleOptions {
-        min: -1.0,
-        max: 1.0,
-        initial_step: -0.01,
-        ..Default::default()
-    };
-    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
-    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), 2);
-    let cycles = branch(&Quintic, &[-0.2, 1.0], &orbit, &options);
-    let lpc = cycles
-        .special_points
-        .iter()
-        .find(|s| s.kind == SpecialKind::LPC)
-        .unwrap();
+    let lpc = &quintic_fold();
     for max_step in [0.05, 0.2, 0.5, 1.0] {
         let options = CycleOptions {
             min: -0.5,

@@ -1,6 +1,6 @@
 //! Finds of the seventh outside trial (`docs/reliability.md`), each kept as a test.
 
-use super::curves::Quintic;
+use super::curves::{Quintic, quintic_fold};
 use super::systems::HopfNormalForm;
 use super::{cycles_from_hopf, hopf_points};
 use bifurcation::{
@@ -97,38 +97,14 @@ fn t7_4_a_field_whose_cycles_are_tiny_starts_within_the_range() {
 
 #[test]
 fn t7_9_a_curve_that_starts_on_a_bound_of_its_range_does_not_repeat_its_first_point() {
-    let options = CycleOptions {
-        min: -1.0,
-        max: 1.0,
-        initial_step: -0.01,
-        ..Default::default()
-    };
-    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
-    let times: Vec<f64> = (0..=200)
-        .map(|k| 2.0 * PI / (1.0 + rho) * k as f64 / 200.0)
-        .collect();
-    let states = (0..=200)
-        .map(|k| {
-            let t = 2.0 * PI * k as f64 / 200.0;
-            vec![rho.sqrt() * t.cos(), rho.sqrt() * t.sin()]
-        })
-        .collect();
-    let orbit = bifurcation::Orbit { times, states };
+    let lpc = quintic_fold();
     let continuation = CycleContinuation {
         field: &Quintic,
         parameters: vec![-0.2, 1.0],
         index: 0,
     };
-    let mut observer = |_: &CyclePoint| {};
-    let cycles = continuation
-        .from_orbit(&orbit, &options, &mut observer)
-        .unwrap();
-    let lpc = cycles
-        .special_points
-        .iter()
-        .find(|s| s.kind == SpecialKind::LPC)
-        .unwrap();
-    for (sign, points) in [(-1.0, 1), (1.0, 0)] {
+    // Down from ν = 1, the lower bound: the start alone. Up: no point twice.
+    for sign in [-1.0, 1.0] {
         let options = CycleOptions {
             min: -2.0,
             initial_step: sign * 0.01,
@@ -136,14 +112,14 @@ fn t7_9_a_curve_that_starts_on_a_bound_of_its_range_does_not_repeat_its_first_po
         };
         let mut observer = |_: &CycleCurvePoint| {};
         let curve = continuation
-            .curve(lpc, 1, (1.0, 2.0), &options, &mut observer)
+            .curve(&lpc, 1, (1.0, 2.0), &options, &mut observer)
             .unwrap();
         assert!(
             matches!(curve.end, CycleCurveEnd::Bound { parameter: 1, .. }),
             "{:?}",
             curve.end
         );
-        if points == 1 {
+        if sign < 0.0 {
             assert_eq!(curve.points.len(), 1, "{:?}", curve.points);
         }
         let seconds: Vec<f64> = curve.points.iter().map(|p| p.second).collect();

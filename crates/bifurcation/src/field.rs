@@ -119,6 +119,31 @@ pub trait VectorField {
     }
 }
 
+/// ∂f/∂x through [`VectorField::jacobians`]: for fields that compute both Jacobians at once.
+pub(crate) fn jacobian_through_jacobians<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    out: &mut [f64],
+    jx: &mut DMatrix<f64>,
+) -> Result<(), FieldError> {
+    let mut jp = DMatrix::zeros(field.dim(), p.len());
+    field.jacobians(x, p, out, jx, &mut jp)
+}
+
+/// ∂f/∂p through [`VectorField::jacobians`].
+pub(crate) fn parameter_jacobian_through_jacobians<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: &[f64],
+    jp: &mut DMatrix<f64>,
+) -> Result<(), FieldError> {
+    let n = field.dim();
+    let mut out = vec![0.0; n];
+    let mut jx = DMatrix::zeros(n, n);
+    field.jacobians(x, p, &mut out, &mut jx, jp)
+}
+
 /// The relative step of the Jacobian difference behind B, and of the difference of B behind C.
 pub(crate) const HESSIAN_STEP: f64 = 1e-4;
 pub(crate) const THIRD_STEP: f64 = 1e-3;

@@ -3,6 +3,8 @@
 
 #[path = "cycles/curves.rs"]
 mod curves;
+#[path = "cycles/fold_normal_form.rs"]
+mod fold_normal_form;
 #[path = "cycles/seventh_trial.rs"]
 mod seventh_trial;
 mod systems;
@@ -899,27 +901,47 @@ fn t6_6_a_first_cycle_lost_in_rounding_is_refused() {
 }
 
 #[test]
-fn t6_5_the_fold_curvature_does_not_depend_on_the_steps() {
-    let hopf = &hopf_points(&Bautin, &[-0.1], 0, &[0.0, 0.0], (-0.1, 0.1))[0];
-    let curvature = |max_step: f64| {
+fn t6_5_the_fold_coefficient_does_not_depend_on_the_steps() {
+    // The sixth trial found the fold's curvature (then its coefficient) 15% apart with two step
+    // settings; the normal-form coefficient b is the fold's own, to its error estimate.
+    let coefficient = |max_step: f64| {
         let options = CycleOptions {
-            min: -1.0,
-            max: 0.5,
             max_step,
             max_points: 2000,
             ..Default::default()
         };
-        let cycles = cycles_from_hopf(&Bautin, &[-0.1], hopf, &options);
-        let fold = cycles
-            .special_points
-            .iter()
-            .find(|s| s.kind == SpecialKind::LPC)
-            .unwrap();
-        fold.coefficient.clone().unwrap().1
+        let fold = curves::fold_of(&curves::Quintic, 1.0, &options);
+        (fold.coefficient.unwrap().1, fold.coefficient_error.unwrap())
     };
-    let (coarse, fine) = (curvature(0.5), curvature(0.02));
-    println!("curvature {coarse} (max step 0.5), {fine} (0.02)");
-    assert!((coarse - fine).abs() < 0.02 * fine.abs(), "{coarse} {fine}");
+    let ((coarse, e1), (fine, e2)) = (coefficient(0.5), coefficient(0.02));
+    println!("b {coarse} ± {e1:.1e} (max step 0.5), {fine} ± {e2:.1e} (0.02)");
+    assert!((coarse - fine).abs() <= e1 + e2, "{coarse} {fine}");
+}
+
+#[test]
+fn an_isochronous_fold_has_no_normal_form_coefficient_and_says_why() {
+    // θ̇ = 1: every cycle has period 2π, so the two multipliers at the fold are semisimple (no
+    // Jordan block) and the normal form dτ/dt = 1 − ξ does not exist.
+    let hopf = &hopf_points(&Bautin, &[-0.1], 0, &[0.0, 0.0], (-0.1, 0.1))[0];
+    let options = CycleOptions {
+        min: -1.0,
+        max: 0.5,
+        ..Default::default()
+    };
+    let cycles = cycles_from_hopf(&Bautin, &[-0.1], hopf, &options);
+    let fold = cycles
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::LPC)
+        .unwrap();
+    assert!(
+        (fold.point.parameter + 0.25).abs() < 1e-8,
+        "{}",
+        fold.point.parameter
+    );
+    assert!(fold.coefficient.is_none(), "{:?}", fold.coefficient);
+    let note = fold.note.as_deref().unwrap_or_default();
+    assert!(note.contains("semisimple"), "{note}");
 }
 
 #[test]

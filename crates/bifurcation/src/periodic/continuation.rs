@@ -6,6 +6,7 @@ use super::collocation::{Border, Collocation};
 use super::condensed::{Elimination, System};
 use super::floquet::Floquet;
 use super::mesh::Mesh;
+use super::normal_form::{FoldNormalForm, fold_normal_form};
 use super::{CycleEnd, CycleOptions, CyclePoint, CycleSpecialPoint, Cycles};
 use crate::continuation::driver::{self, AtBound, End, Problem, Steps};
 use crate::equilibria::SpecialKind;
@@ -354,15 +355,21 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         )
     }
 
-    /// |T − T'| with T' the period on every other interval of the mesh, for the cycle on the
-    /// same normal plane of the branch (the parameter fixed would be ill-conditioned near a
-    /// Hopf point or a fold).
+    /// |T − T'| with T' the period on every other interval of the mesh.
     fn period_error(&self, s: &Solved) -> Option<f64> {
+        if !self.options.estimate_errors {
+            return None;
+        }
+        let (_, coarse_u) = self.coarse(s)?;
+        Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())
+    }
+
+    /// The cycle s solved again on every other interval of the mesh, on the same normal plane
+    /// of the branch (the parameter fixed would be ill-conditioned near a Hopf point or a
+    /// fold).
+    fn coarse(&self, s: &Solved) -> Option<(Collocation<'_, F>, DVector<f64>)> {
         let mesh = &self.colloc.mesh;
-        if !self.options.estimate_errors
-            || mesh.intervals() < 4
-            || !mesh.intervals().is_multiple_of(2)
-        {
+        if mesh.intervals() < 4 || !mesh.intervals().is_multiple_of(2) {
             return None;
         }
         let coarse = Mesh {
@@ -379,7 +386,23 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             rows: vec![phase, normal],
         };
         let coarse_u = colloc.solve(u, &border, &self.options.newton).ok()?;
-        Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())
+        Some((colloc, coarse_u))
+    }
+
+    /// The normal-form coefficient b of the fold of cycles s, and its error estimate (the
+    /// change of b on every other interval, and with the difference steps of B doubled where
+    /// B is a difference; when error estimates are on).
+    fn fold_coefficient(&self, s: &Solved) -> Result<(FoldNormalForm, Option<f64>), String> {
+        let newton = &self.options.newton;
+        let form = fold_normal_form(&self.colloc, &s.u, newton)?;
+        let error = self
+            .options
+            .estimate_errors
+            .then(|| self.coarse(s))
+            .flatten()
+            .and_then(|(colloc, u)| fold_normal_form(&colloc, &u, newton).ok())
+            .map(|coarse| (coarse.b - form.b).abs() + form.differences);
+        Ok((form, error))
     }
 
     /// The cycle after `from` where the parameter equals `bound`.
@@ -437,23 +460,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
             };
             let check = 1e-3;
             let (coefficient, genuine) = match kind {
-                SpecialKind::LPC => {
-                    // d²μ/ds² = dτ_μ/ds, by a central difference about the fold (its step a
-                    // hundredth of the step, so the branch's own step does not enter).
-                    let at = a
-                        .tangent
-                        .component_mul(&self.weights)
-                        .dot(&(&located.u - &a.u));
-                    let h = 1e-2 * s_b.abs();
-                    let side = |s: f64| self.correct(a, s, &newton).ok();
-                    let c = match (side(at + h), side(at - h)) {
-                        (Some(p), Some(m)) => {
-                            (p.tests[0] - m.tests[0]) / (p.arclength - m.arclength)
-                        }
-                        _ => (b.tests[0] - a.tests[0]) / (b.arclength - a.arclength),
-                    };
-                    (Some(("curvature".to_string(), c)), true)
-                }
+                SpecialKind::LPC => (None, true), // its normal form below, if not a Hopf point
                 // The determinant also changes sign where a pivot block of the condensation
                 // (not the system) is singular, passing through infinity: a branch point has a
                 // second multiplier at 1.
@@ -505,6 +512,8 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                     kind: SpecialKind::HB,
                     point,
                     coefficient: None,
+                    coefficient_error: None,
+                    unfolding: None,
                     note: Some(note),
                 });
                 self.stop = Some(CycleEnd::HopfPoint { parameter });
@@ -514,17 +523,43 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 SpecialKind::NS => 2,
                 _ => 1,
             };
-            let note = unlocated.then(|| {
-                "not located: the corrector did not converge between two cycles where the test \
-                 function changes sign; this is the later of the two"
-                    .to_string()
-            });
+            let mut notes: Vec<String> = Vec::new();
+            if unlocated {
+                notes.push(
+                    "not located: the corrector did not converge between two cycles where the \
+                     test function changes sign; this is the later of the two"
+                        .into(),
+                );
+            }
+            let (mut coefficient, mut coefficient_error, mut unfolding) = (coefficient, None, None);
+            if kind == SpecialKind::LPC {
+                match self.fold_coefficient(&located) {
+                    Ok((form, error)) => {
+                        let b = form.b;
+                        coefficient = Some(("b".into(), b));
+                        coefficient_error = error;
+                        unfolding = Some(form.beta);
+                        if error.is_some_and(|e| e >= b.abs()) {
+                            notes.push(format!(
+                                "the normal-form coefficient b = {} is not larger than its error \
+                                 {}: the fold may be degenerate (a cusp of cycles), or the mesh \
+                                 too coarse",
+                                crate::text::number(b),
+                                crate::text::number(error.unwrap_or(f64::NAN))
+                            ));
+                        }
+                    }
+                    Err(why) => notes.push(format!("no normal-form coefficient: {why}")),
+                }
+            }
             let point = self.point(&located);
             self.special_points.push(CycleSpecialPoint {
                 kind,
                 point,
                 coefficient,
-                note,
+                coefficient_error,
+                unfolding,
+                note: (!notes.is_empty()).then(|| notes.join("; ")),
             });
         }
         let change = a.floquet.unstable.abs_diff(b.floquet.unstable);
@@ -542,6 +577,8 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 kind: SpecialKind::SC,
                 point,
                 coefficient: None,
+                coefficient_error: None,
+                unfolding: None,
                 note: Some(note),
             });
         }
@@ -640,6 +677,8 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
                 kind: SpecialKind::HB,
                 point,
                 coefficient: None,
+                coefficient_error: None,
+                unfolding: None,
                 note: Some(estimated_hopf(parameter, from.u[last])),
             });
             self.stop = Some(CycleEnd::HopfPoint { parameter });

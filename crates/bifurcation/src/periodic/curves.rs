@@ -522,7 +522,7 @@ impl<F: VectorField + ?Sized> Problem for CurveStepper<'_, '_, F> {
 
 /// The critical direction of the cycle u at a fold (v, σ) or a period doubling (v, 0), v at
 /// the nodes with ∫|v|² = 1.
-fn critical_direction<F: VectorField + ?Sized>(
+pub(crate) fn critical_direction<F: VectorField + ?Sized>(
     kind: CycleCurveKind,
     base: &Collocation<F>,
     u: &DVector<f64>,

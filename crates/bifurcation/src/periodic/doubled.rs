@@ -7,7 +7,9 @@
 //! μ: a fold of cycles. With σ = 0 and v(1) = −v(0) it is the eigenfunction of a multiplier −1.
 //! Both are the field (x, v) ↦ (f(x, μ), f_x(x, μ) v + σ f(x, μ)) with σ as one more parameter.
 
-use crate::field::{FieldError, VectorField};
+use crate::field::{
+    FieldError, VectorField, jacobian_through_jacobians, parameter_jacobian_through_jacobians,
+};
 use nalgebra::DMatrix;
 
 pub(crate) struct Doubled<'a, F: VectorField + ?Sized> {
@@ -58,8 +60,7 @@ impl<F: VectorField + ?Sized> VectorField for Doubled<'_, F> {
         out: &mut [f64],
         jx: &mut DMatrix<f64>,
     ) -> Result<(), FieldError> {
-        let mut jp = DMatrix::zeros(2 * self.inner.dim(), p.len());
-        self.jacobians(y, p, out, jx, &mut jp)
+        jacobian_through_jacobians(self, y, p, out, jx)
     }
 
     fn parameter_jacobian(
@@ -68,10 +69,7 @@ impl<F: VectorField + ?Sized> VectorField for Doubled<'_, F> {
         p: &[f64],
         jp: &mut DMatrix<f64>,
     ) -> Result<(), FieldError> {
-        let n = self.inner.dim();
-        let mut out = vec![0.0; 2 * n];
-        let mut jx = DMatrix::zeros(2 * n, 2 * n);
-        self.jacobians(y, p, &mut out, &mut jx, jp)
+        parameter_jacobian_through_jacobians(self, y, p, jp)
     }
 
     fn jacobians(

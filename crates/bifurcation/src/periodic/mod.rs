@@ -11,7 +11,8 @@
 //! the condensation yields; the trivial multiplier's distance from 1 is reported as a check.
 //! Special points are zeros of test functions between consecutive cycles, located on the
 //! arclength (labels as in AUTO and MATCONT):
-//! - LPC, a fold of cycles: the parameter component of the tangent (a second multiplier at 1);
+//! - LPC, a fold of cycles: the parameter component of the tangent (a second multiplier at 1),
+//!   with the coefficient b of its periodic normal form (`normal_form.rs`);
 //! - BPC, a branch point of cycles: the determinant of the bordered Jacobian;
 //! - PD, period doubling: Π(1 + μᵢ) over the nontrivial multipliers (one at −1), with branch
 //!   switching onto the doubled cycle ([`CycleContinuation::period_doubled`]);
@@ -31,6 +32,7 @@ mod curves;
 mod doubled;
 pub(crate) mod floquet;
 pub(crate) mod mesh;
+mod normal_form;
 mod orbit;
 pub mod shooting;
 mod sparse;
@@ -189,10 +191,16 @@ pub struct CycleSpecialPoint {
     /// stability that none of those explains).
     pub kind: SpecialKind,
     pub point: CyclePoint,
-    /// A named coefficient: the curvature d²μ/ds² of the branch at an LPC (its sign says on
-    /// which side the two cycles are; a secant estimate, to first order in the step), the
-    /// angle θ of the multipliers e^{±iθ} at an NS.
+    /// A named coefficient: at an LPC the normal-form coefficient b of dξ/dt = b ξ² with
+    /// dτ/dt = 1 − ξ on the centre manifold (`normal_form.rs`: b ≠ 0 is a nondegenerate
+    /// fold); at an NS the angle θ of the multipliers e^{±iθ}.
     pub coefficient: Option<(String, f64)>,
+    /// The coefficient's error estimate: its change on every other mesh interval (and, where
+    /// B is a difference of Jacobians, with the difference's step doubled).
+    pub coefficient_error: Option<f64>,
+    /// At an LPC, β of the unfolding dξ/dt = β (μ − μ₀) + b ξ²: the two cycles are on the side
+    /// where (μ − μ₀) β / b < 0, and near the fold μ − μ₀ ≈ −(b/β) ((T − T₀)/T₀)².
+    pub unfolding: Option<f64>,
     pub note: Option<String>,
 }
 

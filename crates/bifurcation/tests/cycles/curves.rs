@@ -171,20 +171,35 @@ fn branch<F: VectorField>(
 /// μ = 0 fold at μ = −1/4 into stable large ones; the branch from the large cycle at μ = −0.2,
 /// r² = (1 + √0.2)/2, towards the fold.
 pub(crate) fn quintic_fold() -> bifurcation::CycleSpecialPoint {
-    let options = CycleOptions {
-        min: -1.0,
-        max: 1.0,
-        initial_step: -0.01,
-        ..Default::default()
-    };
-    let rho = (1.0 + 0.2f64.sqrt()) / 2.0;
-    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), 2);
-    let cycles = branch(&Quintic, &[-0.2, 1.0], &orbit, &options);
-    cycles
+    fold_of(&Quintic, 1.0, &CycleOptions::default())
+}
+
+/// The fold of the quintic's cycles at ν (ν > 0) in `field` (the quintic in other coordinates,
+/// or coupled to more states), on the branch of [`fold_branch`].
+pub(crate) fn fold_of<F: VectorField>(
+    field: &F,
+    nu: f64,
+    mesh: &CycleOptions,
+) -> bifurcation::CycleSpecialPoint {
+    fold_branch(field, nu, mesh)
         .special_points
         .into_iter()
         .find(|s| s.kind == SpecialKind::LPC)
         .expect("the quintic's cycles fold")
+}
+
+/// The branch of `field`'s cycles at ν from the quintic's large cycle at μ = −0.2 ν², r² =
+/// ν(1 + √0.2)/2, towards the fold, with `options`' mesh and steps.
+pub(crate) fn fold_branch<F: VectorField>(field: &F, nu: f64, mesh: &CycleOptions) -> Cycles {
+    let options = CycleOptions {
+        min: -1.0 - nu * nu,
+        max: 1.0,
+        initial_step: -0.01,
+        ..*mesh
+    };
+    let rho = nu * (1.0 + 0.2f64.sqrt()) / 2.0;
+    let orbit = circle(rho.sqrt(), 2.0 * PI / (1.0 + rho), field.dim());
+    branch(field, &[-0.2 * nu * nu, nu], &orbit, &options)
 }
 
 /// The curve from `start` along both directions of the second parameter (index 1).

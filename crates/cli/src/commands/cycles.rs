@@ -686,11 +686,28 @@ fn special_json(info: &ModelInfo, plan: &Plan, branch: usize, s: &CycleSpecialPo
     v["kind"] = json!(s.kind.to_string());
     v["branch"] = json!(branch);
     v["coefficient"] = match &s.coefficient {
-        Some((name, value)) => json!({ "name": name, "value": value }),
+        Some((name, value)) => {
+            json!({ "name": name, "value": value, "error": s.coefficient_error })
+        }
         None => Value::Null,
     };
+    v["unfolding"] = json!(s.unfolding);
     v["note"] = json!(s.note);
     v
+}
+
+/// At a fold with its normal form: β, and the side of the fold where its two cycles are (the
+/// branch is μ − μ₀ ≈ −(b/β) ξ²).
+fn fold_side(sp: &CycleSpecialPoint, name: &str) -> String {
+    match (sp.unfolding, &sp.coefficient) {
+        (Some(beta), Some((_, b))) if beta != 0.0 => format!(
+            ", β = {} (two cycles for {name} {} {})",
+            output::number(beta),
+            if -b / beta > 0.0 { ">" } else { "<" },
+            output::number(sp.point.parameter)
+        ),
+        _ => String::new(),
+    }
 }
 
 fn end_json(end: &CycleEnd) -> Value {
@@ -888,7 +905,7 @@ fn render(
         ));
         for sp in &s.cycles.special_points {
             out.push_str(&format!(
-                "branch {}: {} at {name} = {}, period {}{}{}\n",
+                "branch {}: {} at {name} = {}, period {}{}{}{}\n",
                 k + 1,
                 sp.kind,
                 output::number(sp.point.parameter),
@@ -896,9 +913,12 @@ fn render(
                 sp.coefficient
                     .as_ref()
                     .map_or(String::new(), |(n, v)| format!(
-                        ", {n} = {}",
-                        output::number(*v)
+                        ", {n} = {}{}",
+                        output::number(*v),
+                        sp.coefficient_error
+                            .map_or(String::new(), |e| format!(" ± {}", output::number(e)))
                     )),
+                fold_side(sp, name),
                 sp.note.as_ref().map_or(String::new(), |n| format!(": {n}")),
             ));
         }

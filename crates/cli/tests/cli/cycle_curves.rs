@@ -91,6 +91,51 @@ fn the_fold_curve_of_a_spec_is_mu_equals_minus_nu_squared_over_four() {
 }
 
 #[test]
+fn the_fold_of_a_spec_has_the_closed_form_normal_form_coefficients() {
+    // At ν = 1: b = ν(1 + ν/2) = 3/2 and β = −ν/(1 + ν/2) = −2/3 (the derivation in
+    // `bifurcation/tests/cycles/fold_normal_form.rs`); the spec's derivatives are exact, so
+    // both hold to the collocation's accuracy, and the text says on which side the cycles are.
+    let dir = scratch("cycle-fold-normal-form");
+    let spec = quintic(&dir);
+    let args = [
+        "cycles",
+        spec.as_str(),
+        "--vary",
+        "mu",
+        "--from",
+        "-1",
+        "--to",
+        "1",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.extend(["--format", "json"]);
+    let v = json(&with_json);
+    let specials = v["branches"][0]["special_points"].as_array().unwrap();
+    let fold = specials.iter().find(|s| s["kind"] == "LPC").unwrap();
+    let coefficient = &fold["coefficient"];
+    assert_eq!(coefficient["name"], "b");
+    let (b, error) = (
+        coefficient["value"].as_f64().unwrap(),
+        coefficient["error"].as_f64().unwrap(),
+    );
+    let beta = fold["unfolding"].as_f64().unwrap();
+    assert!((b - 1.5).abs() < 1e-9 && error < 1e-8, "{coefficient}");
+    assert!((beta + 2.0 / 3.0).abs() < 1e-9, "{beta}");
+    let table = succeeds(&args);
+    let after = |label: &str| -> f64 {
+        let rest = &table[table.find(label).unwrap_or_else(|| panic!("{table}")) + label.len()..];
+        let end = rest.find([' ', ')']).unwrap();
+        rest[..end].parse().unwrap()
+    };
+    assert!((after(", b = ") - 1.5).abs() < 1e-9, "{table}");
+    assert!(
+        (after("(two cycles for mu > ") + 0.25).abs() < 1e-9,
+        "{table}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_period_doubling_curve_keeps_a_multiplier_at_minus_one() {
     let dir = scratch("cycle-curves-pd");
     let spec = dir.join("rossler.toml");

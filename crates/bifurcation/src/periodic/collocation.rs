@@ -8,7 +8,7 @@
 //! parameters μ — are determined. Components may be antiperiodic instead, x(0) = −x(1): the
 //! eigenfunction of a period doubling is.
 
-use super::condensed::{Elimination, Pool, System};
+use super::condensed::{Elimination, Pool, Rhs, System};
 use super::mesh::{Basis, Mesh};
 use crate::field::VectorField;
 use crate::newton::NewtonOptions;
@@ -26,7 +26,15 @@ pub(crate) struct Collocation<'a, F: VectorField + ?Sized> {
     pub basis: Basis,
     /// Buffers of the systems solved, reused by the next (shared by the meshes of one run).
     pub pool: std::rc::Rc<Pool>,
+    /// Newton's method keeps its Jacobian for chord steps while they contract fast (see
+    /// [`Collocation::solve_keeping`]): a branch's corrector, from a predictor near its cycle.
+    pub chord: bool,
 }
+
+/// Chord steps contract by about |u − u₀| times the curvature, linearly: one that does not
+/// shrink the step by this much is replaced by a Newton step (whose quadratic convergence is
+/// then worth a new Jacobian).
+const CHORD: f64 = 0.1;
 
 /// The equations that close the system, one per scalar unknown, each row·u = target: the
 /// phase condition and the arclength equation (or a fixed parameter, or a fixed amplitude),
@@ -48,6 +56,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             basis: Basis::new(mesh.ncol),
             mesh,
             pool: Default::default(),
+            chord: false,
         }
     }
 
@@ -61,6 +70,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             basis: self.basis.clone(),
             mesh,
             pool: self.pool.clone(),
+            chord: self.chord,
         }
     }
 
@@ -230,6 +240,62 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         Ok((system, largest))
     }
 
+    /// −(the residual) of the system at u closed by `border`, as a right-hand side of its
+    /// Jacobian (what [`Collocation::assemble`] puts in its last column, from f alone), and
+    /// the residual's largest entry.
+    pub fn residual(&self, u: &DVector<f64>, border: &Border) -> Result<(Rhs, f64), String> {
+        let (n, m, ntst) = (self.n(), self.mesh.ncol, self.mesh.intervals());
+        let period = u[self.period_index()];
+        let p = self.params_at(u);
+        let mut blocks = vec![0.0; ntst * m * n];
+        let mut x = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut largest = 0.0f64;
+        for j in 0..ntst {
+            let h = self.mesh.width(j);
+            for k in 0..m {
+                x.fill(0.0);
+                for i in 0..=m {
+                    let node = (j * m + i) * n;
+                    for c in 0..n {
+                        x[c] += self.basis.value[k][i] * u[node + c];
+                    }
+                }
+                self.field.eval(&x, &p, &mut f).map_err(|e| e.to_string())?;
+                for a in 0..n {
+                    let mut residual = -h * period * f[a];
+                    for i in 0..=m {
+                        residual += self.basis.slope[k][i] * u[(j * m + i) * n + a];
+                    }
+                    blocks[(j * m + k) * n + a] = -residual;
+                    largest = largest.max(residual.abs());
+                }
+            }
+        }
+        let last = self.period_index() - n;
+        let periodic = (0..n)
+            .map(|c| -(u[c] + self.end_signs[c] * u[last + c]))
+            .collect::<Vec<f64>>();
+        let dense = (border.rows.iter().zip(&border.targets))
+            .map(|(row, target)| target - row.dot(u))
+            .collect::<Vec<f64>>();
+        largest = periodic
+            .iter()
+            .chain(&dense)
+            .fold(largest, |l, r| l.max(r.abs()));
+        if !largest.is_finite() {
+            return Err("the collocation residual is not finite".into());
+        }
+        Ok((
+            Rhs {
+                blocks,
+                periodic,
+                dense,
+            },
+            largest,
+        ))
+    }
+
     /// Newton's method on the system closed by `border`, from u.
     pub fn solve(
         &self,
@@ -244,6 +310,9 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
 
     /// Newton's method on the system closed by `border`, from u: the solution, and the system
     /// assembled there (its Jacobian gives the tangent, see [`Collocation::linearized`]).
+    /// With [`Collocation::chord`], the Jacobian of one iterate serves the next (chord steps: a
+    /// residual and a substitution instead of an assembly and an elimination) while the steps
+    /// shrink fast; a new one when they do not.
     pub fn solve_keeping(
         &self,
         mut u: DVector<f64>,
@@ -252,20 +321,61 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
     ) -> Result<(DVector<f64>, System), String> {
         let mut previous = f64::INFINITY;
         let mut last_step = f64::INFINITY;
-        for _ in 0..options.max_iterations.max(1) {
-            let (system, residual) = self.assemble(&u, border)?;
+        let mut factors: Option<Elimination> = None;
+        let converged_at = |u: DVector<f64>, factors: Option<Elimination>| {
+            if let Some(e) = factors {
+                self.pool.recycle(e.recycle());
+            }
+            let (system, _) = self.assemble(&u, border)?;
+            Ok((u, system))
+        };
+        let mut iterations = 0;
+        while iterations < options.max_iterations.max(1) {
             let size = 1.0 + u.amax();
             // After a step in the quadratic regime a residual far below the tolerance is
             // converged: no further solve needed to see it.
-            if residual <= 1e-3 * options.tolerance * size && last_step <= 1e-2 * size {
-                return Ok((u, system));
-            }
-            let elimination =
-                Elimination::new(system).ok_or("the collocation system is singular")?;
-            let delta = elimination.solution();
-            self.pool.recycle(elimination.recycle());
+            let tiny = |residual: f64| {
+                residual <= 1e-3 * options.tolerance * size && last_step <= 1e-2 * size
+            };
+            let (delta, residual) = match factors.as_mut() {
+                Some(elimination) => {
+                    let (rhs, residual) = self.residual(&u, border)?;
+                    if tiny(residual) {
+                        return converged_at(u, factors);
+                    }
+                    elimination.resolve(&rhs)?;
+                    let delta = elimination.solution();
+                    // A chord step that contracts less than CHORD is not taken: a Newton step
+                    // from the same iterate instead.
+                    if delta.amax().is_nan() || delta.amax() > CHORD * last_step {
+                        if let Some(e) = factors.take() {
+                            self.pool.recycle(e.recycle());
+                        }
+                        continue;
+                    }
+                    (delta, residual)
+                }
+                None => {
+                    let (system, residual) = self.assemble(&u, border)?;
+                    if tiny(residual) {
+                        return Ok((u, system));
+                    }
+                    let elimination =
+                        Elimination::new(system).ok_or("the collocation system is singular")?;
+                    let delta = elimination.solution();
+                    if self.chord {
+                        factors = Some(elimination);
+                    } else {
+                        self.pool.recycle(elimination.recycle());
+                    }
+                    (delta, residual)
+                }
+            };
             u += &delta;
             if !u.iter().all(|v| v.is_finite()) {
+                if let Some(e) = factors {
+                    self.pool.recycle(e.recycle());
+                }
                 return Err("Newton's iterate is not finite".into());
             }
             // With the contraction θ of the last two steps, the error left after this one is
@@ -279,14 +389,20 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
                 step
             };
             if left <= options.tolerance * size && step <= options.tolerance.sqrt() * size {
-                let (system, _) = self.assemble(&u, border)?;
-                return Ok((u, system));
+                return converged_at(u, factors);
             }
             if residual > 1e3 * previous && residual > 1e-6 {
+                if let Some(e) = factors {
+                    self.pool.recycle(e.recycle());
+                }
                 return Err(format!("Newton diverges (residual {residual:.3e})"));
             }
             previous = residual;
+            iterations += 1;
             last_step = step;
+        }
+        if let Some(e) = factors {
+            self.pool.recycle(e.recycle());
         }
         Err(format!(
             "Newton did not converge in {} iterations",

@@ -42,6 +42,22 @@ pub(crate) struct System {
     pub dense_rhs: Vec<f64>,
     /// Room for the chain's eliminated rows (see [`Elimination`]).
     chain: Vec<Vec<f64>>,
+    /// The row exchanges of every interval's and every chain step's elimination, and the
+    /// multiples of their pivot rows taken from each dense row: with the multipliers left in
+    /// the eliminated rows, what [`Elimination::resolve`] replays on another right-hand side.
+    block_pivots: Vec<Vec<usize>>,
+    chain_pivots: Vec<Vec<usize>>,
+    block_factors: Vec<Vec<f64>>,
+    chain_factors: Vec<Vec<f64>>,
+}
+
+/// A right-hand side of a [`System`] alone: the NCOL·n rows of every interval in turn, the n
+/// boundary rows and the dense rows.
+#[derive(Debug, Clone)]
+pub(crate) struct Rhs {
+    pub blocks: Vec<f64>,
+    pub periodic: Vec<f64>,
+    pub dense: Vec<f64>,
 }
 
 /// Systems already solved, whose buffers the next system of the same shape reuses: Newton's
@@ -87,6 +103,10 @@ impl System {
                 vec![0.0; 2 * n * Elimination::chain_columns(n, scalars)];
                 ntst.saturating_sub(1)
             ],
+            block_pivots: vec![vec![0; (ncol - 1) * n]; ntst],
+            chain_pivots: vec![vec![0; n]; ntst.saturating_sub(1)],
+            block_factors: vec![vec![0.0; scalars * (ncol - 1) * n]; ntst],
+            chain_factors: vec![vec![0.0; scalars * n]; ntst.saturating_sub(1)],
         }
     }
 
@@ -101,11 +121,20 @@ impl System {
 }
 
 /// Gaussian elimination with partial pivoting of the row-major `a` (`rows` × `cols`) on the
-/// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s and
-/// zeros in the pivot columns before it, and rows k.. are zero in all of them. Returns the
-/// sign of the product of the pivots (with the row exchanges), None if one is zero.
+/// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s, and
+/// every row holds, in the pivot columns before its own (all of them for rows k..), the
+/// multipliers of the pivot rows it was reduced by (as LAPACK's LU keeps them); `pivots[s]` is
+/// the row exchanged with row s. Returns the sign of the product of the pivots (with the
+/// exchanges), None if one is zero.
 #[inline(always)]
-fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) -> Option<f64> {
+fn eliminate(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    first: usize,
+    k: usize,
+    pivots: &mut [usize],
+) -> Option<f64> {
     let mut sign = 1.0;
     for s in 0..k {
         let c = first + s;
@@ -115,6 +144,7 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
         if value == 0.0 || !value.is_finite() {
             return None;
         }
+        pivots[s] = pivot;
         if pivot != s {
             for col in 0..cols {
                 a.swap(s * cols + col, pivot * cols + col);
@@ -130,41 +160,66 @@ fn eliminate(a: &mut [f64], rows: usize, cols: usize, first: usize, k: usize) ->
         for row in bottom[..(rows - s - 1) * cols].chunks_exact_mut(cols) {
             let factor = row[c] / value;
             if factor != 0.0 {
-                for (x, p) in row[c..].iter_mut().zip(&pivot_row[c..]) {
+                for (x, p) in row[c + 1..].iter_mut().zip(&pivot_row[c + 1..]) {
                     *x -= factor * p;
                 }
                 for (x, p) in row[..first].iter_mut().zip(&pivot_row[..first]) {
                     *x -= factor * p;
                 }
             }
+            row[c] = factor;
         }
     }
     Some(sign)
 }
 
 /// Removes the pivot columns of the eliminated rows (as left by [`eliminate`]) from a dense row:
-/// `global[col]` is where local column col (all but the right-hand side) is in the dense row.
+/// `global[col]` is where local column col (all but the right-hand side) is in the dense row;
+/// `factors[s]` gets the multiple of pivot row s taken.
 #[inline(always)]
 fn eliminate_dense(
     a: &[f64],
     cols: usize,
-    first: usize,
-    k: usize,
-    row: &mut [f64],
-    rhs: &mut f64,
+    (first, k): (usize, usize),
+    (row, rhs): (&mut [f64], &mut f64),
     global: &[usize],
+    factors: &mut [f64],
 ) {
     for s in 0..k {
         let c = first + s;
         let pivot_row = &a[s * cols..(s + 1) * cols];
         let factor = row[global[c]] / pivot_row[c];
+        factors[s] = factor;
+        row[global[c]] = 0.0;
         if factor == 0.0 {
             continue;
         }
-        for (&g, v) in global.iter().zip(pivot_row) {
+        // The pivot row's columns first..c hold multipliers, not coefficients.
+        for (&g, v) in global[..first].iter().zip(&pivot_row[..first]) {
+            row[g] -= factor * v;
+        }
+        for (&g, v) in global[c + 1..].iter().zip(&pivot_row[c + 1..cols - 1]) {
             row[g] -= factor * v;
         }
         *rhs -= factor * pivot_row[cols - 1];
+    }
+}
+
+/// The row operations of [`eliminate`] (its `pivots` and the multipliers it left in `a`) on
+/// another right-hand side b of its rows.
+#[inline(always)]
+fn forward(a: &[f64], cols: usize, (first, k): (usize, usize), pivots: &[usize], b: &mut [f64]) {
+    // The multipliers moved with their rows at every later exchange: all exchanges first.
+    for (s, &p) in pivots.iter().enumerate().take(k) {
+        b.swap(s, p);
+    }
+    for s in 0..k {
+        let (c, pivot) = (first + s, b[s]);
+        if pivot != 0.0 {
+            for (r, x) in b.iter_mut().enumerate().skip(s + 1) {
+                *x -= a[r * cols + c] * pivot;
+            }
+        }
     }
 }
 
@@ -206,8 +261,9 @@ pub(crate) struct Elimination {
     system: System,
     /// The n rows left in [x₀ | x_NTST | scalars | rhs].
     last: Vec<f64>,
-    /// The solution of the small system: x₀, x_NTST, the scalars.
+    /// The solution of the small system: x₀, x_NTST, the scalars; and its factors.
     small: DVector<f64>,
+    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     /// The small system's determinant times the sign of the pivots before it: the sign of the
     /// whole system's determinant, from a factor that is continuous where it vanishes.
     pub small_det: f64,
@@ -240,15 +296,18 @@ impl Elimination {
             blocks,
             dense,
             dense_rhs,
+            block_pivots,
+            block_factors,
             ..
         } = &mut system;
         for (j, block) in blocks.iter_mut().enumerate() {
-            sign *= eliminate(block, m * n, cols, n, interior)?;
+            sign *= eliminate(block, m * n, cols, n, interior, &mut block_pivots[j])?;
             for (c, g) in global.iter_mut().enumerate().take((m + 1) * n) {
                 *g = j * m * n + c;
             }
-            for (row, rhs) in dense.iter_mut().zip(dense_rhs.iter_mut()) {
-                eliminate_dense(block, cols, n, interior, row, rhs, &global);
+            let factors = block_factors[j].chunks_exact_mut(interior);
+            for ((row, rhs), factors) in dense.iter_mut().zip(dense_rhs.iter_mut()).zip(factors) {
+                eliminate_dense(block, cols, (n, interior), (row, rhs), &global, factors);
             }
         }
         // The condensed rows of interval j: [left | right | scalars | rhs].
@@ -284,14 +343,16 @@ impl Elimination {
                 let row = &mut a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
                 condensed(&system.blocks[j], r, row, n, 2 * n);
             }
-            sign *= eliminate(a, 2 * n, chain_cols, n, n)?;
+            sign *= eliminate(a, 2 * n, chain_cols, n, n, &mut system.chain_pivots[j - 1])?;
             for c in 0..n {
                 chain_global[c] = c;
                 chain_global[n + c] = j * m * n + c;
                 chain_global[2 * n + c] = (j + 1) * m * n + c;
             }
-            for (row, rhs) in system.dense.iter_mut().zip(system.dense_rhs.iter_mut()) {
-                eliminate_dense(a, chain_cols, n, n, row, rhs, &chain_global);
+            let factors = system.chain_factors[j - 1].chunks_exact_mut(n);
+            let dense = system.dense.iter_mut().zip(system.dense_rhs.iter_mut());
+            for ((row, rhs), factors) in dense.zip(factors) {
+                eliminate_dense(a, chain_cols, (n, n), (row, rhs), &chain_global, factors);
             }
             for r in 0..n {
                 let row = &a[(n + r) * chain_cols..(n + r + 1) * chain_cols];
@@ -337,8 +398,72 @@ impl Elimination {
             system,
             last: running,
             small: solution,
+            lu,
             small_det: small_det * sign,
         })
+    }
+
+    /// Solves the same matrix for another right-hand side (`rhs`, laid out as an assembled
+    /// system's: the NCOL·n rows of every interval, the boundary rows, the dense rows) by the
+    /// row operations the elimination recorded: a forward and a back substitution, no new
+    /// elimination. Afterwards [`Elimination::solution`] is that right-hand side's solution.
+    pub fn resolve(&mut self, rhs: &Rhs) -> Result<(), String> {
+        pulp::Arch::new().dispatch(|| self.resolved(rhs))
+    }
+
+    #[inline(always)]
+    fn resolved(&mut self, rhs: &Rhs) -> Result<(), String> {
+        let (n, m, ntst, k) = (self.n, self.ncol, self.ntst, self.scalars);
+        let cols = System::block_columns(n, m, k);
+        let interior = (m - 1) * n;
+        let system = &mut self.system;
+        let mut dense_rhs = rhs.dense.clone();
+        let mut b = vec![0.0; m * n];
+        let mut condensed = vec![0.0; ntst * n];
+        for j in 0..ntst {
+            b.copy_from_slice(&rhs.blocks[j * m * n..(j + 1) * m * n]);
+            let block = &mut system.blocks[j];
+            forward(block, cols, (n, interior), &system.block_pivots[j], &mut b);
+            let factors = system.block_factors[j].chunks_exact(interior);
+            for (d, factors) in dense_rhs.iter_mut().zip(factors) {
+                *d -= factors.iter().zip(&b).map(|(f, x)| f * x).sum::<f64>();
+            }
+            for (r, x) in b.iter().enumerate() {
+                block[r * cols + cols - 1] = *x;
+            }
+            condensed[j * n..(j + 1) * n].copy_from_slice(&b[interior..]);
+        }
+        let chain_cols = Elimination::chain_columns(n, k);
+        let mut running = condensed[..n].to_vec();
+        let mut c = vec![0.0; 2 * n];
+        for j in 1..ntst {
+            c[..n].copy_from_slice(&running);
+            c[n..].copy_from_slice(&condensed[j * n..(j + 1) * n]);
+            let a = &mut system.chain[j - 1];
+            forward(a, chain_cols, (n, n), &system.chain_pivots[j - 1], &mut c);
+            let factors = system.chain_factors[j - 1].chunks_exact(n);
+            for (d, factors) in dense_rhs.iter_mut().zip(factors) {
+                *d -= factors.iter().zip(&c).map(|(f, x)| f * x).sum::<f64>();
+            }
+            for (r, x) in c.iter().enumerate() {
+                a[r * chain_cols + chain_cols - 1] = *x;
+            }
+            running.copy_from_slice(&c[n..]);
+        }
+        let small = DVector::from_iterator(
+            2 * n + k,
+            running
+                .iter()
+                .chain(&rhs.periodic)
+                .chain(&dense_rhs)
+                .copied(),
+        );
+        self.small = self
+            .lu
+            .solve(&small)
+            .filter(|x| x.iter().all(|v| v.is_finite()))
+            .ok_or("the collocation system is singular")?;
+        Ok(())
     }
 
     /// The buffers, for the next system of the same shape ([`Pool`]).
@@ -445,5 +570,71 @@ impl Elimination {
         let p1 = DMatrix::from_fn(n, n, |r, c| self.last[r * cols + n + c]);
         let m = p1.lu().solve(&p0)?;
         m.iter().all(|v| v.is_finite()).then(|| -m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A system of random entries (a fixed linear congruential sequence) of this shape.
+    fn random_system(n: usize, ncol: usize, ntst: usize, scalars: usize, seed: u64) -> System {
+        let mut state = seed;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut system = System::zeros(n, ncol, ntst, scalars);
+        for block in &mut system.blocks {
+            block.iter_mut().for_each(|x| *x = next());
+        }
+        system.periodic.iter_mut().for_each(|x| *x = next());
+        for row in &mut system.dense {
+            row.iter_mut().for_each(|x| *x = next());
+        }
+        system.dense_rhs.iter_mut().for_each(|x| *x = next());
+        system
+    }
+
+    /// The right-hand side of `system`, as [`Elimination::resolve`] takes it.
+    fn rhs_of(system: &System) -> Rhs {
+        let cols = System::block_columns(system.n, system.ncol, system.scalars);
+        Rhs {
+            blocks: system
+                .blocks
+                .iter()
+                .flat_map(|b| b.chunks_exact(cols).map(|row| row[cols - 1]))
+                .collect(),
+            periodic: system.periodic.clone(),
+            dense: system.dense_rhs.clone(),
+        }
+    }
+
+    #[test]
+    fn a_second_right_hand_side_solved_by_the_recorded_operations_is_a_fresh_elimination() {
+        for (n, ncol, ntst, scalars) in [(2, 3, 5, 2), (3, 4, 7, 3), (6, 4, 40, 2)] {
+            let first = random_system(n, ncol, ntst, scalars, 1);
+            let second = {
+                let other = random_system(n, ncol, ntst, scalars, 2);
+                let mut s = first.clone();
+                let cols = System::block_columns(n, ncol, scalars);
+                for (block, from) in s.blocks.iter_mut().zip(&other.blocks) {
+                    for (row, f) in block.chunks_exact_mut(cols).zip(from.chunks_exact(cols)) {
+                        row[cols - 1] = f[cols - 1];
+                    }
+                }
+                s.periodic = other.periodic.clone();
+                s.dense_rhs = other.dense_rhs.clone();
+                s
+            };
+            let fresh = Elimination::new(second.clone()).unwrap().solution();
+            let mut replayed = Elimination::new(first).unwrap();
+            replayed.resolve(&rhs_of(&second)).unwrap();
+            let replayed = replayed.solution();
+            let error = (&replayed - &fresh).amax() / fresh.amax();
+            assert!(error < 1e-12, "n {n}, NTST {ntst}: {error:e}");
+        }
     }
 }

@@ -118,11 +118,12 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
     /// Continues from a solved first cycle of `colloc`.
     pub(crate) fn continue_from(
         &self,
-        colloc: Collocation<'a, F>,
+        mut colloc: Collocation<'a, F>,
         first: Solved,
         options: &CycleOptions,
         observer: &'a mut dyn FnMut(&CyclePoint),
     ) -> Cycles {
+        colloc.chord = true;
         let mut stepper = Stepper::new(colloc, *options, observer);
         let steps = Steps {
             initial: options.initial_step,

@@ -941,7 +941,7 @@ fn an_isochronous_fold_has_no_normal_form_coefficient_and_says_why() {
     );
     assert!(fold.coefficient.is_none(), "{:?}", fold.coefficient);
     let note = fold.note.as_deref().unwrap_or_default();
-    assert!(note.contains("semisimple"), "{note}");
+    assert!(note.contains("no Jordan block"), "{note}");
 }
 
 #[test]

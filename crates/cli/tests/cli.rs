@@ -803,3 +803,5 @@ fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
 mod cycle_curves;
 #[path = "cli/cycles.rs"]
 mod cycles;
+#[path = "cli/eighth_trial.rs"]
+mod eighth_trial;

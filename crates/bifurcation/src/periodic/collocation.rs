@@ -431,6 +431,31 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         self.linearized(self.assemble(u, border)?.0)
     }
 
+    /// The orbit part of the unknowns w as the right-hand side of the collocation rows (their
+    /// values at the collocation points, times each interval's width, as the field enters
+    /// them), zero on the boundary and border rows: J v = (this of w) is a step of inverse
+    /// iteration for the linearized equation v' = T f_x v.
+    pub fn mass_times(&self, w: &DVector<f64>) -> Rhs {
+        let (n, m, ntst) = (self.n(), self.mesh.ncol, self.mesh.intervals());
+        let mut blocks = vec![0.0; ntst * m * n];
+        for j in 0..ntst {
+            let h = self.mesh.width(j);
+            for k in 0..m {
+                for i in 0..=m {
+                    let l = h * self.basis.value[k][i];
+                    for a in 0..n {
+                        blocks[(j * m + k) * n + a] += l * w[(j * m + i) * n + a];
+                    }
+                }
+            }
+        }
+        Rhs {
+            blocks,
+            periodic: vec![0.0; n],
+            dense: vec![0.0; self.scalars()],
+        }
+    }
+
     /// The node values of u as states.
     pub fn orbit(&self, u: &DVector<f64>) -> Vec<Vec<f64>> {
         let n = self.n();

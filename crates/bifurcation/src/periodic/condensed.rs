@@ -466,6 +466,11 @@ impl Elimination {
         Ok(())
     }
 
+    /// The scalar unknowns.
+    pub fn scalars(&self) -> usize {
+        self.scalars
+    }
+
     /// The buffers, for the next system of the same shape ([`Pool`]).
     pub fn recycle(self) -> System {
         self.system

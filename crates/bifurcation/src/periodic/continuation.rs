@@ -60,6 +60,9 @@ pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
     largest_amplitude: f64,
     /// The last step went through a Hopf point (the orbits reversed).
     reversed: bool,
+    /// A special point of the last step lies beyond this bound of the parameter: the step
+    /// left the range and came back into it (past a fold outside the range).
+    left_range: Option<f64>,
 }
 
 /// The largest amplitude over the states of the orbit in u, from its nodes.
@@ -186,6 +189,7 @@ impl<'a, F: VectorField + ?Sized> Stepper<'a, F> {
             stop: None,
             largest_amplitude: 0.0,
             reversed: false,
+            left_range: None,
         }
     }
 }
@@ -365,16 +369,32 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         Some((Stepper::<F>::period(&coarse_u) - Stepper::<F>::period(&s.u)).abs())
     }
 
-    /// The cycle s solved again on every other interval of the mesh, on the same normal plane
+    /// The cycle s solved again on every other interval of the mesh (None below three
+    /// intervals, or where Newton fails there), on the same normal plane
     /// of the branch (the parameter fixed would be ill-conditioned near a Hopf point or a
     /// fold).
     fn coarse(&self, s: &Solved) -> Option<(Collocation<'_, F>, DVector<f64>)> {
+        self.coarse_at(s, 0.0).map(|(colloc, u, _)| (colloc, u))
+    }
+
+    /// [`Stepper::coarse`] on the normal plane `offset` along the tangent of s, with the
+    /// coarse cycle's tangent's parameter component (the LPC test function there).
+    fn coarse_at(
+        &self,
+        s: &Solved,
+        offset: f64,
+    ) -> Option<(Collocation<'_, F>, DVector<f64>, f64)> {
         let mesh = &self.colloc.mesh;
-        if mesh.intervals() < 4 || !mesh.intervals().is_multiple_of(2) {
+        if mesh.intervals() < 3 {
             return None;
         }
+        // Every other mesh point, and the last (an odd NTST keeps its last interval whole).
+        let mut tau: Vec<f64> = mesh.tau.iter().step_by(2).copied().collect();
+        if !mesh.intervals().is_multiple_of(2) {
+            tau.push(1.0);
+        }
         let coarse = Mesh {
-            tau: mesh.tau.iter().step_by(2).copied().collect(),
+            tau,
             ncol: mesh.ncol,
         };
         let colloc = self.colloc.on_mesh(coarse.clone());
@@ -382,28 +402,89 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         let tangent = self.colloc.moved(&s.tangent, &coarse);
         let phase = colloc.phase_row(&u);
         let normal = tangent.component_mul(&colloc.weights());
+        let guess = &u + &tangent * (offset / normal.dot(&tangent));
         let border = Border {
-            targets: vec![phase.dot(&u), normal.dot(&u)],
+            targets: vec![phase.dot(&u), normal.dot(&u) + offset],
             rows: vec![phase, normal],
         };
-        let coarse_u = colloc.solve(u, &border, &self.options.newton).ok()?;
-        Some((colloc, coarse_u))
+        let (coarse_u, system) = colloc
+            .solve_keeping(guess, &border, &self.options.newton)
+            .ok()?;
+        let test = colloc
+            .linearized(system)
+            .ok()
+            .map(|e| {
+                let t = e.solution();
+                colloc.pool.recycle(e.recycle());
+                t[t.len() - 1] / t.component_mul(&colloc.weights()).dot(&t).sqrt()
+            })
+            .unwrap_or(f64::NAN);
+        Some((colloc, coarse_u, test))
     }
 
-    /// The normal-form coefficient b of the fold of cycles s, and its error estimate (the
-    /// change of b on every other interval, and with the difference steps of B doubled where
-    /// B is a difference; when error estimates are on).
-    fn fold_coefficient(&self, s: &Solved) -> Result<(FoldNormalForm, Option<f64>), String> {
+    /// The fold of the coarse mesh near the fold s: the discretization moves a fold along
+    /// its branch, and b, defined at the fold, moves with it. The zero of the coarse LPC test
+    /// function on the normal planes of s, by two secant steps.
+    fn coarse_fold(&self, s: &Solved) -> Option<(Collocation<'_, F>, DVector<f64>)> {
+        let h = 1e-6 * (1.0 + s.u.amax());
+        let (_, _, t0) = self.coarse_at(s, 0.0)?;
+        let (_, _, t1) = self.coarse_at(s, h)?;
+        let mut offset = -t0 * h / (t1 - t0);
+        let (mut colloc, mut u, mut t) = self.coarse_at(s, offset)?;
+        if t.is_finite() && t != t0 {
+            offset -= t * offset / (t - t0);
+            (colloc, u, t) = self.coarse_at(s, offset)?;
+        }
+        t.is_finite().then_some((colloc, u))
+    }
+
+    /// The normal-form coefficient b of the fold of cycles s, and its error estimate (b at the
+    /// fold of every other interval against this, and its change with the difference steps
+    /// of B doubled where B is a difference, and rounding; when error estimates are on).
+    fn fold_coefficient(
+        &self,
+        s: &Solved,
+    ) -> Result<(FoldNormalForm, Result<f64, String>), String> {
         let newton = &self.options.newton;
         let form = fold_normal_form(&self.colloc, &s.u, newton)?;
-        let error = self
-            .options
-            .estimate_errors
-            .then(|| self.coarse(s))
-            .flatten()
-            .and_then(|(colloc, u)| fold_normal_form(&colloc, &u, newton).ok())
-            .map(|coarse| (coarse.b - form.b).abs() + form.differences);
+        let error = if !self.options.estimate_errors {
+            Err("error estimates are off".to_string())
+        } else if let Some((colloc, u)) = self.coarse_fold(s) {
+            fold_normal_form(&colloc, &u, newton)
+                .map(|coarse| (coarse.b - form.b).abs() + form.error)
+                .map_err(|e| format!("no error estimate: on every other interval, {e}"))
+        } else if self.colloc.mesh.intervals() < 3 {
+            Err(format!(
+                "no error estimate: NTST {} has no coarser mesh to compare with (3 at least)",
+                self.colloc.mesh.intervals()
+            ))
+        } else {
+            Err("no error estimate: the cycle does not converge on every other interval".into())
+        };
         Ok((form, error))
+    }
+
+    /// A located cycle converged as far as rounding allows, on its normal plane: the corrector
+    /// from a distant cycle stops at its tolerance, and a fold's normal form (its b is the
+    /// ratio of small integrals near a Bautin point) sees that error. The cycle as it was if
+    /// Newton does not get further.
+    fn polished(&self, s: Solved) -> Solved {
+        let phase = self.colloc.phase_row(&s.u);
+        let normal = s.tangent.component_mul(&self.weights);
+        let border = Border {
+            targets: vec![phase.dot(&s.u), normal.dot(&s.u)],
+            rows: vec![phase, normal],
+        };
+        let newton = NewtonOptions {
+            tolerance: 1e-14,
+            max_iterations: 4,
+        };
+        match self.colloc.solve_keeping(s.u.clone(), &border, &newton) {
+            Ok((u, system)) => {
+                solved(&self.colloc, u, &s.u, &s.tangent, s.arclength, Some(system)).unwrap_or(s)
+            }
+            Err(_) => s,
+        }
     }
 
     /// The cycle after `from` where the parameter equals `bound`.
@@ -455,10 +536,39 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                     .find_map(|offset| self.correct(a, s + offset * s_b, &newton).ok())?;
                 Some((solved.tests[k], solved))
             });
+            // Located on the normal planes of a, whose tangent may be far from the branch's at
+            // the zero (a fold turns it by up to a right angle): there a bracket of 1e-12 is a
+            // longer stretch of the branch. Again on the located cycle's own normal planes.
+            let located = located.map(|located| {
+                let h = 1e-6 * s_b.abs();
+                let side = |s: f64| self.correct(&located, s, &newton).ok();
+                match (side(-h), side(h)) {
+                    (Some(m), Some(p)) if m.tests[k] * p.tests[k] < 0.0 => {
+                        let (lo, hi) = ((-h, m.tests[k]), (h, p.tests[k]));
+                        roots::illinois(lo, hi, tolerance, |s| {
+                            let solved = self.correct(&located, s, &newton).ok()?;
+                            Some((solved.tests[k], solved))
+                        })
+                        .unwrap_or(located)
+                    }
+                    _ => located,
+                }
+            });
             let (located, unlocated) = match located {
-                Some(located) => (located, false),
+                Some(located) => (self.polished(located), false),
                 None => (b.clone(), true),
             };
+            let at = located.u[located.u.len() - 1];
+            let beyond = 1e-12 * (1.0 + at.abs());
+            if at > self.options.max + beyond || at < self.options.min - beyond {
+                let bound = if at > self.options.max {
+                    self.options.max
+                } else {
+                    self.options.min
+                };
+                self.left_range = Some(bound);
+                continue;
+            }
             let check = 1e-3;
             let (coefficient, genuine) = match kind {
                 SpecialKind::LPC => (None, true), // its normal form below, if not a Hopf point
@@ -538,8 +648,17 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                     Ok((form, error)) => {
                         let b = form.b;
                         coefficient = Some(("b".into(), b));
-                        coefficient_error = error;
                         unfolding = Some(form.beta);
+                        let error = match error {
+                            Ok(e) => Some(e),
+                            Err(why) => {
+                                if self.options.estimate_errors {
+                                    notes.push(why);
+                                }
+                                None
+                            }
+                        };
+                        coefficient_error = error;
                         if error.is_some_and(|e| e >= b.abs()) {
                             notes.push(format!(
                                 "the normal-form coefficient b = {} is not larger than its error \
@@ -636,6 +755,20 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         }
         if self.stop.is_some() {
             return Some("the cycles shrink to an equilibrium".into());
+        }
+        if let Some(bound) = self.left_range.take() {
+            // The branch ends where it first meets the bound, before the excursion.
+            if let Some(end) = self.end_at(from, bound) {
+                self.special_points
+                    .retain(|p| p.point.arclength <= end.arclength);
+                *to = end;
+                self.bound = Some(bound);
+                self.stop = Some(CycleEnd::Bound(bound));
+                return Some(format!(
+                    "the branch leaves the range at {} (a step went past it and back)",
+                    crate::text::number(bound)
+                ));
+            }
         }
         let parameter = to.u[to.u.len() - 1];
         let period = Stepper::<F>::period(&to.u);

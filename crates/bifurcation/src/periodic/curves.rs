@@ -544,8 +544,21 @@ pub(crate) fn critical_direction<F: VectorField + ?Sized>(
                 };
                 base.linearized_at(u, &border)
             });
-            let elimination = direction.map_err(failed)?;
-            let d = elimination.solution();
+            let mut elimination = direction.map_err(failed)?;
+            let mut d = elimination.solution();
+            // A second step of inverse iteration, by the same factors: the direction's error
+            // off the null vector shrinks by the distance from the fold again (a fold located
+            // to 1e-12 of the step leaves more than that in σ where σ is small).
+            if elimination.scalars() == 2 {
+                let again = base.mass_times(&d);
+                if elimination.resolve(&again).is_ok() {
+                    let e = elimination.solution();
+                    let scale = e.rows(0, t).amax();
+                    if scale.is_finite() && scale > 0.0 {
+                        d = e / scale;
+                    }
+                }
+            }
             base.pool.recycle(elimination.recycle());
             (d.rows(0, t).clone_owned(), d[t])
         }

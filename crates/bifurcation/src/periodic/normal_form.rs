@@ -30,8 +30,10 @@ use nalgebra::{DMatrix, DVector};
 pub(crate) struct FoldNormalForm {
     pub b: f64,
     pub beta: f64,
-    /// Where B is a difference of Jacobians: the change of b with the step doubled.
-    pub differences: f64,
+    /// The error of b beside the mesh's: where B is a difference of Jacobians, b's change with
+    /// the step doubled; and rounding, amplified as the fold nears an isochronous one (the
+    /// Jordan chain's σ f small beside f_x: the adjoint equation is then nearly singular).
+    pub error: f64,
 }
 
 /// The field (x, φ) ↦ (f(x, μ), −f_x(x, μ)ᵀ φ + σ f(x, μ)), σ its last parameter.
@@ -132,9 +134,11 @@ impl<F: VectorField + ?Sized> VectorField for Adjoint<'_, F> {
     }
 }
 
-/// The Jordan chain's σ f is this small (relative to the Jacobian) where the period does not change
-/// across the fold: then the two multipliers at 1 are semisimple and b is not defined.
-const SEMISIMPLE: f64 = 1e-7;
+/// The Jordan chain's σ f is this small (relative to the Jacobian) only where the period does
+/// not change across the fold: σ is then rounding (1e-16 where it is exactly zero), the two
+/// multipliers at 1 are semisimple and b is not defined. A σ well above rounding, however
+/// small, is a fold of large b, which its error estimate judges.
+const SEMISIMPLE: f64 = 1e-12;
 
 /// b and β at the fold of cycles u of `colloc` (one free parameter, the fold's).
 pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
@@ -151,10 +155,11 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
     let (largest_f, largest_fx) = sizes(colloc, u)?;
     if sigma.is_nan() || sigma.abs() * largest_f <= SEMISIMPLE * largest_fx {
         return Err(format!(
-            "the period does not change across this fold to first order (its two multipliers \
-             at 1 are semisimple, σ = {}): the normal form dξ/dt = b ξ² of a fold with a \
-             Jordan block does not apply",
-            crate::text::number(sigma)
+            "the period does not change across this fold to first order: the two multipliers \
+             at 1 have no Jordan block (in v' = f_x v + σ f, |σ f| is {} against |f_x| {}: \
+             rounding), so the normal form dξ/dt = b ξ² with dτ/dt = 1 − ξ does not exist",
+            crate::text::number(sigma.abs() * largest_f),
+            crate::text::number(largest_fx)
         ));
     }
 
@@ -195,7 +200,15 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
         targets: vec![phase.dot(&guess), u[t], 1.0],
         rows: vec![phase, held, normal],
     };
-    let solved = adjoint.solve(guess, &border, newton)?;
+    let solved = adjoint.solve(guess, &border, newton).map_err(|e| {
+        format!(
+            "the adjoint equation of the fold's cycle could not be solved ({e}); |σ f| is {} \
+             against |f_x| {} (small: a nearly isochronous fold, whose adjoint equation is \
+             nearly singular)",
+            crate::text::number(sigma.abs() * largest_f),
+            crate::text::number(largest_fx)
+        )
+    })?;
 
     let phi: Vec<f64> = (0..colloc.mesh.nodes())
         .flat_map(|g| solved.as_slice()[g * 2 * n + n..(g + 1) * 2 * n].to_vec())
@@ -210,13 +223,15 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
     } else {
         (coefficients(&integrals(colloc, u, (&v, sigma), &phi, 2.0)?).0 - b).abs()
     };
+    let rounding = 64.0 * f64::EPSILON * largest_fx / (sigma.abs() * largest_f) * b.abs()
+        + 64.0 * f64::EPSILON * first.magnitude / first.along.abs();
     if !(b.is_finite() && beta.is_finite() && differences.is_finite()) {
         return Err("the adjoint of the fold's cycle vanishes on its critical direction".into());
     }
     Ok(FoldNormalForm {
         b,
         beta,
-        differences,
+        error: differences + rounding,
     })
 }
 
@@ -228,6 +243,9 @@ struct Integrals {
     along: f64,
     quadratic: f64,
     unfolding: f64,
+    /// ∫ Σ |φᵢ (½B(v̂, v̂)/σ + A v̂)ᵢ| termwise: where it is far above |quadratic| the terms
+    /// cancel, and rounding in them is that much larger in b.
+    magnitude: f64,
 }
 
 fn integrals<F: VectorField + ?Sized>(
@@ -250,6 +268,7 @@ fn integrals<F: VectorField + ?Sized>(
         along: 0.0,
         quadratic: 0.0,
         unfolding: 0.0,
+        magnitude: 0.0,
     };
     let (mut x, mut vk, mut phik) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut f = vec![0.0; n];
@@ -280,7 +299,9 @@ fn integrals<F: VectorField + ?Sized>(
             let w = h * basis.weights[k];
             for c in 0..n {
                 out.along += w * phik[c] * vk[c];
-                out.quadratic += w * phik[c] * (0.5 * bvv[c] / sigma + av[c]);
+                let (half, linear) = (0.5 * bvv[c] / sigma, av[c]);
+                out.quadratic += w * phik[c] * (half + linear);
+                out.magnitude += w * (phik[c] * half).abs() + w * (phik[c] * linear).abs();
                 out.unfolding += w * phik[c] * fp[(c, index)];
             }
         }

@@ -214,7 +214,35 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
                             crate::text::number(at)
                         )));
                     }
-                    return Ok(self.continue_from(colloc, first, options, observer));
+                    let stable = first.floquet.unstable == 0 && first.floquet.neutral == 0;
+                    let mut cycles = self.continue_from(colloc, first, options, observer);
+                    // A subcritical Hopf point's cycles are born unstable: a stable first cycle
+                    // is already past a fold the first step went over.
+                    if let (Some(l1), true, Some(point)) = (l1, stable, cycles.points.first())
+                        && l1 > 0.0
+                    {
+                        let note = format!(
+                            "the Hopf point at parameter {} is subcritical (l₁ = {}) but its \
+                                 first cycle is stable: a fold of cycles (LPC) lies between them, \
+                                 nearer the Hopf point than the first cycle's amplitude {} (the \
+                                 first step); a smaller first step finds it",
+                            crate::text::number(mu),
+                            crate::text::number(l1),
+                            crate::text::number(amplitude)
+                        );
+                        cycles.special_points.insert(
+                            0,
+                            CycleSpecialPoint {
+                                kind: SpecialKind::SC,
+                                point: point.clone(),
+                                coefficient: None,
+                                coefficient_error: None,
+                                unfolding: None,
+                                note: Some(note),
+                            },
+                        );
+                    }
+                    return Ok(cycles);
                 }
                 Err(m) => last_error = m,
             }

@@ -434,6 +434,23 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             Err(short) => shortfalls.push(short),
         }
     }
+    // From an orbit the run heads from --from to --to: a branch back at --from at its first
+    // step turned at once.
+    if plan.orbit.is_some()
+        && let Some(first) = started.first()
+        && let CycleEnd::Bound(at) = first.cycles.end
+        && at == args.from
+        && first.cycles.points.len() <= 2
+    {
+        shortfalls.push(format!(
+            "the branch from the orbit turned back at its start and left the range at {}={}: \
+             no cycles towards {} from it (the orbit's cycle is a fold, or the branch turns \
+             there); start from another orbit, or set --to on the other side",
+            args.vary,
+            output::number(args.from),
+            output::number(args.to)
+        ));
+    }
     let curves = plan.curve.map(|request| {
         let (traced, curve_notes) = super::cycle_curves::follow(
             &continuation,
@@ -841,6 +858,14 @@ fn render(
         "trivial error".into(),
         "coefficient".into(),
     ]);
+    if csv {
+        // What the text gives below the table: the coefficient's error, β, the note.
+        header.extend([
+            "coefficient error".into(),
+            "unfolding".into(),
+            "note".into(),
+        ]);
+    }
     let mut rows = vec![header];
     for (k, s) in started.iter().enumerate() {
         let mut labelled: Vec<(f64, Option<&CycleSpecialPoint>, &CyclePoint)> = s
@@ -876,6 +901,12 @@ fn render(
                         format!("{n}={}", output::number(*v))
                     }),
             );
+            if csv {
+                let number = |v: Option<f64>| v.map_or(String::new(), output::number);
+                row.push(number(special.and_then(|sp| sp.coefficient_error)));
+                row.push(number(special.and_then(|sp| sp.unfolding)));
+                row.push(special.and_then(|sp| sp.note.clone()).unwrap_or_default());
+            }
             rows.push(row);
         }
     }

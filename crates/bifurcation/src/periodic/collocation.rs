@@ -166,6 +166,18 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         p
     }
 
+    /// The orbit of u at collocation point k of interval j, into x.
+    fn value_at_point(&self, u: &DVector<f64>, j: usize, k: usize, x: &mut [f64]) {
+        let (n, m) = (self.n(), self.mesh.ncol);
+        x.fill(0.0);
+        for i in 0..=m {
+            let node = (j * m + i) * n;
+            for c in 0..n {
+                x[c] += self.basis.value[k][i] * u[node + c];
+            }
+        }
+    }
+
     /// The system's Jacobian at u with −residual as its right-hand side, and the residual's
     /// largest entry.
     pub fn assemble(&self, u: &DVector<f64>, border: &Border) -> Result<(System, f64), String> {
@@ -185,13 +197,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             let h = self.mesh.width(j);
             let block = &mut system.blocks[j];
             for k in 0..m {
-                x.fill(0.0);
-                for i in 0..=m {
-                    let node = (j * m + i) * n;
-                    for c in 0..n {
-                        x[c] += self.basis.value[k][i] * u[node + c];
-                    }
-                }
+                self.value_at_point(u, j, k, &mut x);
                 self.field
                     .jacobians(&x, &p, &mut f, &mut jx, &mut jp)
                     .map_err(|e| e.to_string())?;
@@ -254,13 +260,7 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         for j in 0..ntst {
             let h = self.mesh.width(j);
             for k in 0..m {
-                x.fill(0.0);
-                for i in 0..=m {
-                    let node = (j * m + i) * n;
-                    for c in 0..n {
-                        x[c] += self.basis.value[k][i] * u[node + c];
-                    }
-                }
+                self.value_at_point(u, j, k, &mut x);
                 self.field.eval(&x, &p, &mut f).map_err(|e| e.to_string())?;
                 for a in 0..n {
                     let mut residual = -h * period * f[a];

@@ -60,9 +60,10 @@ pub(crate) struct Stepper<'a, F: VectorField + ?Sized> {
     largest_amplitude: f64,
     /// The last step went through a Hopf point (the orbits reversed).
     reversed: bool,
-    /// A special point of the last step lies beyond this bound of the parameter: the step
-    /// left the range and came back into it (past a fold outside the range).
-    left_range: Option<f64>,
+    /// A special point of the last step lies beyond this bound of the parameter, at this
+    /// arclength along the step's start: the step left the range and came back into it (past
+    /// a fold outside the range).
+    left_range: Option<(f64, f64)>,
 }
 
 /// The largest amplitude over the states of the orbit in u, from its nodes.
@@ -566,7 +567,8 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 } else {
                     self.options.min
                 };
-                self.left_range = Some(bound);
+                let along = a.tangent.component_mul(&self.weights).dot(&(&located.u - &a.u));
+                self.left_range = Some((bound, along));
                 continue;
             }
             let check = 1e-3;
@@ -682,6 +684,9 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 note: (!notes.is_empty()).then(|| notes.join("; ")),
             });
         }
+        if self.left_range.is_some() {
+            return; // the branch ends at the bound before b: no stability change to explain
+        }
         let change = a.floquet.unstable.abs_diff(b.floquet.unstable);
         if change > 0 && (found < change || !(found - change).is_multiple_of(2)) {
             let point = self.point(b);
@@ -756,9 +761,21 @@ impl<F: VectorField + ?Sized> Problem for Stepper<'_, F> {
         if self.stop.is_some() {
             return Some("the cycles shrink to an equilibrium".into());
         }
-        if let Some(bound) = self.left_range.take() {
-            // The branch ends where it first meets the bound, before the excursion.
-            if let Some(end) = self.end_at(from, bound) {
+        if let Some((bound, along)) = self.left_range.take() {
+            // The branch ends where it first meets the bound, before the excursion: located
+            // on the arclength (the parameter held is ill-conditioned beside a fold).
+            let last = from.u.len() - 1;
+            let newton = self.options.newton;
+            let tolerance = 1e-12 * (1.0 + from.u.amax());
+            let (lo, hi) = ((0.0, from.u[last] - bound), (along, f64::NAN));
+            let end = self.correct(from, along, &newton).ok().and_then(|out| {
+                let hi = (hi.0, out.u[last] - bound);
+                roots::illinois(lo, hi, tolerance, |s| {
+                    let solved = self.correct(from, s, &newton).ok()?;
+                    Some((solved.u[last] - bound, solved))
+                })
+            });
+            if let Some(end) = end {
                 self.special_points
                     .retain(|p| p.point.arclength <= end.arclength);
                 *to = end;

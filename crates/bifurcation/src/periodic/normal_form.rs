@@ -31,8 +31,9 @@ pub(crate) struct FoldNormalForm {
     pub b: f64,
     pub beta: f64,
     /// The error of b beside the mesh's: where B is a difference of Jacobians, b's change with
-    /// the step doubled; and rounding, amplified as the fold nears an isochronous one (the
-    /// Jordan chain's σ f small beside f_x: the adjoint equation is then nearly singular).
+    /// the step doubled; and rounding, growing with the number of collocation points and
+    /// amplified as the fold nears an isochronous one (the Jordan chain's σ f small beside
+    /// f_x: the adjoint equation is then nearly singular) and where b's terms cancel.
     pub error: f64,
 }
 
@@ -155,9 +156,10 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
     let (largest_f, largest_fx) = sizes(colloc, u)?;
     if sigma.is_nan() || sigma.abs() * largest_f <= SEMISIMPLE * largest_fx {
         return Err(format!(
-            "the period does not change across this fold to first order: the two multipliers \
-             at 1 have no Jordan block (in v' = f_x v + σ f, |σ f| is {} against |f_x| {}: \
-             rounding), so the normal form dξ/dt = b ξ² with dτ/dt = 1 − ξ does not exist",
+            "the period does not change across this fold to first order, or too little to \
+             tell: the two multipliers at 1 have no Jordan block (in v' = f_x v + σ f, |σ f| \
+             is {} against |f_x| {}, below 1e-12 of it, where rounding is), so the normal form \
+             dξ/dt = b ξ² with dτ/dt = 1 − ξ does not exist",
             crate::text::number(sigma.abs() * largest_f),
             crate::text::number(largest_fx)
         ));
@@ -223,8 +225,11 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
     } else {
         (coefficients(&integrals(colloc, u, (&v, sigma), &phi, 2.0)?).0 - b).abs()
     };
-    let rounding = 64.0 * f64::EPSILON * largest_fx / (sigma.abs() * largest_f) * b.abs()
-        + 64.0 * f64::EPSILON * first.magnitude / first.along.abs();
+    // Rounding in the collocation system and its quadratures grows with its size (at worst
+    // as the number of collocation points), amplified by 1/σ and by cancellation in b's sum.
+    let points = (colloc.mesh.intervals() * colloc.mesh.ncol) as f64;
+    let rounding = 64.0 * f64::EPSILON * points
+        * (largest_fx / (sigma.abs() * largest_f) * b.abs() + first.magnitude / first.along.abs());
     if !(b.is_finite() && beta.is_finite() && differences.is_finite()) {
         return Err("the adjoint of the fold's cycle vanishes on its critical direction".into());
     }

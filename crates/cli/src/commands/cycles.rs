@@ -129,7 +129,14 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         .at("--guess"));
     }
     let span = (args.to - args.from).abs();
-    let steps = args.steps.resolve(span / 25.0, info.ny())?;
+    // The equilibria searched for Hopf points take their own steps: --step and --max-step are
+    // the cycles' (in another norm), and longer ones would step over a Hopf point.
+    let steps = super::steps::Steps {
+        step: None,
+        max_step: None,
+        max_points: args.steps.max_points,
+    }
+    .resolve(span / 25.0, info.ny())?;
     let direction = (args.to - args.from).signum();
     let (min, max) = (args.from.min(args.to), args.from.max(args.to));
     let equilibria = ContinuationOptions {

@@ -567,7 +567,10 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
                 } else {
                     self.options.min
                 };
-                let along = a.tangent.component_mul(&self.weights).dot(&(&located.u - &a.u));
+                let along = a
+                    .tangent
+                    .component_mul(&self.weights)
+                    .dot(&(&located.u - &a.u));
                 self.left_range = Some((bound, along));
                 continue;
             }

@@ -228,7 +228,9 @@ pub(crate) fn fold_normal_form<F: VectorField + ?Sized>(
     // Rounding in the collocation system and its quadratures grows with its size (at worst
     // as the number of collocation points), amplified by 1/σ and by cancellation in b's sum.
     let points = (colloc.mesh.intervals() * colloc.mesh.ncol) as f64;
-    let rounding = 64.0 * f64::EPSILON * points
+    let rounding = 64.0
+        * f64::EPSILON
+        * points
         * (largest_fx / (sigma.abs() * largest_f) * b.abs() + first.magnitude / first.along.abs());
     if !(b.is_finite() && beta.is_finite() && differences.is_finite()) {
         return Err("the adjoint of the fold's cycle vanishes on its critical direction".into());

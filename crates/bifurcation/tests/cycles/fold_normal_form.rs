@@ -275,4 +275,3 @@ fn the_branch_around_a_fold_is_the_parabola_its_normal_form_predicts() {
         "{fit} {predicted}"
     );
 }
-

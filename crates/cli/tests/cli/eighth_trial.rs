@@ -295,8 +295,16 @@ fn t8_2b_b_stays_within_its_error_near_the_bautin_point_on_fine_meshes() {
     let spec = spec(&dir);
     for ntst in ["40", "400"] {
         let args = [
-            "--vary", "mu", "--from", "-0.0001", "--to", "0.0001", "--set", "nu=0.003,c=1",
-            "--ntst", ntst,
+            "--vary",
+            "mu",
+            "--from",
+            "-0.0001",
+            "--to",
+            "0.0001",
+            "--set",
+            "nu=0.003,c=1",
+            "--ntst",
+            ntst,
         ];
         let fold = fold(&spec, &args);
         let (b, error) = coefficient(&fold);
@@ -319,15 +327,37 @@ fn t8_7b_a_bound_just_inside_a_fold_ends_the_branch_there_without_a_false_sc() {
         ("nu=3", "-2.24999", "2"),
     ] {
         let args = [
-            "cycles", &spec, "--vary", "mu", "--from", from, "--to", "0.3", "--set", set,
-            "--max-step", max_step, "--format", "json",
+            "cycles",
+            &spec,
+            "--vary",
+            "mu",
+            "--from",
+            from,
+            "--to",
+            "0.3",
+            "--set",
+            set,
+            "--max-step",
+            max_step,
+            "--format",
+            "json",
         ];
         let v = json(&args);
         let branch = &v["branches"][0];
         let bound: f64 = from.parse().unwrap();
-        assert_eq!(branch["end"]["at"].as_f64(), Some(bound), "{set}: {}", branch["end"]);
+        assert_eq!(
+            branch["end"]["at"].as_f64(),
+            Some(bound),
+            "{set}: {}",
+            branch["end"]
+        );
         let specials = branch["special_points"].as_array().unwrap();
-        assert!(specials.iter().all(|s| s["kind"] != "SC" && s["kind"] != "LPC"), "{specials:?}");
+        assert!(
+            specials
+                .iter()
+                .all(|s| s["kind"] != "SC" && s["kind"] != "LPC"),
+            "{specials:?}"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -337,13 +367,31 @@ fn t8_8_the_cycles_max_step_leaves_the_hopf_search_of_the_equilibria_alone() {
     // The second look: --max-step 0.25 (the cycles' documented default) made the equilibria of
     // the 3-mode model step over their Hopf point: "no Hopf point".
     let args = [
-        "cycles", "slosh_vehicle_3modes", "--vary", "eps1", "--from", "0.5", "--to", "0.95",
-        "--set", "beta1=-0.5,beta2=-0.5,beta3=-0.5", "--max-step", "0.25", "--max-points", "30",
-        "--format", "json",
+        "cycles",
+        "slosh_vehicle_3modes",
+        "--vary",
+        "eps1",
+        "--from",
+        "0.5",
+        "--to",
+        "0.95",
+        "--set",
+        "beta1=-0.5,beta2=-0.5,beta3=-0.5",
+        "--max-step",
+        "0.25",
+        "--max-points",
+        "30",
+        "--format",
+        "json",
     ];
     let o = slosh(&args);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap_or_else(|_| {
         panic!("{}", stderr(&o));
     });
-    assert_eq!(v["branches"].as_array().map(|b| b.len()), Some(1), "{}", stderr(&o));
+    assert_eq!(
+        v["branches"].as_array().map(|b| b.len()),
+        Some(1),
+        "{}",
+        stderr(&o)
+    );
 }

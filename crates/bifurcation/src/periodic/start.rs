@@ -214,18 +214,19 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
                             crate::text::number(at)
                         )));
                     }
-                    let stable = first.floquet.unstable == 0 && first.floquet.neutral == 0;
+                    // Stable, or neutral: born at the fold itself.
+                    let not_unstable = first.floquet.unstable == 0;
                     let mut cycles = self.continue_from(colloc, first, options, observer);
-                    // A subcritical Hopf point's cycles are born unstable: a stable first cycle
-                    // is already past a fold the first step went over.
-                    if let (Some(l1), true, Some(point)) = (l1, stable, cycles.points.first())
+                    // A subcritical Hopf point's cycles are born unstable: a first cycle that is
+                    // not is at or past a fold the first step went over.
+                    if let (Some(l1), true, Some(point)) = (l1, not_unstable, cycles.points.first())
                         && l1 > 0.0
                     {
                         let note = format!(
                             "the Hopf point at parameter {} is subcritical (l₁ = {}) but its \
-                                 first cycle is stable: a fold of cycles (LPC) lies between them, \
-                                 nearer the Hopf point than the first cycle's amplitude {} (the \
-                                 first step); a smaller first step finds it",
+                                 first cycle is not unstable: a fold of cycles (LPC) lies between \
+                                 them or at the first cycle, nearer the Hopf point than its \
+                                 amplitude {} (the first step); a smaller first step finds it",
                             crate::text::number(mu),
                             crate::text::number(l1),
                             crate::text::number(amplitude)

@@ -238,6 +238,17 @@ fn t8_6_a_subcritical_hopf_point_whose_first_cycle_is_stable_says_a_fold_was_ste
     let specials = v["branches"][0]["special_points"].as_array().unwrap();
     let sc = specials.iter().find(|s| s["kind"] == "SC").unwrap();
     assert!(sc["note"].as_str().unwrap().contains("subcritical"), "{sc}");
+    // The second look: at ν = 2e-4 the first cycle lands at the fold, neutral: said too.
+    let mut at_fold = base.to_vec();
+    at_fold.extend(["--set", "nu=2e-4", "--format", "json"]);
+    let v = json(&at_fold);
+    let specials = v["branches"][0]["special_points"].as_array().unwrap();
+    assert!(
+        specials
+            .iter()
+            .any(|s| s["kind"] == "SC" || s["kind"] == "LPC"),
+        "{v}"
+    );
     // A smaller first step finds the fold, at μ₀ = −ν²/4 with b = ν(1 + ν/2).
     args.extend(["--step", "0.001"]);
     let v = json(&args);

@@ -107,6 +107,19 @@ fn estimated_hopf(parameter: f64, last: f64) -> String {
     )
 }
 
+/// The LPC test function (the unit tangent's parameter component) of the system assembled at a
+/// cycle of `colloc`; NaN where it is singular.
+fn coarse_fold_test<F: VectorField + ?Sized>(colloc: &Collocation<F>, system: System) -> f64 {
+    match colloc.linearized(system) {
+        Ok(e) => {
+            let t = e.solution();
+            colloc.pool.recycle(e.recycle());
+            t[t.len() - 1] / t.component_mul(&colloc.weights()).dot(&t).sqrt()
+        }
+        Err(_) => f64::NAN,
+    }
+}
+
 /// A cycle this much smaller than the largest of its branch has shrunk to an equilibrium.
 const SHRUNK: f64 = 1e-3;
 
@@ -375,16 +388,19 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     /// of the branch (the parameter fixed would be ill-conditioned near a Hopf point or a
     /// fold).
     fn coarse(&self, s: &Solved) -> Option<(Collocation<'_, F>, DVector<f64>)> {
-        self.coarse_at(s, 0.0).map(|(colloc, u, _)| (colloc, u))
+        let (colloc, u, system) = self.coarse_at(s, 0.0)?;
+        colloc.pool.recycle(system);
+        Some((colloc, u))
     }
 
     /// [`Stepper::coarse`] on the normal plane `offset` along the tangent of s, with the
-    /// coarse cycle's tangent's parameter component (the LPC test function there).
+    /// system assembled there (its tangent gives the LPC test function, see
+    /// [`coarse_fold_test`]).
     fn coarse_at(
         &self,
         s: &Solved,
         offset: f64,
-    ) -> Option<(Collocation<'_, F>, DVector<f64>, f64)> {
+    ) -> Option<(Collocation<'_, F>, DVector<f64>, System)> {
         let mesh = &self.colloc.mesh;
         if mesh.intervals() < 3 {
             return None;
@@ -411,16 +427,7 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
         let (coarse_u, system) = colloc
             .solve_keeping(guess, &border, &self.options.newton)
             .ok()?;
-        let test = colloc
-            .linearized(system)
-            .ok()
-            .map(|e| {
-                let t = e.solution();
-                colloc.pool.recycle(e.recycle());
-                t[t.len() - 1] / t.component_mul(&colloc.weights()).dot(&t).sqrt()
-            })
-            .unwrap_or(f64::NAN);
-        Some((colloc, coarse_u, test))
+        Some((colloc, coarse_u, system))
     }
 
     /// The fold of the coarse mesh near the fold s: the discretization moves a fold along
@@ -428,13 +435,18 @@ impl<F: VectorField + ?Sized> Stepper<'_, F> {
     /// function on the normal planes of s, by two secant steps.
     fn coarse_fold(&self, s: &Solved) -> Option<(Collocation<'_, F>, DVector<f64>)> {
         let h = 1e-6 * (1.0 + s.u.amax());
-        let (_, _, t0) = self.coarse_at(s, 0.0)?;
-        let (_, _, t1) = self.coarse_at(s, h)?;
+        let tested = |offset: f64| {
+            let (colloc, u, system) = self.coarse_at(s, offset)?;
+            let test = coarse_fold_test(&colloc, system);
+            Some((colloc, u, test))
+        };
+        let (_, _, t0) = tested(0.0)?;
+        let (_, _, t1) = tested(h)?;
         let mut offset = -t0 * h / (t1 - t0);
-        let (mut colloc, mut u, mut t) = self.coarse_at(s, offset)?;
+        let (mut colloc, mut u, mut t) = tested(offset)?;
         if t.is_finite() && t != t0 {
             offset -= t * offset / (t - t0);
-            (colloc, u, t) = self.coarse_at(s, offset)?;
+            (colloc, u, t) = tested(offset)?;
         }
         t.is_finite().then_some((colloc, u))
     }

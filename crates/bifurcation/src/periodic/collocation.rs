@@ -464,30 +464,33 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
             .collect()
     }
 
-    /// The orbit at 8·NCOL + 1 points of every interval: extremes found on them are within
-    /// about 1e-4 of the exact ones relative to the amplitude (the nodes alone, NCOL per
-    /// interval, can miss a peak by far more).
-    pub fn fine_samples(&self, u: &DVector<f64>) -> Vec<Vec<f64>> {
+    /// Each state's least and greatest value on the orbit, from 8·NCOL + 1 points of every
+    /// interval: within about 1e-4 of the exact extremes relative to the amplitude (the nodes
+    /// alone, NCOL per interval, can miss a peak by far more).
+    pub fn extremes(&self, u: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
         let (n, m) = (self.n(), self.mesh.ncol);
         let per = 8 * m;
         let values: Vec<Vec<f64>> = (0..per)
             .map(|k| self.basis.values_at(k as f64 / per as f64))
             .collect();
-        let mut out = Vec::with_capacity(self.mesh.intervals() * per + 1);
+        let (mut min, mut max) = (u.as_slice()[..n].to_vec(), u.as_slice()[..n].to_vec());
+        let mut x = vec![0.0; n];
         for j in 0..self.mesh.intervals() {
+            let nodes = &u.as_slice()[j * m * n..(j * m + m + 1) * n];
             for l in &values {
-                let mut x = vec![0.0; n];
-                for (i, li) in l.iter().enumerate() {
-                    let node = (j * m + i) * n;
-                    for c in 0..n {
-                        x[c] += li * u[node + c];
+                x.fill(0.0);
+                for (li, node) in l.iter().zip(nodes.chunks_exact(n)) {
+                    for (x, v) in x.iter_mut().zip(node) {
+                        *x += li * v;
                     }
                 }
-                out.push(x);
+                for c in 0..n {
+                    min[c] = min[c].min(x[c]);
+                    max[c] = max[c].max(x[c]);
+                }
             }
         }
-        out.push(u.as_slice()[..n].to_vec());
-        out
+        (min, max)
     }
 
     /// u moved onto the mesh `other` (same NCOL): the orbit interpolated, the scalars kept.

@@ -294,18 +294,8 @@ pub(crate) fn cycle_point<F: VectorField + ?Sized>(
     arclength: f64,
     period_error: Option<f64>,
 ) -> CyclePoint {
-    let n = colloc.n();
     let orbit = colloc.orbit(u);
-    let samples = colloc.fine_samples(u);
-    let fold = |pick: fn(f64, f64) -> f64, start: f64| {
-        (0..n)
-            .map(|c| samples.iter().fold(start, |m, x| pick(m, x[c])))
-            .collect::<Vec<f64>>()
-    };
-    let (min, max) = (
-        fold(f64::min, f64::INFINITY),
-        fold(f64::max, f64::NEG_INFINITY),
-    );
+    let (min, max) = colloc.extremes(u);
     let l2_norm = l2_norm(colloc, u);
     let f = floquet;
     CyclePoint {

@@ -4,7 +4,7 @@
 //! are, with nothing spurious. Each test prints the errors it achieved
 //! (`cargo test -- --nocapture`).
 
-mod systems;
+use crate::systems;
 
 use bifurcation::{
     ContinuationOptions, Curve, CurveContinuation, CurveEnd, CurveKind, CurveOptions,

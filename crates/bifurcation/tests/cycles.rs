@@ -7,7 +7,7 @@ mod curves;
 mod fold_normal_form;
 #[path = "cycles/seventh_trial.rs"]
 mod seventh_trial;
-mod systems;
+use crate::systems;
 
 use bifurcation::periodic::shooting::{self, ShootingOptions};
 use bifurcation::{

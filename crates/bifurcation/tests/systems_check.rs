@@ -2,7 +2,7 @@
 //! differences and against the trait's default second/third derivatives, and the documented
 //! equilibria, special points, Hopf eigenvalues and first Lyapunov coefficients.
 
-mod systems;
+use crate::systems;
 
 use bifurcation::{FieldError, VectorField};
 use nalgebra::{Complex, DMatrix, DVector};

@@ -7,7 +7,7 @@
 //! their closed forms to ~1e-10 (relative); locations are checked to 1e-10 unless stated.
 //! Each test prints the errors it achieved (`cargo test -- --nocapture` shows them).
 
-mod systems;
+use crate::systems;
 
 use bifurcation::{
     Branch, ContinuationOptions, CurveContinuation, CurveEnd, CurveKind, CurveOptions,

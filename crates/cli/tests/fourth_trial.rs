@@ -2,7 +2,7 @@
 //! LaTeX equations, exact higher derivatives, compiled tapes), each kept as a test
 //! (`docs/reliability.md`, "The fourth trial", "The fifth trial").
 
-mod common;
+use crate::common;
 use common::*;
 
 const OSCILLATOR: &str = r#"[coordinates]

@@ -4,7 +4,7 @@
 use slosh_model::paper;
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 
 use common::{scratch, slosh, succeeds};
 

@@ -1,7 +1,7 @@
 //! Every command takes a spec file by path (`slosh continue ./my.toml ...`): derived when the
 //! command starts, run on tapes, with the errors of the spec located.
 
-mod common;
+use crate::common;
 use common::*;
 
 const VAN_DER_POL: &str = r#"[coordinates]

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use common::{
     arg, branch_to, fails, interrupt_a_sweep, json, scratch, slosh, stderr, stdout, temporaries,

@@ -3,7 +3,7 @@
 //! `trim`, `linearize` and `eval`; each checked against the paper's closed forms or the
 //! library.
 
-mod common;
+use crate::common;
 
 use common::{json, scratch, slosh, stderr};
 

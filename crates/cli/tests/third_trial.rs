@@ -1,7 +1,7 @@
 //! What a third outside trial found (`docs/reliability.md`, "The third trial"), each as the
 //! trial's command with what it must do now.
 
-mod common;
+use crate::common;
 
 use common::{arg, boundary_from_special, branch_to, fails, json, scratch, slosh, stderr};
 

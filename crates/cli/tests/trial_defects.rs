@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use common::{
     arg, fails, interrupt_a_sweep, scratch, slosh, stderr, stdout, succeeds, temporaries,

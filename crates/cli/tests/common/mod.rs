@@ -46,9 +46,12 @@ pub fn fails(args: &[&str], code: i32, message: &str) -> Output {
     o
 }
 
-/// A fresh folder for one test.
+/// A fresh folder for one test (its own even where two tests, running at once in this one
+/// process, give the same name).
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slosh-{name}-{}", std::process::id()));
+    static TAKEN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let serial = TAKEN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("slosh-{name}-{}-{serial}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("a temporary folder");
     dir

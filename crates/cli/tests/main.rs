@@ -1,0 +1,13 @@
+//! The `slosh` binary run as a user would, in one binary.
+//! One test binary per crate: linking one instead of one per file is most of a cold
+//! `cargo test` (`docs/development.md`).
+
+mod cli;
+mod common;
+mod fourth_trial;
+mod jobs;
+mod runtime_specs;
+mod second_trial;
+mod stability_reports;
+mod third_trial;
+mod trial_defects;

@@ -10,9 +10,11 @@ pub mod plot;
 
 use clap::{Parser, Subcommand};
 
-/// Stability workbench for vehicles carrying sloshing liquid: models generated from Lagrangians.
+/// Stability of vehicles carrying sloshing liquid, and of any mechanical system written as a
+/// Lagrangian: equilibria and their bifurcations, periodic orbits, stability boundaries, linear
+/// models, transfer functions, root loci and simulations.
 #[derive(Parser)]
-#[command(name = "slosh", version, about, long_about = None)]
+#[command(name = "slosh", version, long_about = None)]
 pub struct Cli {
     /// No progress bars or notes on standard error (errors are still reported).
     #[arg(long, global = true)]

@@ -805,3 +805,16 @@ mod cycle_curves;
 mod cycles;
 #[path = "cli/eighth_trial.rs"]
 mod eighth_trial;
+
+/// `slosh --help` says what the tool does, not the crate's description (newcomer trial, item 4).
+#[test]
+fn help_says_what_the_tool_does() {
+    let o = slosh(&["--help"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = stdout(&o).lines().next().unwrap_or_default().to_string();
+    assert!(
+        first.contains("sloshing liquid") && stdout(&o).contains("Lagrangian"),
+        "{first}"
+    );
+    assert!(!stdout(&o).contains("The `slosh` command line"));
+}

@@ -1,6 +1,6 @@
 //! The workspace tests: the generated models against the paper, in one binary.
-//! One test binary per crate: linking one instead of one per file is most of a cold
-//! `cargo test` (`docs/development.md`).
+//! One test binary per crate, not one per file: fewer links in a cold `cargo test`
+//! (`docs/development.md`).
 
 mod continuation_slosh;
 mod continuum;

@@ -5,6 +5,7 @@ pub mod assignments;
 pub mod budget;
 pub mod commands;
 pub mod files;
+pub mod numbers;
 pub mod output;
 pub mod plot;
 
@@ -19,6 +20,11 @@ pub struct Cli {
     /// No progress bars or notes on standard error (errors are still reported).
     #[arg(long, global = true)]
     pub quiet: bool,
+    /// Significant digits of the numbers in tables, plot labels and the report (1 to 17), or
+    /// `full` for every digit; below 1e-12 of its column a number shows as 0. CSV and JSON
+    /// always keep every digit.
+    #[arg(long, global = true, value_name = "N|full", default_value = "6")]
+    pub digits: numbers::Digits,
     #[command(subcommand)]
     pub command: Command,
 }

@@ -18,13 +18,15 @@ fn main() -> ExitCode {
     let mut files = Files::new();
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let result = slosh_cli::execute(
-        &cli.command,
-        &mut Io {
-            files: &mut files,
-            stdout: &mut out,
-        },
-    );
+    let result = slosh_cli::numbers::with_digits(cli.digits, || {
+        slosh_cli::execute(
+            &cli.command,
+            &mut Io {
+                files: &mut files,
+                stdout: &mut out,
+            },
+        )
+    });
     let flushed = out.flush().map_err(stdout_failure);
     let committed = match &result {
         Ok(()) => files.commit(),

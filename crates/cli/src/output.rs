@@ -1,5 +1,6 @@
 //! Output formats shared by the commands.
 
+use crate::numbers::ColumnScales;
 use clap::ValueEnum;
 
 /// How a command prints its result.
@@ -30,23 +31,34 @@ pub fn complex(z: &nalgebra::Complex<f64>) -> String {
     }
 }
 
-/// Renders rows as aligned columns; the first row is the header.
+/// Renders rows as aligned columns for people (numbers rounded, [`crate::numbers`]); the
+/// first row is the header.
 pub fn table(rows: &[Vec<String>]) -> String {
-    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let widths: Vec<usize> = (0..columns)
-        .map(|c| {
-            rows.iter()
-                .filter_map(|r| r.get(c))
-                .map(|s| s.chars().count())
-                .max()
-                .unwrap_or(0)
-        })
+    let mut scales = ColumnScales::default();
+    rows.iter().skip(1).for_each(|r| scales.add(r));
+    let rows: Vec<Vec<String>> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| if i == 0 { r.clone() } else { scales.shown(r) })
         .collect();
+    let mut widths = Vec::new();
+    rows.iter().for_each(|r| widen(&mut widths, r));
     let mut out = String::new();
-    for row in rows {
+    for row in &rows {
         aligned_line(&mut out, row, &widths);
     }
     out
+}
+
+/// Widens the columns `widths` to hold `row`.
+fn widen(widths: &mut Vec<usize>, row: &[String]) {
+    for (c, cell) in row.iter().enumerate() {
+        let w = cell.chars().count();
+        match widths.get_mut(c) {
+            Some(width) => *width = (*width).max(w),
+            None => widths.push(w),
+        }
+    }
 }
 
 /// Appends `row` to `text` as one line of columns `widths` wide, two spaces apart.
@@ -69,9 +81,10 @@ fn aligned_line(text: &mut String, row: &[String], widths: &[usize]) {
 /// it the rows are made a second time instead.
 const KEPT_TABLE_BYTES: usize = 1 << 26;
 
-/// Writes rows, the header first, as CSV or as aligned columns, without holding them all:
-/// `rows` is called once for CSV, and for a table once to measure the columns, kept for
-/// writing if they are small, and called again otherwise.
+/// Writes rows, the header first, as CSV or as aligned columns for people, without holding
+/// them all: `rows` is called once for CSV, and for a table once to measure the numbers'
+/// columns, kept for writing if they are small, and called twice more otherwise (to
+/// measure the widths, and to write).
 pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
     out: &mut dyn std::io::Write,
     format: Format,
@@ -90,24 +103,24 @@ pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
         }
         return out.write_all(text.as_bytes());
     }
-    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    let mut scales = ColumnScales::default();
     let mut kept = Some(Vec::new());
     let mut kept_bytes = 0;
     for row in rows() {
-        for (c, cell) in row.iter().enumerate() {
-            let w = cell.chars().count();
-            match widths.get_mut(c) {
-                Some(width) => *width = (*width).max(w),
-                None => widths.push(w),
-            }
-            kept_bytes += cell.len();
-        }
+        scales.add(&row);
+        kept_bytes += row.iter().map(String::len).sum::<usize>();
         if kept_bytes > KEPT_TABLE_BYTES {
             kept = None;
         }
         if let Some(kept) = &mut kept {
             kept.push(row);
         }
+    }
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    let kept: Option<Vec<Vec<String>>> = kept.map(|k| k.iter().map(|r| scales.shown(r)).collect());
+    match &kept {
+        Some(kept) => kept.iter().for_each(|r| widen(&mut widths, r)),
+        None => rows().for_each(|r| widen(&mut widths, &scales.shown(&r))),
     }
     let mut write = |row: &[String]| -> std::io::Result<()> {
         aligned_line(&mut text, row, &widths);
@@ -120,7 +133,7 @@ pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
     write(header)?;
     match kept {
         Some(kept) => kept.iter().try_for_each(|row| write(row))?,
-        None => rows().try_for_each(|row| write(&row))?,
+        None => rows().try_for_each(|row| write(&scales.shown(&row)))?,
     }
     out.write_all(text.as_bytes())
 }

@@ -4,7 +4,7 @@
 //! `docs/paper-notes.md`).
 
 use nalgebra::{Complex, Matrix3, Vector3};
-use slosh_model::paper::{Parameters, transfer_functions_as_printed};
+use slosh_model::paper::{Parameters, transfer_functions_as_printed, transfer_functions_corrected};
 use slosh_model::{Model, TransferFunction, find, linearize};
 use slosh_suite::Rng;
 
@@ -17,31 +17,11 @@ fn printed(p: &P) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (printed.n_z, printed.n_theta, printed.d)
 }
 
-/// Eqs. (27)–(29) corrected (see `docs/paper-notes.md`): four coefficients differ from print.
+/// Eqs. (27)–(29) corrected (typed in `slosh_model::paper`, see `docs/paper-notes.md`): four
+/// coefficients differ from print.
 fn corrected(p: &P) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let P {
-        eps,
-        rho,
-        beta,
-        kbar,
-        lambda,
-        cz,
-        ctheta,
-        cphi,
-    } = *p;
-    let e = eps / (1.0 - eps);
-    let s = kbar - e * lambda * beta;
-    let r2 = rho * rho;
-    let (mut nz, ntheta, mut d) = printed(p);
-    nz[1] = ctheta + r2 * cphi - e * cphi * beta * (1.0 - beta);
-    nz[2] = s + cphi * ctheta + lambda * (r2 + e * beta * beta);
-    d[2] = s
-        + lambda * (r2 + eps * beta * beta) / (1.0 - eps)
-        + cz * cphi * (r2 + e * beta * beta)
-        + ctheta * (cz + cphi / (1.0 - eps))
-        - e * cphi * beta * cz;
-    d[4] = (lambda / (1.0 - eps) + cz * cphi) * s + lambda * cz * ctheta;
-    (nz, ntheta, d)
+    let corrected = transfer_functions_corrected(p);
+    (corrected.n_z, corrected.n_theta, corrected.d)
 }
 
 /// G_z(s) and G_θ(s) straight from eqs. (22), (24), (25) as printed, Laplace-transformed in
@@ -170,6 +150,16 @@ fn transfer_functions_match_the_corrected_equations_27_to_29() {
         // The printed polynomials differ exactly in the four corrected coefficients.
         let (pz, ptheta, pd) = printed(&q);
         assert!(difference(&gt.numerator, &ptheta) < 1e-10);
+        // ... which `paper::MISPRINTS` (the report's list) names by polynomial and power.
+        let named = |polynomial: &str, degree: usize| -> Vec<usize> {
+            slosh_model::paper::MISPRINTS
+                .iter()
+                .filter(|m| m.polynomial.starts_with(polynomial))
+                .map(|m| degree - m.power)
+                .collect()
+        };
+        assert_eq!(named("N_z", 4), [1, 2]);
+        assert_eq!(named("D", 5), [2, 4]);
         for (ours, print, wrong) in [(&gz.numerator, &pz, [1, 2]), (&gz.denominator, &pd, [2, 4])] {
             for k in 0..ours.len() {
                 let off = (ours[k] - print[k]).abs() > 1e-9 * ours[k].abs().max(1.0);

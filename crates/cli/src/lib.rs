@@ -61,9 +61,9 @@ pub enum Command {
         after_help = "Example:\n  slosh cycles slosh_vehicle --vary eps --from 0.5 --to 0.95 --set beta=-0.5 --plot cycles.svg\n  slosh simulate slosh_vehicle --set eps=0.9,beta=-0.5 --init theta=0.1 --t-end 400 --every 0.05 --format csv --out orbit.csv\n  slosh cycles slosh_vehicle --vary eps --from 0.9 --to 0.95 --set beta=-0.5 --from-orbit orbit.csv"
     )]
     Cycles(commands::cycles::Args),
-    /// Trace stability boundaries (fold or branch-point curves) in two parameters.
+    /// Trace stability boundaries (fold, branch-point or Hopf curves) in two parameters.
     #[command(
-        after_help = "Example:\n  slosh boundary slosh_vehicle --vary eps,beta --range beta=0.05:4 --family kbar=5,10,15,20\n  slosh boundary slosh_vehicle --vary kbar,lambda --range kbar=0:40 --range lambda=1:40 --family eps=0.1,0.2,0.3,0.4"
+        after_help = "Output: one row per point of a curve: its family, kind (LP fold, BP branch point, HB\nHopf), the two parameters, the stability of the equilibrium there (`neutral`: the\ncritical eigenvalue, or pair, is on the imaginary axis and all others are stable;\n`unstable`: others are unstable too, so the curve bounds no stable region there) and\na note (omega = the Hopf frequency; a special point's coefficients).\n\nExample:\n  slosh boundary slosh_vehicle --vary eps,beta --range beta=0.05:4 --family kbar=5,10,15,20\n  slosh boundary slosh_vehicle --vary kbar,lambda --range kbar=0:40 --range lambda=1:40 --family eps=0.1,0.2,0.3,0.4"
     )]
     Boundary(commands::boundary::Args),
     /// Simulate a time response from an initial state (adaptive, high order, with events).

@@ -69,6 +69,15 @@ pub fn shown(x: f64) -> String {
     shown_beside(x, 0.0)
 }
 
+/// An error bound as a person reads it: two significant digits (an error's third digit
+/// means nothing), every digit with `--digits full`.
+pub fn shown_error(e: f64) -> String {
+    match digits() {
+        Digits::Full => bifurcation::text::number(e),
+        Digits::Significant(n) => rounded(e, n.min(2)),
+    }
+}
+
 /// `x` as a person reads it, shown as 0 if it is noise next to `scale` (the largest
 /// magnitude of its kind).
 pub fn shown_beside(x: f64, scale: f64) -> String {
@@ -83,6 +92,20 @@ pub fn shown_beside(x: f64, scale: f64) -> String {
 /// noise next to the modulus.
 pub fn shown_complex(z: &nalgebra::Complex<f64>) -> String {
     complex_beside(z.re, z.im, z.norm())
+}
+
+/// A complex number for people, each part shown as 0 where it is noise next to `scale`.
+pub fn shown_complex_beside(z: &nalgebra::Complex<f64>, scale: f64) -> String {
+    complex_beside(z.re, z.im, scale.max(z.norm()))
+}
+
+/// Complex numbers (eigenvalues, poles, zeros) for people, noise next to the largest modulus
+/// of them all shown as 0.
+pub fn shown_complexes(z: &[nalgebra::Complex<f64>]) -> Vec<String> {
+    let scale = z.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    z.iter()
+        .map(|z| complex_beside(z.re, z.im, scale))
+        .collect()
 }
 
 fn complex_beside(re: f64, im: f64, scale: f64) -> String {
@@ -298,8 +321,13 @@ mod tests {
         let full = with_digits(Digits::Full, || scales.shown(&rows[0]));
         assert_eq!(full, rows[0]);
         assert_eq!(digits(), Digits::default(), "with_digits restores");
+        let c = nalgebra::Complex::new;
         assert_eq!(
-            shown_complex(&nalgebra::Complex::new(1.2, 1e-17)),
+            shown_complexes(&[c(-1e-15, 0.0), c(-0.10933458706841925, 6.5469229119941454)]),
+            ["0", "-0.109335+6.54692i"]
+        );
+        assert_eq!(
+            shown_complex(&c(1.2, 1e-17)),
             "1.2",
             "a real eigenvalue with noise in its imaginary part"
         );

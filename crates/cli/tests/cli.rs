@@ -213,7 +213,7 @@ fn continue_finds_the_branch_point_and_switches() {
         "--to",
         "0.6",
     ]));
-    assert!(table.contains("BP at eps = 0.25380710659"), "{table}");
+    assert!(table.contains("BP at eps = 0.253807,"), "{table}");
 }
 
 #[test]
@@ -736,7 +736,7 @@ fn every_registered_model_is_in_every_command_by_itself() {
         "--to",
         "0.6",
     ]));
-    assert!(table.contains("BP at eps1 = 0.2300507614"), "{table}");
+    assert!(table.contains("BP at eps1 = 0.230051,"), "{table}");
 }
 
 #[test]
@@ -805,6 +805,10 @@ mod cycle_curves;
 mod cycles;
 #[path = "cli/eighth_trial.rs"]
 mod eighth_trial;
+#[path = "cli/inputs.rs"]
+mod inputs;
+#[path = "cli/numbers.rs"]
+mod numbers;
 
 /// `slosh --help` says what the tool does, not the crate's description (newcomer trial, item 4).
 #[test]

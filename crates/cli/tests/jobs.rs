@@ -99,7 +99,7 @@ fn reproduce_writes_the_papers_data_figures_and_report() {
     let dir = scratch("reproduce");
     let out = succeeds(&["reproduce", "--out", dir.to_str().unwrap(), "--quiet"]);
     assert!(
-        out.contains("critical slosh mass fraction 0.25380710659"),
+        out.contains("critical slosh mass fraction 0.253807 (S = 0: 0.253807; the paper: 0.253)"),
         "{out}"
     );
     for figure in [
@@ -189,7 +189,72 @@ fn reproduce_writes_the_papers_data_figures_and_report() {
     }
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert_eq!(html.matches("<svg").count(), 8);
+    check_report_markdown(&report, &dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The report as a reviewer reads it on GitHub: every table as many cells per row as its
+/// header (GFM drops a table otherwise), links that resolve from the report's folder, the
+/// corrected formulas beside the printed ones, the baseline and where each study's values come
+/// from, and numbers of six digits.
+fn check_report_markdown(report: &str, dir: &Path) {
+    let mut tables = 0;
+    let mut header_cells = None;
+    for line in report.lines() {
+        if !line.starts_with('|') {
+            header_cells = None;
+            continue;
+        }
+        // Cells split at `|` not escaped as `\|`.
+        let cells = line.replace("\\|", "").matches('|').count() - 1;
+        match header_cells {
+            None => {
+                header_cells = Some(cells);
+                tables += 1;
+            }
+            Some(n) => assert_eq!(cells, n, "a row unlike its header: {line}"),
+        }
+    }
+    assert!(tables >= 9, "{tables} tables");
+    assert!(report.contains("max \\|S\\| on the curve"), "{report}");
+    let mut links = 0;
+    for (_, rest) in report
+        .match_indices("](")
+        .map(|(i, _)| ((), &report[i + 2..]))
+    {
+        let target = &rest[..rest.find(')').unwrap()];
+        assert!(dir.join(target).exists(), "a broken link: {target}");
+        links += 1;
+    }
+    assert!(links >= 9, "{links} links");
+    assert!(report.contains("[docs/paper-notes.md]("), "{report}");
+    for formula in [
+        "| c_θ + ρ²c_φ + E c_φ(1 − β)² | c_θ + ρ²c_φ − E c_φ β(1 − β) |",
+        "| (λ/(1 − ε) + c_z c_φ)S + λc_z(c_θ − E c_φβ) | (λ/(1 − ε) + c_z c_φ)S + λc_z c_θ |",
+    ] {
+        assert!(report.contains(formula), "{formula}");
+    }
+    assert!(
+        report.contains("ε = 0.3, ρ = 1.1, β = 1.5, k̄ = 10 1/s², λ = 19.6 1/s²"),
+        "the baseline: {report}"
+    );
+    assert!(report.contains("| fig3 | ε, β | β = 0.05 to 4 | k̄ = 5, 10, 15, 20 | ours"));
+    assert!(report.contains("| the paper | 0.253 | ours truncated to three digits |"));
+    assert!(!report.contains("yes |\n| the paper"), "no `yes` for 0.253");
+    // The corrected column equals the computed one; six digits, no round-off tails.
+    assert!(
+        report.contains("| D (29) | s³ | 50.2196 | 40.0556 | 50.2196 | **misprint** (below) |")
+    );
+    for word in report.split([' ', '|', ',', '(', ')']) {
+        if let Ok(x) = word.parse::<f64>() {
+            let digits = word
+                .split('e')
+                .next()
+                .unwrap()
+                .trim_start_matches(['-', '0', '.']);
+            assert!(digits.replace('.', "").len() <= 6, "{word} ({x})");
+        }
+    }
 }
 
 #[test]

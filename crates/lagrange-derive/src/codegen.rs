@@ -1107,9 +1107,11 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                 let default = float(p.default);
                 let (min, max) = (float(p.range.min), float(p.range.max));
                 let (mi, ma) = (p.range.min_inclusive, p.range.max_inclusive);
+                let input = p.input;
                 quote!(#rt::ParameterInfo {
                     name: #n, doc: #d, unit: #u, default: #default,
                     min: #min, min_inclusive: #mi, max: #max, max_inclusive: #ma,
+                    input: #input,
                 })
             });
             let derived = eq.derived.iter().map(|(d, _)| {

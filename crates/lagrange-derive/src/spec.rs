@@ -75,6 +75,8 @@ struct RawParameter {
     unit: String,
     default: Spanned<f64>,
     range: Option<Spanned<String>>,
+    #[serde(default)]
+    input: bool,
 }
 
 #[derive(Deserialize)]
@@ -248,6 +250,9 @@ pub struct Parameter {
     pub unit: String,
     pub default: f64,
     pub range: Range,
+    /// A force-like parameter (a control force or moment): an input u of the linearized
+    /// model x' = A x + B u.
+    pub input: bool,
 }
 
 /// A force at a point or a moment on a body ([loads]).
@@ -396,6 +401,7 @@ impl Reader<'_> {
             unit: p.unit.clone(),
             default,
             range,
+            input: p.input,
         })
     }
 }

@@ -28,6 +28,9 @@ pub struct ParameterInfo {
     pub min_inclusive: bool,
     pub max: f64,
     pub max_inclusive: bool,
+    /// A force-like parameter (the spec's `input = true`): an input u of the linearized
+    /// model, the columns of B.
+    pub input: bool,
 }
 
 impl ParameterInfo {

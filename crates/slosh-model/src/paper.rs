@@ -85,6 +85,75 @@ pub fn transfer_functions_as_printed(p: &Parameters) -> Polynomials {
     Polynomials { n_z, n_theta, d }
 }
 
+/// Eqs. (27)–(29) corrected (`docs/paper-notes.md`): the print with its four misprints
+/// ([`MISPRINTS`]) replaced by the coefficients solved from (22), (24), (25).
+pub fn transfer_functions_corrected(p: &Parameters) -> Polynomials {
+    let Parameters {
+        eps,
+        rho,
+        beta,
+        lambda,
+        cz,
+        ctheta,
+        cphi,
+        ..
+    } = *p;
+    let e = eps / (1.0 - eps);
+    let s = stability_factor(p);
+    let r2 = rho * rho;
+    let Polynomials {
+        mut n_z,
+        n_theta,
+        mut d,
+    } = transfer_functions_as_printed(p);
+    n_z[1] = ctheta + r2 * cphi - e * cphi * beta * (1.0 - beta);
+    n_z[2] = s + cphi * ctheta + lambda * (r2 + e * beta * beta);
+    d[2] = s
+        + lambda * (r2 + eps * beta * beta) / (1.0 - eps)
+        + cz * cphi * (r2 + e * beta * beta)
+        + ctheta * (cz + cphi / (1.0 - eps))
+        - e * cphi * beta * cz;
+    d[4] = (lambda / (1.0 - eps) + cz * cphi) * s + lambda * cz * ctheta;
+    Polynomials { n_z, n_theta, d }
+}
+
+/// A coefficient of (27)–(29) printed wrongly: which one, as printed, and as it is (E = ε/(1 − ε),
+/// S of eq. (20)).
+pub struct Misprint {
+    pub polynomial: &'static str,
+    pub power: usize,
+    pub printed: &'static str,
+    pub correct: &'static str,
+}
+
+/// The four misprints of (27) and (29), as [`transfer_functions_corrected`] corrects them.
+pub const MISPRINTS: [Misprint; 4] = [
+    Misprint {
+        polynomial: "N_z (27)",
+        power: 3,
+        printed: "c_θ + ρ²c_φ + E c_φ(1 − β)²",
+        correct: "c_θ + ρ²c_φ − E c_φ β(1 − β)",
+    },
+    Misprint {
+        polynomial: "N_z (27)",
+        power: 2,
+        printed: "S + c_φc_θ + λ(ρ² + Eβ²) − E c_φ(1 − β)",
+        correct: "S + c_φc_θ + λ(ρ² + Eβ²)",
+    },
+    Misprint {
+        polynomial: "D (29)",
+        power: 3,
+        printed: "S + (ρ² + Eβ²)(λ + c_z c_φ) + c_θ(c_z + c_φ/(1 − ε)) − E c_φβ c_z",
+        correct: "S + λ(ρ² + εβ²)/(1 − ε) + c_z c_φ(ρ² + Eβ²) + c_θ(c_z + c_φ/(1 − ε)) − E c_φβ c_z",
+    },
+    Misprint {
+        polynomial: "D (29)",
+        power: 1,
+        printed: "(λ/(1 − ε) + c_z c_φ)S + λc_z(c_θ − E c_φβ)",
+        correct: "(λ/(1 − ε) + c_z c_φ)S + λc_z c_θ",
+    },
+];
+
 /// The pitch angle of the tumbled steady state past the pitchfork (φ* = −θ*), from the static
 /// balance of the paper's eqs. (16)–(19) with (21): the root of sin θ/θ = k̄(1 − ε)/(ελβ) in
 /// (0, π). None where that ratio is not in (0, 1) (no tumbled state).

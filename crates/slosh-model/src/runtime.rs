@@ -184,6 +184,7 @@ impl RuntimeModel {
                 min_inclusive: p.range.min_inclusive,
                 max: p.range.max,
                 max_inclusive: p.range.max_inclusive,
+                input: p.input,
             })
             .collect();
         let derived_info = eq

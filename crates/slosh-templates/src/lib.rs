@@ -125,14 +125,16 @@ pub fn slosh_modes(modes: usize) -> String {
             number(0.1 * total_mass * eps(i) * (l1 * ell(i)).powi(2))
         );
     }
-    s.push_str("F_z = { doc = \"transverse control force\", unit = \"N\", default = 0.0 }\n");
+    s.push_str(
+        "F_z = { doc = \"transverse control force\", input = true, unit = \"N\", default = 0.0 }\n",
+    );
     let _ = writeln!(
         s,
-        "F_x = {{ doc = \"axial control force (thrust)\", unit = \"N\", default = {} }}",
+        "F_x = {{ doc = \"axial control force (thrust)\", input = true, unit = \"N\", default = {} }}",
         number(total_mass * g)
     );
     s.push_str(
-        "M = { doc = \"pitching moment about the vehicle centre of mass\", unit = \"N m\", default = 0.0 }\n",
+        "M = { doc = \"pitching moment about the vehicle centre of mass\", input = true, unit = \"N m\", default = 0.0 }\n",
     );
 
     s.push_str("\n[definitions]\n# Positions of the pendulum masses, as eq. (1) of the paper.\n");
@@ -207,8 +209,8 @@ pub fn slosh_modes(modes: usize) -> String {
         );
     }
     s.push_str(
-        "Fz = { doc = \"transverse force F_z/(m0 l1)\", unit = \"1/s^2\", default = 0.0 }\n\
-         Mbar = { doc = \"pitching moment M/(m0 l1^2)\", unit = \"1/s^2\", default = 0.0 }\n",
+        "Fz = { doc = \"transverse force F_z/(m0 l1)\", input = true, unit = \"1/s^2\", default = 0.0 }\n\
+         Mbar = { doc = \"pitching moment M/(m0 l1^2)\", input = true, unit = \"1/s^2\", default = 0.0 }\n",
     );
     let _ = writeln!(
         s,

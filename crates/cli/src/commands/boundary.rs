@@ -863,23 +863,22 @@ fn render(
                         note,
                     ]);
                 };
+                // A cell `name=value` is not rounded by the table: rounded here.
+                let number = |x: f64| match format {
+                    Format::Csv => output::number(x),
+                    _ => crate::numbers::shown(x),
+                };
                 for pt in &t.points {
                     let note = pt
                         .frequency
-                        .map_or(String::new(), |w| format!("omega={}", output::number(w)));
+                        .map_or(String::new(), |w| format!("omega={}", number(w)));
                     add(pt, t.kind.label().into(), note);
                 }
                 for s in &t.special_points {
                     let note = s
                         .coefficients
                         .iter()
-                        .map(|(n, v)| {
-                            format!(
-                                "{n}={}±{}",
-                                output::number(v.value),
-                                output::number(v.error)
-                            )
-                        })
+                        .map(|(n, v)| format!("{n}={}±{}", number(v.value), number(v.error)))
                         .chain(s.note.clone())
                         .collect::<Vec<_>>()
                         .join(" ");

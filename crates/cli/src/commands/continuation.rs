@@ -455,11 +455,13 @@ fn render(
                             "branch {}: {} at {name} = {}{}{}{}\n",
                             k + 1,
                             s.kind,
-                            output::number(s.point.parameter),
+                            crate::numbers::shown(s.point.parameter),
                             s.coefficient.map_or(String::new(), |c| format!(
                                 ", coefficient {} ± {}",
-                                output::number(c),
-                                output::number(s.coefficient_error.unwrap_or(f64::NAN))
+                                crate::numbers::shown(c),
+                                crate::numbers::shown_error(
+                                    s.coefficient_error.unwrap_or(f64::NAN)
+                                )
                             )),
                             s.criticality
                                 .as_ref()

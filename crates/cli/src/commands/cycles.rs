@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value_t = 4)]
     ncol: usize,
     /// A branch ends where the period exceeds this (the cycles approach a homoclinic orbit).
-    #[arg(long, allow_hyphen_values = true, default_value_t = 1e4)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1e4")]
     max_period: f64,
     /// At the first period doubling (PD) of each branch, also follow the doubled cycles
     /// (once: the doubled branch's own period doublings are reported, not followed).
@@ -726,9 +726,9 @@ fn fold_side(sp: &CycleSpecialPoint, name: &str) -> String {
     match (sp.unfolding, &sp.coefficient) {
         (Some(beta), Some((_, b))) if beta != 0.0 => format!(
             ", β = {} (two cycles for {name} {} {})",
-            output::number(beta),
+            crate::numbers::shown(beta),
             if -b / beta > 0.0 { ">" } else { "<" },
-            output::number(sp.point.parameter)
+            crate::numbers::shown(sp.point.parameter)
         ),
         _ => String::new(),
     }
@@ -901,13 +901,18 @@ fn render(
             row.push(p.unstable.to_string());
             row.push(output::number(largest_multiplier(p)));
             row.push(output::number(p.trivial_multiplier_error));
-            row.push(
-                special
-                    .and_then(|sp| sp.coefficient.as_ref())
-                    .map_or(String::new(), |(n, v)| {
-                        format!("{n}={}", output::number(*v))
-                    }),
-            );
+            row.push(special.and_then(|sp| sp.coefficient.as_ref()).map_or(
+                String::new(),
+                |(n, v)| {
+                    // A cell `name=value` is not rounded by the table: rounded here.
+                    let v = if csv {
+                        output::number(*v)
+                    } else {
+                        crate::numbers::shown(*v)
+                    };
+                    format!("{n}={v}")
+                },
+            ));
             if csv {
                 let number = |v: Option<f64>| v.map_or(String::new(), output::number);
                 row.push(number(special.and_then(|sp| sp.coefficient_error)));
@@ -931,7 +936,8 @@ fn render(
             s.origin,
             s.cycles.points.len(),
             match &s.cycles.end {
-                CycleEnd::Bound(at) => format!("to the bound {name} = {}", output::number(*at)),
+                CycleEnd::Bound(at) =>
+                    format!("to the bound {name} = {}", crate::numbers::shown(*at)),
                 CycleEnd::PointLimit => "stopped at the point limit".into(),
                 CycleEnd::PeriodUnbounded { .. } =>
                     "ending where the period grows without bound".into(),
@@ -946,15 +952,17 @@ fn render(
                 "branch {}: {} at {name} = {}, period {}{}{}{}\n",
                 k + 1,
                 sp.kind,
-                output::number(sp.point.parameter),
-                output::number(sp.point.period),
+                crate::numbers::shown(sp.point.parameter),
+                crate::numbers::shown(sp.point.period),
                 sp.coefficient
                     .as_ref()
                     .map_or(String::new(), |(n, v)| format!(
                         ", {n} = {}{}",
-                        output::number(*v),
-                        sp.coefficient_error
-                            .map_or(String::new(), |e| format!(" ± {}", output::number(e)))
+                        crate::numbers::shown(*v),
+                        sp.coefficient_error.map_or(String::new(), |e| format!(
+                            " ± {}",
+                            crate::numbers::shown_error(e)
+                        ))
                     )),
                 fold_side(sp, name),
                 sp.note.as_ref().map_or(String::new(), |n| format!(": {n}")),

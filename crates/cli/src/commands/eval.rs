@@ -134,18 +134,15 @@ fn text(args: &Args) -> Result<String, Failure> {
         }
         Format::Table => {
             let mut out = format!("model {}\n", info.name);
-            let settings: Vec<String> = info
-                .parameters
-                .iter()
-                .zip(&p)
-                .map(|(pi, v)| format!("{}={}", pi.name, output::number(*v)))
-                .chain(
-                    info.derived
-                        .iter()
-                        .zip(&derived)
-                        .map(|(d, v)| format!("{}={} (derived)", d.name, output::number(*v))),
-                )
-                .collect();
+            let settings: Vec<String> =
+                info.parameters
+                    .iter()
+                    .zip(&p)
+                    .map(|(pi, v)| format!("{}={}", pi.name, crate::numbers::shown(*v)))
+                    .chain(info.derived.iter().zip(&derived).map(|(d, v)| {
+                        format!("{}={} (derived)", d.name, crate::numbers::shown(*v))
+                    }))
+                    .collect();
             out.push_str(&format!("parameters: {}\n\n", settings.join(", ")));
             let mut table = vec![vec!["state".to_string(), "value".into(), "f".into()]];
             for i in 0..ny {

@@ -43,10 +43,12 @@ pub struct LinearizeArgs {
     /// dropped, as the paper drops the axial dynamics, eq. 23).
     #[arg(long)]
     full: bool,
-    /// Input parameters, the columns of B (default: all).
+    /// Input parameters, the columns of B (default: the spec's inputs, its force-like
+    /// parameters marked `input = true`; all parameters if it marks none). Any parameter may be
+    /// named: its column is the sensitivity ∂f/∂p.
     #[arg(long, value_delimiter = ',')]
     inputs: Vec<String>,
-    /// Print the second-order form M δq̈ + C δq̇ + K δq = B δp over the coordinates instead.
+    /// Print the second-order form M δq̈ + C δq̇ + K δq = B δu over the coordinates instead.
     #[arg(long)]
     second_order: bool,
     /// Draw the eigenvalues of A in the complex plane.
@@ -58,7 +60,8 @@ pub struct LinearizeArgs {
 pub struct TfArgs {
     #[command(flatten)]
     point: Point,
-    /// The input parameter (a force or moment such as `Mbar`).
+    /// The input parameter: a force or moment such as `Mbar`, one the spec marks
+    /// `input = true` (any parameter if it marks none).
     #[arg(long)]
     input: String,
     /// The output state (such as `theta`).
@@ -178,19 +181,21 @@ fn stability_json(s: &Steady, value: &mut Value) {
 fn stability_lines(s: &Steady) -> String {
     format!(
         "eigenvalues: {}\nstability: {}\n",
-        s.eigenvalues
-            .iter()
-            .map(output::complex)
-            .collect::<Vec<_>>()
-            .join(", "),
+        crate::numbers::shown_complexes(&s.eigenvalues).join(", "),
         stability_text(&s.classification)
     )
 }
 
-/// The parameters named by `--inputs`, all of them when none is named.
+/// The parameters named by `--inputs`; when none is named, the spec's inputs, or every
+/// parameter if it marks none.
 fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<usize>, Failure> {
     if names.is_empty() {
-        return Ok((0..info.parameters.len()).collect());
+        let inputs = spec_inputs(info);
+        return Ok(if inputs.is_empty() {
+            (0..info.parameters.len()).collect()
+        } else {
+            inputs
+        });
     }
     let mut indices: Vec<usize> = Vec::new();
     for n in names {
@@ -207,15 +212,37 @@ fn input_indices(info: &slosh_model::ModelInfo, names: &[String]) -> Result<Vec<
     Ok(indices)
 }
 
-/// The parameter index of a transfer function's input and the state index of its output.
+/// The parameters the spec marks `input = true`.
+fn spec_inputs(info: &slosh_model::ModelInfo) -> Vec<usize> {
+    (0..info.parameters.len())
+        .filter(|&i| info.parameters[i].input)
+        .collect()
+}
+
+/// The parameter index of a transfer function's input (one of the spec's inputs, if it
+/// marks any) and the state index of its output.
 fn input_and_output(
     info: &slosh_model::ModelInfo,
     input: &str,
     output: &str,
 ) -> Result<(usize, usize), Failure> {
+    let index = info
+        .parameter_index(input)
+        .map_err(|e| Failure::input(e).at("--input"))?;
+    let inputs = spec_inputs(info);
+    if !inputs.is_empty() && !inputs.contains(&index) {
+        let names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
+        return Err(Failure::input(format!(
+            "--input: `{input}` is not an input of {}: a transfer function's input is a force \
+             or moment, here {} (the spec marks them `input = true`); for the effect of \
+             `{input}` on the poles, see `slosh rootlocus --vary {input}`",
+            info.name,
+            names.join(", ")
+        ))
+        .at("--input"));
+    }
     Ok((
-        info.parameter_index(input)
-            .map_err(|e| Failure::input(e).at("--input"))?,
+        index,
         info.state_index(output)
             .map_err(|e| Failure::input(e).at("--output"))?,
     ))
@@ -335,6 +362,11 @@ pub fn run_linearize(args: &LinearizeArgs, io: &mut Io) -> Result<(), Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
+                text.insert_str(
+                    0,
+                    "δẋ = A δx + B δu about the steady state: A in the state columns, B in the B: \
+                     columns\n",
+                );
                 text.push_str(&stability_lines(&s));
             }
             text
@@ -442,9 +474,7 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
-                let list = |z: &[Complex<f64>]| {
-                    z.iter().map(output::complex).collect::<Vec<_>>().join(", ")
-                };
+                let list = |z: &[Complex<f64>]| crate::numbers::shown_complexes(z).join(", ");
                 text.push_str(&format!(
                     "poles: {}\nzeros: {}\n",
                     list(&poles),
@@ -544,8 +574,11 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
         format => {
             let mut rows = vec![vec![args.vary.clone(), "poles".into(), "zeros".into()]];
             for ((v, poles), zeros) in locus.values.iter().zip(&locus.poles).zip(&locus.zeros) {
-                let list = |z: &[Complex<f64>]| {
-                    z.iter().map(output::complex).collect::<Vec<_>>().join(" ")
+                // Every digit in CSV; rounded for people (a cell of several numbers is not
+                // rounded by the table).
+                let list = |z: &[Complex<f64>]| match format {
+                    Format::Csv => z.iter().map(output::complex).collect::<Vec<_>>().join(" "),
+                    _ => crate::numbers::shown_complexes(z).join(" "),
                 };
                 rows.push(vec![output::number(*v), list(poles), list(zeros)]);
             }
@@ -555,8 +588,8 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
                     text.push_str(&format!(
                         "a pole crosses the imaginary axis at {}={} (s = {})\n",
                         args.vary,
-                        output::number(*v),
-                        output::complex(z)
+                        crate::numbers::shown(*v),
+                        crate::numbers::shown_complex(z)
                     ));
                 }
             }
@@ -738,6 +771,11 @@ fn second_order_text(
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
+                text.insert_str(
+                    0,
+                    "M δq̈ + C δq̇ + K δq = B δu about the steady state, one row per coordinate's \
+                     equation\n",
+                );
                 text.push_str(&stability_lines(s));
             }
             text

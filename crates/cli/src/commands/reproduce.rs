@@ -2,7 +2,7 @@
 //! data come from the job `examples/paper.toml`; the report puts the numbers that the paper
 //! states beside ours, each with an independent check (a closed form or the printed formula).
 
-use crate::output::{self, number};
+use crate::numbers::{shown, shown_complex, shown_complexes};
 use crate::plot;
 use crate::{Failure, Io};
 use bifurcation::{ContinuationOptions, EquilibriumContinuation, SpecialKind};
@@ -223,18 +223,18 @@ fn beyond(
             agree(period, simulated_period, 1e-6) && agree(amplitude, simulated_amplitude, 1e-6);
         all &= ok;
         table.push(vec![
-            number(e),
-            number(period),
-            number(simulated_period),
-            number(amplitude),
-            number(simulated_amplitude),
+            shown(e),
+            shown(period),
+            shown(simulated_period),
+            shown(amplitude),
+            shown(simulated_amplitude),
             yes(ok),
         ]);
     }
     summary.push(format!(
         "beyond the paper: for beta = -0.5 a Hopf point at eps = {}, stable cycles beyond it; a \
          long simulation {} them",
-        number(hopf),
+        shown(hopf),
         if all {
             "agrees with"
         } else {
@@ -257,6 +257,190 @@ fn beyond(
         table,
         figures: vec!["cycles.svg", "orbits.svg"],
     })
+}
+
+/// Where every input of the report comes from: the baseline (the spec's defaults, checked
+/// against the paper's Section 3.1) and each study's values and ranges, read from the job.
+fn inputs(info: &slosh_model::ModelInfo) -> Result<Section, Failure> {
+    let b = paper::BASELINE;
+    let paper_values = [
+        ("eps", b.eps),
+        ("rho", b.rho),
+        ("beta", b.beta),
+        ("kbar", b.kbar),
+        ("lambda", b.lambda),
+        ("cz", b.cz),
+        ("cx", 0.1),
+        ("ctheta", b.ctheta),
+        ("cphi", b.cphi),
+    ];
+    let baseline: Vec<String> = info
+        .parameters
+        .iter()
+        .map(|p| {
+            let unit = p.unit.replace("^2", "²");
+            let mark = match paper_values.iter().find(|(n, _)| *n == p.name) {
+                Some((_, v)) if *v != p.default => format!(" (**the paper: {}**)", shown(*v)),
+                _ => String::new(),
+            };
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            format!(
+                "{} = {}{unit}{mark}",
+                plot::symbol(p.name),
+                shown(p.default)
+            )
+        })
+        .collect();
+    let job: toml::Table = toml::from_str(PAPER_JOB)
+        .map_err(|e| Failure::runtime(format!("examples/paper.toml: {e}")))?;
+    // `kbar=0.5:40` as `k̄ = 0.5 to 40`, `eps=0.1,0.3` as `ε = 0.1, 0.3`.
+    let setting = |s: &str| match s.split_once('=') {
+        Some((name, values)) => format!(
+            "{} = {}",
+            plot::symbol(name.trim()),
+            values.replace(':', " to ").replace(',', ", ")
+        ),
+        None => s.to_string(),
+    };
+    let text = |v: &toml::Value| match v {
+        toml::Value::String(s) => setting(s),
+        toml::Value::Array(a) => a
+            .iter()
+            .filter_map(toml::Value::as_str)
+            .map(setting)
+            .collect::<Vec<_>>()
+            .join("; "),
+        toml::Value::Table(t) => t
+            .iter()
+            .map(|(name, v)| format!("{} = {v}", plot::symbol(name)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        other => other.to_string(),
+    };
+    let mut table = vec![vec![
+        "study".into(),
+        "varied".into(),
+        "values".into(),
+        "one curve per".into(),
+        "source".into(),
+    ]];
+    for study in job
+        .get("study")
+        .and_then(toml::Value::as_array)
+        .into_iter()
+        .flatten()
+    {
+        let get = |k: &str| study.get(k).map(text).unwrap_or_default();
+        let name = get("name");
+        let mut values = match (study.get("from"), study.get("range")) {
+            (Some(from), _) => format!("{} to {}", text(from), get("to")),
+            (None, Some(range)) => text(range),
+            _ => String::new(),
+        };
+        if let Some(set) = study.get("set") {
+            values = format!("{values} (with {})", text(set)).trim().to_string();
+        }
+        let source = match name.as_str() {
+            "critical" => "ours: a range that brackets ε* (the paper gives none)",
+            "fig3" | "fig4" => {
+                "ours, around the baseline: the paper's text states no family values or \
+                 ranges (only its figure shows them)"
+            }
+            "fig5" => "the paper, Section 3.1: ε = 0.1 (stable) and 0.3 (unstable)",
+            "fig6" | "fig7" => "the paper, Section 4.2: from zero to twice the baseline value",
+            "tf_z" | "tf_theta" => "the paper, eq. (26), at the baseline",
+            "cycles" => "ours, beyond the paper: β = −0.5, past the Hopf point",
+            _ => "ours",
+        };
+        table.push(vec![
+            name,
+            get("vary")
+                .split(',')
+                .map(|v| plot::symbol(v.trim()))
+                .collect::<Vec<_>>()
+                .join(", "),
+            values,
+            get("family"),
+            source.into(),
+        ]);
+    }
+    Ok(Section {
+        title: "Parameters and their sources".into(),
+        text: vec![
+            format!(
+                "Every parameter not varied keeps the baseline of the paper's Section 3.1, the \
+                 spec's defaults: {}.",
+                baseline.join(", ")
+            ),
+            "The studies (`examples/paper.toml`, which `slosh reproduce` runs):".into(),
+        ],
+        table,
+        ..Default::default()
+    })
+}
+
+/// `n` in superscript digits (s³).
+fn superscript(n: usize) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    n.to_string()
+        .chars()
+        .map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize])
+        .collect()
+}
+
+/// A Markdown link from the report in `dir` to `doc` in the repository's `docs/`, when this
+/// binary's repository is there to link to; its name in the repository otherwise.
+fn docs_link(dir: &Path, doc: &str) -> String {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+    match (std::fs::canonicalize(&docs), std::path::absolute(dir)) {
+        (Ok(docs), Ok(dir)) if docs.join(doc).is_file() => {
+            let target = docs.join(doc);
+            let dir: Vec<_> = dir.components().collect();
+            let to: Vec<_> = target.components().collect();
+            let common = dir.iter().zip(&to).take_while(|(a, b)| a == b).count();
+            let mut link: Vec<String> = vec!["..".into(); dir.len() - common];
+            link.extend(
+                to[common..]
+                    .iter()
+                    .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+            );
+            format!("[docs/{doc}]({})", link.join("/"))
+        }
+        _ => format!("docs/{doc} in the slosh repository"),
+    }
+}
+
+/// Markdown links `[text](url)` in `text` as HTML links.
+fn html_links(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(open) = rest.find('[') {
+        let link = rest[open..].split_once("](").and_then(|(label, tail)| {
+            let (url, after) = tail.split_once(')')?;
+            (!label[1..].contains('[')).then(|| (&label[1..], url, after))
+        });
+        match link {
+            Some((label, url, after)) => {
+                let _ = write!(out, "{}<a href=\"{url}\">{label}</a>", &rest[..open]);
+                rest = after;
+            }
+            None => {
+                out.push_str(&rest[..=open]);
+                rest = &rest[open + 1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A cell of a Markdown table: `|` escaped, so that it does not split the cell.
+fn markdown_cell(text: &str) -> String {
+    text.replace('|', "\\|")
 }
 
 /// Whether two numbers agree to a relative `tolerance` of the larger.
@@ -283,7 +467,7 @@ impl Report {
         };
         let (eps, beta) = (index("eps")?, index("beta")?);
         let b = paper::BASELINE;
-        let mut sections = Vec::new();
+        let mut sections = vec![inputs(info)?];
         let mut summary = Vec::new();
 
         // The critical slosh mass fraction: the first branch point of the trivial state in ε.
@@ -311,8 +495,8 @@ impl Report {
         let closed = b.kbar / (b.kbar + b.lambda * b.beta);
         summary.push(format!(
             "critical slosh mass fraction {} (S = 0: {}; the paper: {})",
-            number(critical),
-            number(closed),
+            shown(critical),
+            shown(closed),
             paper::CRITICAL_SLOSH_MASS_FRACTION
         ));
         sections.push(Section {
@@ -330,17 +514,28 @@ impl Report {
                 ),
             ],
             table: vec![
-                vec!["".into(), "ε*".into(), "agrees (1e-9)".into()],
-                vec!["computed (branch point)".into(), number(critical), "".into()],
+                vec!["".into(), "ε*".into(), "against the computed value".into()],
+                vec!["computed (branch point)".into(), shown(critical), "".into()],
                 vec![
                     "closed form k̄/(k̄ + λβ)".into(),
-                    number(closed),
-                    yes(agree(critical, closed, 1e-9)),
+                    shown(closed),
+                    if agree(critical, closed, 1e-9) {
+                        format!(
+                            "equal to 1e-9 (they differ by {:.1e})",
+                            (critical - closed).abs()
+                        )
+                    } else {
+                        format!("**differs** by {:.1e}", (critical - closed).abs())
+                    },
                 ],
                 vec![
                     "the paper".into(),
                     paper::CRITICAL_SLOSH_MASS_FRACTION.to_string(),
-                    yes((critical - paper::CRITICAL_SLOSH_MASS_FRACTION).abs() < 1e-3),
+                    if (critical * 1e3).floor() / 1e3 == paper::CRITICAL_SLOSH_MASS_FRACTION {
+                        "ours truncated to three digits".into()
+                    } else {
+                        "**not** ours to three digits".into()
+                    },
                 ],
             ],
             figures: vec!["critical.svg"],
@@ -363,25 +558,21 @@ impl Report {
             let s = paper::stability_factor(&Parameters { eps: value, ..b });
             let stable = poles.iter().all(|z| z.re < 0.0);
             table.push(vec![
-                number(value),
-                poles
-                    .iter()
-                    .map(output::complex)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                number(s),
+                shown(value),
+                shown_complexes(&poles).join(", "),
+                shown(s),
                 if stable { "yes" } else { "no" }.into(),
             ]);
             if value == b.eps {
                 let unstable: Vec<String> = poles
                     .iter()
                     .filter(|z| z.re > 0.0)
-                    .map(output::complex)
+                    .map(shown_complex)
                     .collect();
                 summary.push(format!(
                     "baseline (eps = 0.3): unstable eigenvalue {} (S = {})",
                     unstable.join(", "),
-                    number(s)
+                    shown(s)
                 ));
             }
         }
@@ -480,9 +671,10 @@ impl Report {
                     text.push(format!(
                         "The point the paper marks (k̄ = 10, β = 1.5, ε = 0.253): the curve \
                          for k̄ = 10 passes β = 1.5 at ε = {} (linear interpolation between \
-                         curve points; the exact value is {}).",
-                        number(e),
-                        number(closed)
+                         curve points; the closed form gives {}, {:.1e} away).",
+                        shown(e),
+                        shown(closed),
+                        (e - closed).abs()
                     ));
                 }
             }
@@ -535,10 +727,10 @@ impl Report {
                 None => None,
             };
             table.push(vec![
-                number(value),
-                number(last),
-                found.map_or("none (S > 0)".into(), number),
-                tumbled.map_or("none".into(), number),
+                shown(value),
+                shown(last),
+                found.map_or("none (S > 0)".into(), shown),
+                tumbled.map_or("none".into(), shown),
             ]);
         }
         sections.push(Section {
@@ -556,6 +748,7 @@ impl Report {
 
         // Eqs. (27)–(29): the computed polynomials beside the printed ones.
         let printed = paper::transfer_functions_as_printed(&b);
+        let corrected = paper::transfer_functions_corrected(&b);
         let p = base.clone();
         let ss = linearize(model, &p, &vec![0.0; info.ny()])
             .map_err(Failure::runtime)?
@@ -574,13 +767,19 @@ impl Report {
             "power".into(),
             "computed".into(),
             "printed".into(),
-            "agree (1e-9)".into(),
+            "corrected".into(),
+            "printed agrees (1e-9)".into(),
         ]];
         let mut misprints = 0;
-        for (name, ours, theirs) in [
-            ("N_z (27)", &gz.numerator, &printed.n_z),
-            ("N_θ (28)", &gtheta.numerator, &printed.n_theta),
-            ("D (29)", &gz.denominator, &printed.d),
+        for (name, ours, theirs, right) in [
+            ("N_z (27)", &gz.numerator, &printed.n_z, &corrected.n_z),
+            (
+                "N_θ (28)",
+                &gtheta.numerator,
+                &printed.n_theta,
+                &corrected.n_theta,
+            ),
+            ("D (29)", &gz.denominator, &printed.d, &corrected.d),
         ] {
             // The polynomials are highest power first; a shorter one is padded at the top.
             let degree = ours.len().max(theirs.len()) - 1;
@@ -589,18 +788,23 @@ impl Report {
                 k.checked_sub(offset).map_or(0.0, |j| v[j])
             };
             for k in 0..=degree {
-                let (a, c) = (pad(ours, k), pad(theirs, k));
+                let (a, c, r) = (pad(ours, k), pad(theirs, k), pad(right, k));
                 let ok = agree(a, c, 1e-9);
                 misprints += usize::from(!ok);
                 table.push(vec![
                     name.into(),
-                    format!("s^{}", degree - k),
-                    number(a),
-                    number(c),
+                    format!("s{}", superscript(degree - k)),
+                    shown(a),
+                    shown(c),
+                    if agree(a, r, 1e-9) {
+                        shown(r)
+                    } else {
+                        format!("**{}** (not ours)", shown(r))
+                    },
                     if ok {
                         "yes".into()
                     } else {
-                        "**misprint** (paper-notes.md)".into()
+                        "**misprint** (below)".into()
                     },
                 ]);
             }
@@ -613,11 +817,38 @@ impl Report {
             text: vec![
                 "G_z = N_z/D (input F̄_z, output ż) and G_θ = N_θ/D (input M̄, output θ) of the \
                  model linearized at the trim (21), D led by ρ² as printed, at the baseline. \
-                 The printed column evaluates eqs. (27)–(29) as printed. Where they differ, \
-                 the print is wrong: docs/paper-notes.md gives the corrected forms, which the \
-                 tests check against a symbolic solution of eqs. (22)–(25) at random parameters."
+                 The printed column evaluates eqs. (27)–(29) as printed, the corrected column \
+                 the same with the four misprints below corrected. Where print and computation \
+                 differ, the print is wrong: the corrected forms equal a symbolic solution of \
+                 eqs. (22), (24), (25), which the tests check at random parameters."
                     .into(),
             ],
+            table,
+            ..Default::default()
+        });
+        let mut table = vec![vec![
+            "polynomial".into(),
+            "power".into(),
+            "as printed".into(),
+            "corrected".into(),
+        ]];
+        for m in &paper::MISPRINTS {
+            table.push(vec![
+                m.polynomial.into(),
+                format!("s{}", superscript(m.power)),
+                m.printed.into(),
+                m.correct.into(),
+            ]);
+        }
+        sections.push(Section {
+            title: "The misprints of (27) and (29)".into(),
+            text: vec![format!(
+                "With E = ε/(1 − ε) and S = k̄ − Eλβ (eq. 20). In (27) the s³ and s² errors are one \
+                 term misplaced: E c_φ(1 − β)² − E c_φ(1 − β) = −E c_φβ(1 − β); in (29) the λ-part \
+                 of the s³ coefficient is λ(ρ² + εβ²)/(1 − ε) = λ(ρ² + Eβ²) + Eλρ², and the s¹ \
+                 coefficient has no c_φ in its last term. The derivation and its tests: {}.",
+                docs_link(dir, "paper-notes.md")
+            )],
             table,
             ..Default::default()
         });
@@ -652,13 +883,20 @@ impl Report {
                 &vec![0.0; info.ny()],
             )
             .map_err(Failure::runtime)?;
+            // A crossing pole is noise where it is 1e-12 of the poles' scale.
+            let scale = locus
+                .poles
+                .iter()
+                .flatten()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
             for (value, z) in &locus.crossings {
                 table.push(vec![
                     figure.into(),
                     plot::symbol(info.parameters[i].name),
-                    number(*value),
-                    output::complex(z),
-                    number(closed),
+                    shown(*value),
+                    crate::numbers::shown_complex_beside(z, scale),
+                    shown(closed),
                     yes(agree(*value, closed, 1e-8)),
                 ]);
             }
@@ -692,10 +930,14 @@ impl Report {
                 let _ = write!(out, "{p}\n\n");
             }
             if let Some((header, rows)) = s.table.split_first() {
-                let _ = writeln!(out, "| {} |", header.join(" | "));
+                let line = |row: &[String]| {
+                    let cells: Vec<String> = row.iter().map(|c| markdown_cell(c)).collect();
+                    format!("| {} |\n", cells.join(" | "))
+                };
+                out.push_str(&line(header));
                 let _ = writeln!(out, "|{}", " --- |".repeat(header.len()));
                 for row in rows {
-                    let _ = writeln!(out, "| {} |", row.join(" | "));
+                    out.push_str(&line(row));
                 }
                 out.push('\n');
             }
@@ -732,7 +974,7 @@ impl Report {
         for s in &self.sections {
             let _ = writeln!(out, "<h2>{}</h2>", escape(&s.title));
             for p in &s.text {
-                let _ = writeln!(out, "<p>{}</p>", escape(p));
+                let _ = writeln!(out, "<p>{}</p>", html_links(&escape(p)));
             }
             if let Some((header, rows)) = s.table.split_first() {
                 out.push_str("<table><tr>");

@@ -28,10 +28,10 @@ pub struct Args {
     #[arg(long, value_name = "NAME=BOUND,...")]
     stop_when: Vec<String>,
     /// Relative error tolerance per step.
-    #[arg(long, allow_hyphen_values = true, default_value_t = 1e-9)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1e-9")]
     rtol: f64,
     /// Absolute error tolerance per step.
-    #[arg(long, allow_hyphen_values = true, default_value_t = 1e-12)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1e-12")]
     atol: f64,
     /// The solver gives up after this many steps (the run then ends, its outputs kept and
     /// marked partial, with the reason).

@@ -136,7 +136,7 @@ impl Provenance {
             names
                 .iter()
                 .zip(values)
-                .map(|(n, v)| format!("{n}={v:?}"))
+                .map(|(n, &v)| format!("{n}={}", output::number(v)))
                 .collect::<Vec<_>>()
                 .join(",")
         };
@@ -147,8 +147,11 @@ impl Provenance {
                 .iter()
                 .map(|a| {
                     format!(
-                        "{}={:?}:{:?}:{}",
-                        info.parameters[a.parameter].name, a.from, a.to, a.points
+                        "{}={}:{}:{}",
+                        info.parameters[a.parameter].name,
+                        output::number(a.from),
+                        output::number(a.to),
+                        a.points
                     )
                 })
                 .collect(),
@@ -243,21 +246,27 @@ fn trailer(rows: usize, hash: u64) -> String {
 /// The columns after the grid's parameters.
 const RESULT_COLUMNS: [&str; 4] = ["found", "stability", "unstable", "largest_real_part"];
 
-/// A row of the CSV (and table) output.
-fn csv_row(p: &SweepPoint) -> String {
+/// The cells of a row, numbers written by `number` (every digit for CSV, rounded for a
+/// table).
+fn row_cells(p: &SweepPoint, number: impl Fn(f64) -> String) -> Vec<String> {
     let (stability, unstable) = match &p.classification {
         Some(c) => (c.stability.to_string(), c.unstable.to_string()),
         None => ("none".to_string(), "0".to_string()),
     };
     let mut cells = vec![p.index.to_string()];
-    cells.extend(p.values.iter().map(|v| format!("{v:e}")));
+    cells.extend(p.values.iter().map(|&v| number(v)));
     cells.extend([
         p.state.is_some().to_string(),
         stability,
         unstable,
-        format!("{:e}", p.largest_real_part),
+        number(p.largest_real_part),
     ]);
-    cells.join(",")
+    cells
+}
+
+/// A row of the CSV output.
+fn csv_row(p: &SweepPoint) -> String {
+    row_cells(p, output::number).join(",")
 }
 
 /// A checked `sweep`.
@@ -341,8 +350,9 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
     })
 }
 
-/// Width of every column of the table format: the widest number `{:e}` writes.
-const TABLE_WIDTH: usize = 24;
+/// Width of every column of the table format (streamed as the points come, so not measured):
+/// the widest number of six digits, `-1.23457e-100`, and a space.
+const TABLE_WIDTH: usize = 14;
 
 pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
     let plan = plan(args, io.files)?;
@@ -440,8 +450,8 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                         text.push('\n');
                     }
                     Format::Table => {
-                        let cells: Vec<String> = csv_row(p)
-                            .split(',')
+                        let cells: Vec<String> = row_cells(p, crate::numbers::shown)
+                            .iter()
                             .map(|c| format!("{c:<TABLE_WIDTH$}"))
                             .collect();
                         text.push_str(cells.join(" ").trim_end());
@@ -646,9 +656,10 @@ fn read_slice(
         for (j, value) in values.iter().enumerate() {
             if cells[1 + j].parse::<f64>().ok() != Some(*value) {
                 return Err(bad(format!(
-                    "`{}` = {} is not the grid's value {value:e} at index {index}",
+                    "`{}` = {} is not the grid's value {} at index {index}",
                     expected[1 + j],
-                    cells[1 + j]
+                    cells[1 + j],
+                    output::number(*value)
                 )));
             }
         }

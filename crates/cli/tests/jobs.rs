@@ -38,13 +38,17 @@ fn check_svg(path: &Path) {
 
 /// The file decodes as a PNG of the figure size that is not blank.
 fn check_png(path: &Path) {
-    let image = image::open(path)
-        .unwrap_or_else(|e| panic!("{} is not a PNG: {e}", path.display()))
-        .to_rgb8();
-    assert_eq!(image.dimensions(), (900, 640), "{}", path.display());
+    let image = common::read_png(path);
+    assert_eq!(
+        (image.width(), image.height()),
+        (900, 640),
+        "{}",
+        path.display()
+    );
     let dark = image
         .pixels()
-        .filter(|p| p.0.iter().all(|&c| c < 100))
+        .iter()
+        .filter(|p| p.red() < 100 && p.green() < 100 && p.blue() < 100)
         .count();
     assert!(dark > 1000, "{}: nearly blank", path.display());
 }
@@ -108,6 +112,17 @@ fn reproduce_writes_the_papers_data_figures_and_report() {
         check_svg(&dir.join(format!("{figure}.svg")));
         check_png(&dir.join(format!("{figure}.png")));
     }
+    // Fig. 3 marks the paper's example point, named in its legend.
+    let fig3 = std::fs::read_to_string(dir.join("fig3.svg")).expect("fig3.svg");
+    assert!(fig3.contains("k̄ = 10, ε = 0.253, β = 1.5"));
+    assert_eq!(
+        fig3.matches("<polygon opacity=\"1\" fill=\"#C80000\"")
+            .count(),
+        2
+    );
+    // The critical branches are named.
+    let critical = std::fs::read_to_string(dir.join("critical.svg")).expect("critical.svg");
+    assert!(critical.contains("\ntrivial\n") && critical.contains("\ntumbled\n"));
     let b = paper::BASELINE;
     // Figs. 3 and 4: every boundary point on S = 0 (eq. 20), to the precision of the CSV.
     let fig3 = csv(&dir.join("fig3.csv"));

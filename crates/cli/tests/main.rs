@@ -4,6 +4,7 @@
 
 mod cli;
 mod common;
+mod figures;
 mod fourth_trial;
 mod jobs;
 mod runtime_specs;

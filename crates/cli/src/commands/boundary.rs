@@ -51,6 +51,11 @@ pub struct Args {
     steps: super::Steps,
     #[command(flatten)]
     plot: super::PlotArgs,
+    /// Mark a point in the figure, with a legend entry: the values of the two varied
+    /// parameters, and of any others the point stands for (named in its entry), e.g. the
+    /// paper's example `--mark kbar=10,eps=0.253,beta=1.5`.
+    #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
+    mark: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -113,7 +118,49 @@ pub struct Plan {
     given: Option<GivenStart>,
     steps: super::steps::Resolved,
     figures: super::Figures,
+    /// The point --mark asks for, in the plane of the two parameters, and its legend entry.
+    mark: Option<Mark>,
+    /// The parameters --set fixes, for the title.
+    fixed: Vec<(usize, f64)>,
     out: Option<FileId>,
+}
+
+/// A point of the figure and its legend entry.
+type Mark = ((f64, f64), String);
+
+/// The point of `--mark`: both varied parameters given, every name a parameter.
+fn parse_mark(
+    info: &ModelInfo,
+    indices: [usize; 2],
+    items: &[String],
+) -> Result<Option<Mark>, Failure> {
+    if items.is_empty() {
+        return Ok(None);
+    }
+    let fail = |m: String| Failure::input(m).at("--mark");
+    let pairs = crate::assignments::parse("--mark", items).map_err(fail)?;
+    let mut at = [None, None];
+    let mut label = Vec::new();
+    for (name, value) in &pairs {
+        let i = info
+            .parameter_index(name)
+            .map_err(|e| fail(format!("--mark: {e}")))?;
+        if let Some(j) = indices.iter().position(|&k| k == i) {
+            at[j] = Some(*value);
+        }
+        label.push(format!(
+            "{} = {}",
+            plot::symbol(name),
+            crate::numbers::shown(*value)
+        ));
+    }
+    match at {
+        [Some(x), Some(y)] => Ok(Some(((x, y), label.join(", ")))),
+        _ => Err(fail(format!(
+            "--mark needs the values of both varied parameters, {} and {}",
+            info.parameters[indices[0]].name, info.parameters[indices[1]].name
+        ))),
+    }
 }
 
 /// `NAME=LO:HI` as given to `option`.
@@ -352,6 +399,15 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         given,
         steps,
         figures: args.plot.stage(files)?,
+        mark: if !args.mark.is_empty() && args.plot.plot.is_empty() {
+            return Err(Failure::input(
+                "--mark marks a point in what --plot draws: give --plot too",
+            )
+            .at("--mark"));
+        } else {
+            parse_mark(info, indices, &args.mark)?
+        },
+        fixed: args.parameters.overrides(info)?,
         out: output::stage_out(files, &args.out)?,
     })
 }
@@ -630,7 +686,19 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         });
     }
     super::draw(io.files, &plan.figures, || {
-        figure(model, &plan.base, indices, plan.bounds, &traced)
+        let mut plot = figure(model, &plan.base, indices, plan.bounds, &traced);
+        if let Plot::Lines(f) = &mut plot {
+            f.title.push_str(&plot::fixed_text(info, &plan.fixed));
+            if let Some((at, label)) = &plan.mark {
+                f.markers.push(Marker {
+                    at: *at,
+                    label: String::new(),
+                    shape: Shape::Diamond,
+                });
+                f.keys.push((Shape::Diamond, label.clone()));
+            }
+        }
+        plot
     })?;
     let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
     let text = render(
@@ -666,7 +734,7 @@ fn figure(
     let family_label = |t: &Traced| {
         t.family
             .as_ref()
-            .map(|(n, v)| format!("{} = {v}", plot::symbol(n)))
+            .map(|(n, v)| format!("{} = {}", plot::symbol(n), crate::numbers::shown(*v)))
     };
     for (k, t) in traced.iter().enumerate() {
         figure.curves.push(Curve {

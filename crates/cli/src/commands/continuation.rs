@@ -40,6 +40,10 @@ pub struct Args {
     plot_state: Option<String>,
     #[command(flatten)]
     plot: super::PlotArgs,
+    /// The names of the branches in the figure's legend, in the order they are followed
+    /// (default: branch 1, branch 2, ...), e.g. `--branch-names trivial,tumbled`.
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    branch_names: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -57,6 +61,10 @@ pub struct Plan {
     options: ContinuationOptions,
     plotted: Option<usize>,
     figures: super::Figures,
+    /// The legend's names of the branches (--branch-names).
+    names: Vec<String>,
+    /// The parameters --set fixes, for the title.
+    fixed: Vec<(usize, f64)>,
     out: Option<FileId>,
 }
 
@@ -107,6 +115,8 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         options,
         plotted,
         figures: args.plot.stage(files)?,
+        names: args.branch_names.clone(),
+        fixed: args.parameters.overrides(info)?,
         out: output::stage_out(files, &args.out)?,
     })
 }
@@ -217,7 +227,11 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         .chain(no_switch)
         .collect();
     super::draw(io.files, &plan.figures, || {
-        diagram(info, plan.index, plan.plotted, &branches)
+        let mut plot = diagram(info, plan.index, plan.plotted, &branches, &plan.names);
+        if let Plot::Lines(f) = &mut plot {
+            f.title.push_str(&plot::fixed_text(info, &plan.fixed));
+        }
+        plot
     })?;
     let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
     let text = render(
@@ -234,7 +248,13 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
 
 /// The bifurcation diagram: one state against the parameter, stable solid, unstable dashed,
 /// neutral dotted, special points labelled.
-fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Branch]) -> Plot {
+fn diagram(
+    info: &ModelInfo,
+    index: usize,
+    state: Option<usize>,
+    branches: &[Branch],
+    names: &[String],
+) -> Plot {
     let state = state.unwrap_or_else(|| {
         let states = branches
             .iter()
@@ -248,7 +268,7 @@ fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Bra
             info.name
         ),
         x_label: plot::axis_label(parameter.name, parameter.unit),
-        y_label: plot::symbol(info.state_names[state]),
+        y_label: plot::states_label(info, &[state]),
         ..Default::default()
     };
     for (k, b) in branches.iter().enumerate() {
@@ -257,7 +277,10 @@ fn diagram(info: &ModelInfo, index: usize, state: Option<usize>, branches: &[Bra
             .iter()
             .map(|p| ((p.parameter, p.state[state]), p.stability))
             .collect();
-        let label = format!("branch {}", k + 1);
+        let label = names
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| format!("branch {}", k + 1));
         figure
             .curves
             .extend(plot::stability_runs(&points, k, Some(label)));

@@ -539,7 +539,7 @@ fn diagram(
             }
         ),
         x_label: plot::axis_label(parameter.name, parameter.unit),
-        y_label: symbol,
+        y_label: plot::states_label(info, &[state]),
         ..Default::default()
     };
     if let Some(branch) = equilibria {
@@ -602,8 +602,8 @@ fn orbits(info: &ModelInfo, state: usize, started: &[Started]) -> Plot {
     };
     let mut figure = Figure {
         title: format!("{}: orbits along the cycle branches", info.name),
-        x_label: plot::symbol(info.state_names[state]),
-        y_label: plot::symbol(info.state_names[other]),
+        x_label: plot::states_label(info, &[state]),
+        y_label: plot::states_label(info, &[other]),
         ..Default::default()
     };
     for (k, s) in started.iter().enumerate() {

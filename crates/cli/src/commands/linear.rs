@@ -2,6 +2,7 @@
 //! linear models around them.
 
 use crate::files::{FileId, Files};
+use crate::numbers;
 use crate::output::{self, Format};
 use crate::plot::{self, Curve, Figure, Marker, Plot, Shape};
 use crate::{Failure, Io};
@@ -94,7 +95,8 @@ pub struct RootLocusArgs {
     /// The output state of the transfer function.
     #[arg(long, default_value = "theta")]
     output: String,
-    /// Draw the locus: poles solid, zeros dashed, the first value marked by open circles.
+    /// Draw the locus: poles solid, zeros dashed, at the first value the poles marked × and
+    /// the zeros ○.
     #[command(flatten)]
     plot: super::PlotArgs,
 }
@@ -300,8 +302,8 @@ pub fn run_linearize(args: &LinearizeArgs, io: &mut Io) -> Result<(), Failure> {
     super::draw(io.files, &figures, || {
         complex_plane(
             format!("{}: eigenvalues of A", info.name),
-            &s.eigenvalues,
-            &[],
+            (&s.eigenvalues, "eigenvalues"),
+            (&[], ""),
         )
     })?;
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
@@ -406,12 +408,16 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
     let g = monic.scaled(args.leading);
     super::draw(io.files, &figures, || {
         let title = format!(
-            "{}: {}/{}, poles (dots) and zeros (rings)",
+            "{}: poles and zeros of {}/{}",
             info.name,
             plot::symbol(&args.output),
             plot::symbol(&args.input)
         );
-        complex_plane(title, &poles, &zeros)
+        complex_plane(
+            title,
+            (&poles, "poles (roots of D)"),
+            (&zeros, "zeros (roots of N)"),
+        )
     })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
@@ -566,28 +572,38 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
     io.emit(plan.out, &text)
 }
 
-/// Points of the complex plane: dots, and rings for `rings`.
-fn complex_plane(title: String, dots: &[Complex<f64>], rings: &[Complex<f64>]) -> Plot {
-    let marker = |shape: Shape| {
-        move |z: &Complex<f64>| Marker {
-            at: (z.re, z.im),
-            label: String::new(),
-            shape,
-        }
-    };
-    let mut markers: Vec<Marker> = dots.iter().map(marker(Shape::Dot)).collect();
-    markers.extend(rings.iter().map(marker(Shape::Ring)));
-    Plot::Lines(Figure {
+/// Points of the complex plane: crosses (poles, eigenvalues) and rings (zeros), each kind
+/// named in the legend where there are any.
+fn complex_plane(
+    title: String,
+    (crosses, cross_name): (&[Complex<f64>], &str),
+    (rings, ring_name): (&[Complex<f64>], &str),
+) -> Plot {
+    let mut figure = Figure {
         title,
         x_label: "Re s [1/s]".into(),
         y_label: "Im s [1/s]".into(),
-        markers,
         ..Default::default()
-    })
+    };
+    for (points, shape, name) in [
+        (crosses, Shape::Cross, cross_name),
+        (rings, Shape::Ring, ring_name),
+    ] {
+        figure.markers.extend(points.iter().map(|z| Marker {
+            at: (z.re, z.im),
+            label: String::new(),
+            shape,
+        }));
+        if !points.is_empty() {
+            figure.keys.push((shape, name.to_string()));
+        }
+    }
+    Plot::Lines(figure)
 }
 
 /// The root locus as the paper draws Figs. 6–7: the roots of D solid, those of N dashed,
-/// the first parameter value marked by open circles and the crossings by dots.
+/// at the first parameter value the poles marked × and the zeros ○, and the crossings by dots
+/// labelled with their value.
 fn locus_figure(
     info: &slosh_model::ModelInfo,
     index: usize,
@@ -607,23 +623,48 @@ fn locus_figure(
             plot::symbol(output),
             plot::symbol(input),
             plot::symbol(parameter.name),
-            output::number(first),
-            output::number(last)
+            numbers::shown(first),
+            numbers::shown(last)
         ),
         x_label: "Re s [1/s]".into(),
         y_label: "Im s [1/s]".into(),
         ..Default::default()
     };
-    for (roots, dashed, colour, label) in [
-        (&locus.poles, false, 0, "poles (roots of D)"),
-        (&locus.zeros, true, 1, "zeros (roots of N)"),
+    for (roots, dashed, colour, label, shape, start_name) in [
+        (
+            &locus.poles,
+            false,
+            0,
+            "poles (roots of D)",
+            Shape::Cross,
+            "poles",
+        ),
+        (
+            &locus.zeros,
+            true,
+            1,
+            "zeros (roots of N)",
+            Shape::Ring,
+            "zeros",
+        ),
     ] {
-        for branch in root_branches(roots) {
+        let branches = root_branches(roots);
+        if branches.iter().any(|b| !b.is_empty()) {
+            figure.keys.push((
+                shape,
+                format!(
+                    "{start_name} at {} = {}",
+                    plot::symbol(parameter.name),
+                    numbers::shown(first)
+                ),
+            ));
+        }
+        for branch in branches {
             if let Some(&start) = branch.first() {
                 figure.markers.push(Marker {
                     at: start,
                     label: String::new(),
-                    shape: Shape::Ring,
+                    shape,
                 });
             }
             figure.curves.push(Curve {
@@ -644,7 +685,7 @@ fn locus_figure(
             label: format!(
                 "{} = {}",
                 plot::symbol(parameter.name),
-                output::number(*value)
+                numbers::shown(*value)
             ),
             shape: Shape::Dot,
         });

@@ -240,11 +240,7 @@ fn time_histories(
     let mut figure = Figure {
         title: format!("{}: time response", info.name),
         x_label: "t [s]".into(),
-        y_label: states
-            .iter()
-            .map(|&i| plot::symbol(info.state_names[i]))
-            .collect::<Vec<_>>()
-            .join(", "),
+        y_label: plot::states_label(info, states),
         ..Default::default()
     };
     for (k, (value, _, run)) in runs.iter().enumerate() {
@@ -254,7 +250,11 @@ fn time_histories(
                 label.push(plot::symbol(info.state_names[i]));
             }
             if let (Some(name), Some(v)) = (family, value) {
-                label.push(format!("{} = {v}", plot::symbol(name)));
+                label.push(format!(
+                    "{} = {}",
+                    plot::symbol(name),
+                    crate::numbers::shown(*v)
+                ));
             }
             figure.curves.push(Curve {
                 points: run

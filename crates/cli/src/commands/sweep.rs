@@ -462,6 +462,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         Format::Csv => destination.text(&trailer(rows, hash))?,
         Format::Table => {}
     }
+    let fixed = args.parameters.overrides(info)?;
     super::draw(io.files, &plan.figures, || {
         let grid: Vec<(String, Vec<f64>)> = plan
             .axes
@@ -472,7 +473,8 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                 (plot::axis_label(p.name, p.unit), values)
             })
             .collect();
-        map_figure(info.name, &grid, &cells)
+        let title = format!("{}{}", info.name, plot::fixed_text(info, &fixed));
+        map_figure(&title, &grid, &cells)
     })
 }
 
@@ -508,7 +510,7 @@ fn category(c: &bifurcation::Classification) -> usize {
 /// The stability map of a whole grid: a heat map of stable, neutral and unstable points (by
 /// the number of unstable eigenvalues) over two parameters, or the largest real part along
 /// one (solid where stable, dashed where unstable, dotted where neutral). `grid` holds each
-/// axis's label and values.
+/// axis's label and values; `model` opens the title (with the parameters set, if any).
 fn map_figure(model: &str, grid: &[(String, Vec<f64>)], cells: &[Cell]) -> Plot {
     if let [(x_label, x), (y_label, y)] = grid {
         let mut map = vec![None; x.len() * y.len()];

@@ -140,3 +140,30 @@ pub fn boundary_from_special(path: &Path) -> Output {
         &arg(path),
     ])
 }
+
+/// The font the project ships, read from its file (not through slosh).
+pub fn shipped_font() -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/DejaVuSans.ttf"))
+        .expect("crates/cli/assets/DejaVuSans.ttf")
+}
+
+/// An SVG file drawn by resvg here in the test, with the shipped font as the only font.
+pub fn rasterize_svg(path: &Path) -> resvg::tiny_skia::Pixmap {
+    use resvg::{tiny_skia, usvg};
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut options = usvg::Options::default();
+    options.fontdb_mut().load_font_data(shipped_font());
+    let tree = usvg::Tree::from_str(&text, &options)
+        .unwrap_or_else(|e| panic!("{} is not SVG: {e}", path.display()));
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).expect("a size");
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap
+}
+
+/// A PNG file decoded.
+pub fn read_png(path: &Path) -> resvg::tiny_skia::Pixmap {
+    resvg::tiny_skia::Pixmap::load_png(path)
+        .unwrap_or_else(|e| panic!("{} is not a PNG: {e}", path.display()))
+}

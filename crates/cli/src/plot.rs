@@ -818,6 +818,31 @@ mod tests {
         assert_eq!(axis_label("kbar", "1/s^2"), "k\u{304} [1/s²]");
     }
 
+    #[test]
+    fn state_units_follow_their_coordinates() {
+        let info = slosh_model::find("slosh_vehicle")
+            .expect("the paper's model")
+            .info();
+        let unit = |s: &str| state_unit(info, s);
+        assert_eq!(unit("theta"), "rad");
+        assert_eq!(unit("theta_dot"), "rad/s");
+        // Lengths in units of l: h_z is dimensionless, its rate per second.
+        assert_eq!(unit("z_dot"), "1/s");
+        let dimensional = slosh_model::find("slosh_vehicle.dimensional")
+            .expect("the dimensional model")
+            .info();
+        assert_eq!(state_unit(dimensional, "z_dot"), "m/s");
+        let index = |s: &str| info.state_index(s).expect("a state");
+        assert_eq!(
+            states_label(info, &[index("theta"), index("phi")]),
+            "θ, φ [rad]"
+        );
+        assert_eq!(
+            states_label(info, &[index("theta"), index("theta_dot")]),
+            "θ [rad], θ\u{307} [rad/s]"
+        );
+    }
+
     /// The columns holding ink (dark pixels) in a PNG.
     fn inked_columns(png: &[u8]) -> (std::ops::RangeInclusive<u32>, u32) {
         let image = resvg::tiny_skia::Pixmap::decode_png(png).expect("a PNG");

@@ -818,3 +818,40 @@ fn help_says_what_the_tool_does() {
     );
     assert!(!stdout(&o).contains("The `slosh` command line"));
 }
+
+#[test]
+fn the_nondimensional_coordinates_are_dimensionless_and_the_dimensional_in_metres() {
+    let unit = |model: &str, coordinate: &str| {
+        let v = json(&slosh(&["model", model, "--format", "json"]));
+        v["coordinates"]
+            .as_array()
+            .expect("coordinates")
+            .iter()
+            .find(|c| c["name"] == coordinate)
+            .unwrap_or_else(|| panic!("{model} has no {coordinate}"))["unit"]
+            .as_str()
+            .expect("a unit")
+            .to_string()
+    };
+    for model in [
+        "slosh_vehicle",
+        "slosh_vehicle_2modes",
+        "slosh_vehicle_4modes",
+    ] {
+        // h_z = z/l and h_x = x/l: lengths in units of the pendulum's.
+        assert_eq!(unit(model, "z"), "", "{model}");
+        assert_eq!(unit(model, "x"), "", "{model}");
+        assert_eq!(unit(model, "theta"), "rad", "{model}");
+        let dimensional = format!("{model}.dimensional");
+        assert_eq!(unit(&dimensional, "z"), "m");
+        assert_eq!(unit(&dimensional, "x"), "m");
+    }
+    let table = stdout(&slosh(&["models"]));
+    let first = table.split("\n\n").next().expect("the first model");
+    assert!(
+        first
+            .lines()
+            .any(|l| l.split_whitespace().take(2).eq(["z", "ignorable"])),
+        "{first}"
+    );
+}

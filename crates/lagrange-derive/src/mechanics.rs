@@ -165,6 +165,8 @@ struct VariantPlan<'a> {
     map: Option<&'a [(crate::spec::Name, Source)]>,
     scale: &'a [(crate::spec::Name, Source)],
     from_base: &'a [(crate::spec::Name, Source)],
+    /// Coordinate units of this variant that differ from the spec's.
+    units: &'a [(crate::spec::Name, String)],
 }
 
 /// Derives the equations of every variant of a spec: its own parameter set and each
@@ -188,6 +190,7 @@ pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
         map: None,
         scale: &[],
         from_base: &[],
+        units: &[],
     }];
     for p in &spec.parameterizations {
         plans.push(VariantPlan {
@@ -203,6 +206,7 @@ pub fn derive_all(spec: &Spec) -> Result<Vec<Equations>, SpecError> {
             map: Some(&p.map),
             scale: &p.scale,
             from_base: &p.from_base,
+            units: &p.units,
         });
     }
     // The variants are independent: one thread each.
@@ -381,7 +385,11 @@ fn derive(spec: &Spec, plan: &VariantPlan) -> Result<Equations, SpecError> {
         coordinates.push(CoordinateSymbols {
             name: c.name.text.clone(),
             doc: c.doc.clone(),
-            unit: c.unit.clone(),
+            unit: plan
+                .units
+                .iter()
+                .find(|(n, _)| n.text == c.name.text)
+                .map_or_else(|| c.unit.clone(), |(_, u)| u.clone()),
             ignorable: c.ignorable,
             position,
             velocity,

@@ -99,6 +99,8 @@ struct RawParameterization {
     scale: IndexMap<Spanned<String>, Spanned<String>>,
     #[serde(default)]
     from_base: IndexMap<Spanned<String>, Spanned<String>>,
+    #[serde(default)]
+    units: IndexMap<Spanned<String>, Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -300,6 +302,9 @@ pub struct Parameterization {
     /// Each primary parameter as an expression of the model's own parameters (all or none),
     /// which converts dimensional input into this parameter set.
     pub from_base: Vec<(Name, Source)>,
+    /// The units of coordinates in this parameter set where they differ from the spec's
+    /// (empty: dimensionless, as a length divided by the unit of length).
+    pub units: Vec<(Name, String)>,
 }
 
 /// A checked spec.
@@ -713,6 +718,23 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
             }
             scale.push((target, reader.expression(v)));
         }
+        let mut units = Vec::new();
+        for (k, v) in &rp.units {
+            let target = reader.name(k);
+            if !coordinates.iter().any(|c| c.name.text == target.text) {
+                let known: Vec<&str> = coordinates.iter().map(|c| c.name.text.as_str()).collect();
+                return Err(SpecError::new(
+                    target.location.clone(),
+                    format!("unit of an unknown coordinate `{}`", target.text),
+                )
+                .help(format!(
+                    "[units] keys are coordinates: {}{}",
+                    known.join(", "),
+                    suggestion(&target.text, &known)
+                )));
+            }
+            units.push((target, v.get_ref().clone()));
+        }
         let mut from_base = Vec::new();
         for (k, v) in &rp.from_base {
             let target = reader.name(k);
@@ -755,6 +777,7 @@ pub fn parse_spec(file: &str, name: &str, text: &str) -> Result<Spec, SpecError>
             map,
             scale,
             from_base,
+            units,
         });
     }
 

@@ -508,6 +508,25 @@ fn parameterization_missing_a_map_entry() {
 }
 
 #[test]
+fn a_parameterization_gives_its_own_coordinate_units() {
+    let text = parameterized("{ m = \"1\", k = \"w.powi(2)\" }\nunits = { x = \"\" }");
+    let g = generate_str("t.toml", "t", &text).expect("valid");
+    let unit = |v: usize| g.variants[v].equations.coordinates[0].unit.clone();
+    assert_eq!((unit(0), unit(1)), ("m".to_string(), String::new()));
+}
+
+#[test]
+fn unit_of_an_unknown_coordinate() {
+    check(
+        &parameterized("{ m = \"1\", k = \"w.powi(2)\" }\nunits = { xx = \"\" }"),
+        "15:11",
+        "xx = ",
+        "unit of an unknown coordinate `xx`",
+        Some("[units] keys are coordinates: x; did you mean `x`?"),
+    );
+}
+
+#[test]
 fn map_of_an_unknown_parameter() {
     check(
         &parameterized("{ m = \"1\", k = \"w.powi(2)\", kk = \"w\" }"),

@@ -278,5 +278,11 @@ pub fn slosh_modes(modes: usize) -> String {
     for i in 1..=n {
         let _ = writeln!(s, "phi{i} = \"1/eps{i}\"");
     }
+    s.push_str(UNITS);
     s
 }
+
+/// The coordinates of the non-dimensional set: lengths in units of the first pendulum's.
+const UNITS: &str = "\n[parameterizations.nondimensional.units]\n\
+# Lengths in units of l1: h_z = z/l1 and h_x = x/l1 are dimensionless.\n\
+z = \"\"\nx = \"\"\n";

@@ -334,6 +334,12 @@ fn a_marked_point_is_drawn_on_the_boundary_with_a_legend_entry() {
     assert!(o.status.success(), "{}", common::stderr(&o));
     let text = svg(&path);
     let doc = roxmltree::Document::parse(&text).expect("XML");
+    // The title names what --set fixed.
+    assert!(
+        texts(&doc).contains(&"slosh_vehicle: stability boundaries (k̄ = 10)".to_string()),
+        "{:?}",
+        texts(&doc)
+    );
     let red = "#C80000";
     assert_eq!(
         legend_sample(&doc, "k̄ = 10, ε = 0.253, β = 1.5"),

@@ -98,7 +98,7 @@ pub fn describe_table(info: &ModelInfo) -> String {
     for c in info.coordinates {
         rows.push(vec![
             format!("  {}", c.name),
-            c.unit.into(),
+            crate::plot::unit_text(c.unit),
             if c.ignorable { "ignorable" } else { "" }.into(),
             c.doc.into(),
         ]);
@@ -116,7 +116,7 @@ pub fn describe_table(info: &ModelInfo) -> String {
             format!("  {}", p.name),
             output::number(p.default),
             p.range(),
-            p.unit.into(),
+            crate::plot::unit_text(p.unit),
             p.doc.into(),
         ]);
     }

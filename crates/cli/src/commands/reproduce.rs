@@ -178,7 +178,10 @@ fn beyond(
         y0[theta] = 0.1;
         // Long enough for the slowest multiplier (≈ 0.997 per period) to settle the orbit,
         // then two more periods sampled finely.
-        let settle = |y0: &[f64], t_end: f64, output: Output| {
+        // The settling run only has to reach the attracting orbit (its errors decay with
+        // the orbit's multipliers), so it runs at the default tolerances; the periods
+        // compared run at 1e-11.
+        let settle = |y0: &[f64], t_end: f64, output: Output, rtol: f64| {
             simulate(
                 model,
                 &p,
@@ -186,16 +189,16 @@ fn beyond(
                 &SimulationOptions {
                     t_end,
                     output,
-                    rtol: 1e-11,
-                    atol: 1e-13,
+                    rtol,
+                    atol: rtol * 1e-2,
                     ..Default::default()
                 },
             )
             .map_err(|m| Failure::runtime(format!("the simulation at eps={e}: {m}")))
         };
-        let settled = settle(&y0, 3000.0, Output::Steps)?;
+        let settled = settle(&y0, 3000.0, Output::Times(vec![3000.0]), 1e-9)?;
         let end = settled.states.last().cloned().unwrap_or_default();
-        let run = settle(&end, 2.2 * period, Output::Every(period / 4000.0))?;
+        let run = settle(&end, 2.2 * period, Output::Every(period / 4000.0), 1e-11)?;
         // The last period: between the last two upward crossings of θ = 0.
         let crossings: Vec<f64> = run
             .times
@@ -278,7 +281,7 @@ fn inputs(info: &slosh_model::ModelInfo) -> Result<Section, Failure> {
         .parameters
         .iter()
         .map(|p| {
-            let unit = p.unit.replace("^2", "²");
+            let unit = plot::unit_text(p.unit);
             let mark = match paper_values.iter().find(|(n, _)| *n == p.name) {
                 Some((_, v)) if *v != p.default => format!(" (**the paper: {}**)", shown(*v)),
                 _ => String::new(),
@@ -381,15 +384,6 @@ fn inputs(info: &slosh_model::ModelInfo) -> Result<Section, Failure> {
         table,
         ..Default::default()
     })
-}
-
-/// `n` in superscript digits (s³).
-fn superscript(n: usize) -> String {
-    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    n.to_string()
-        .chars()
-        .map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize])
-        .collect()
 }
 
 /// A Markdown link from the report in `dir` to `doc` in the repository's `docs/`, when this
@@ -793,7 +787,7 @@ impl Report {
                 misprints += usize::from(!ok);
                 table.push(vec![
                     name.into(),
-                    format!("s{}", superscript(degree - k)),
+                    plot::unit_text(&format!("s^{}", degree - k)),
                     shown(a),
                     shown(c),
                     if agree(a, r, 1e-9) {
@@ -835,7 +829,7 @@ impl Report {
         for m in &paper::MISPRINTS {
             table.push(vec![
                 m.polynomial.into(),
-                format!("s{}", superscript(m.power)),
+                plot::unit_text(&format!("s^{}", m.power)),
                 m.printed.into(),
                 m.correct.into(),
             ]);

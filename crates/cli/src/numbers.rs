@@ -118,7 +118,8 @@ fn complex_beside(re: f64, im: f64, scale: f64) -> String {
 }
 
 /// `x` rounded to `digits` significant digits, trailing zeros dropped, in scientific
-/// notation outside [1e-4, 1e6) (as [`bifurcation::text::number`]); never `-0`.
+/// notation outside [1e-4, 1e6) (as [`bifurcation::text::number`]) and where the integer
+/// part has more digits than are kept (123443 to two digits is 1.2e5); never `-0`.
 pub fn rounded(x: f64, digits: u8) -> String {
     if !x.is_finite() {
         return bifurcation::text::number(x);
@@ -134,7 +135,7 @@ pub fn rounded(x: f64, digits: u8) -> String {
         .is_empty()
     {
         "0".to_string()
-    } else if (-4..6).contains(&exponent) {
+    } else if (-4..6).contains(&exponent) && exponent < digits as i32 {
         let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
         trimmed(&format!("{x:.decimals$}")).to_string()
     } else {
@@ -262,6 +263,9 @@ mod tests {
         assert_eq!(rounded(-0.00000000001, 6), "-1e-11");
         assert_eq!(rounded(0.2538071065989847, 3), "0.254");
         assert_eq!(rounded(-4e-7, 1), "-4e-7");
+        assert_eq!(rounded(123443.0, 2), "1.2e5");
+        assert_eq!(rounded(-33.0, 1), "-3e1");
+        assert_eq!(rounded(321.0, 3), "321");
     }
 
     #[test]

@@ -32,15 +32,30 @@ pub fn complex(z: &nalgebra::Complex<f64>) -> String {
 }
 
 /// Renders rows as aligned columns for people (numbers rounded, [`crate::numbers`]); the
-/// first row is the header.
+/// first row is the header, and every column holds one kind of quantity.
 pub fn table(rows: &[Vec<String>]) -> String {
-    let mut scales = ColumnScales::default();
-    rows.iter().skip(1).for_each(|r| scales.add(r));
-    let rows: Vec<Vec<String>> = rows
-        .iter()
-        .enumerate()
-        .map(|(i, r)| if i == 0 { r.clone() } else { scales.shown(r) })
-        .collect();
+    table_of_kinds(rows, &[rows.len().saturating_sub(1)])
+}
+
+/// Renders rows as aligned columns for people, the first row the header, the others in
+/// groups of `kinds[k]` rows of one kind each (the states, then each derived quantity, ...):
+/// a number is noise only next to the numbers of its own kind in its column. Rows past the
+/// groups are a kind each.
+pub fn table_of_kinds(rows: &[Vec<String>], kinds: &[usize]) -> String {
+    let Some((header, body)) = rows.split_first() else {
+        return String::new();
+    };
+    let mut shown = vec![header.clone()];
+    let mut rest = body;
+    let mut sizes = kinds.iter().copied();
+    while !rest.is_empty() {
+        let (group, after) = rest.split_at(sizes.next().unwrap_or(1).clamp(1, rest.len()));
+        let mut scales = ColumnScales::default();
+        group.iter().for_each(|r| scales.add(r));
+        shown.extend(group.iter().map(|r| scales.shown(r)));
+        rest = after;
+    }
+    let rows = shown;
     let mut widths = Vec::new();
     rows.iter().for_each(|r| widen(&mut widths, r));
     let mut out = String::new();
@@ -249,5 +264,14 @@ pub fn rows(rows: &[Vec<String>], format: Format) -> String {
         csv(rows)
     } else {
         table(rows)
+    }
+}
+
+/// Rows as CSV, or as aligned columns in groups of rows of one kind ([`table_of_kinds`]).
+pub fn rows_of_kinds(rows: &[Vec<String>], kinds: &[usize], format: Format) -> String {
+    if format == Format::Csv {
+        csv(rows)
+    } else {
+        table_of_kinds(rows, kinds)
     }
 }

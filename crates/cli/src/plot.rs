@@ -279,6 +279,12 @@ fn span(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     lo - pad..hi + pad
 }
 
+/// A tick label as numbers are shown (`--digits`), 0 where the tick is rounding noise next
+/// to the axis (a tick at 1e-17 on an axis from −1 to 1), never `-0.0`.
+fn tick(value: f64, axis: &std::ops::Range<f64>) -> String {
+    crate::numbers::shown_beside(value, 1e3 * (axis.end - axis.start).abs())
+}
+
 fn draw_lines<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     figure: &Figure,
@@ -292,6 +298,7 @@ fn draw_lines<DB: DrawingBackend>(
     };
     let x_range = span(all().map(|p| p.0));
     let y_range = span(all().map(|p| p.1));
+    let (x_ticks, y_ticks) = (x_range.clone(), y_range.clone());
     let mut chart = ChartBuilder::on(root)
         .caption(&figure.title, (FONT, 22))
         .margin(16)
@@ -302,6 +309,8 @@ fn draw_lines<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(&figure.x_label)
         .y_desc(&figure.y_label)
+        .x_label_formatter(&|v| tick(*v, &x_ticks))
+        .y_label_formatter(&|v| tick(*v, &y_ticks))
         .axis_desc_style((FONT, 18))
         .label_style((FONT, 14))
         .light_line_style(RGBColor(235, 235, 235))
@@ -792,6 +801,15 @@ pub fn stability_runs(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_are_shown_as_numbers_with_noise_as_zero() {
+        assert_eq!(tick(2e-7, &(-1e-6..1e-6)), "2e-7");
+        assert_eq!(tick(-0.0, &(-1.0..1.0)), "0");
+        assert_eq!(tick(1e-17, &(-1.0..1.0)), "0");
+        assert_eq!(tick(0.30000000000000004, &(0.0..1.0)), "0.3");
+        assert_eq!(tick(-2e-7, &(-1e-6..1e-6)), "-2e-7");
+    }
 
     #[test]
     fn symbols_follow_the_paper() {

@@ -809,6 +809,8 @@ mod eighth_trial;
 mod inputs;
 #[path = "cli/numbers.rs"]
 mod numbers;
+#[path = "cli/output_trial.rs"]
+mod output_trial;
 
 /// `slosh --help` says what the tool does, not the crate's description (newcomer trial, item 4).
 #[test]

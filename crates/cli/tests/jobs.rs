@@ -241,8 +241,13 @@ fn check_report_markdown(report: &str, dir: &Path) {
         assert!(dir.join(target).exists(), "a broken link: {target}");
         links += 1;
     }
-    assert!(links >= 9, "{links} links");
-    assert!(report.contains("[docs/paper-notes.md]("), "{report}");
+    assert!(links >= 8, "{links} links");
+    // Outside the repository the notes are named, not linked (a link would not go with the
+    // folder); inside, linked (`reproduce::tests::the_notes_are_linked_from_inside_the_repository`).
+    assert!(
+        report.contains("docs/paper-notes.md in the slosh repository"),
+        "{report}"
+    );
     for formula in [
         "| c_θ + ρ²c_φ + E c_φ(1 − β)² | c_θ + ρ²c_φ − E c_φ β(1 − β) |",
         "| (λ/(1 − ε) + c_z c_φ)S + λc_z(c_θ − E c_φβ) | (λ/(1 − ε) + c_z c_φ)S + λc_z c_θ |",

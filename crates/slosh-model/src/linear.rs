@@ -33,6 +33,9 @@ pub struct StateSpace {
 pub struct TransferFunction {
     pub numerator: Vec<f64>,
     pub denominator: Vec<f64>,
+    /// The roots of D, kept from the eigenvalues D was made of: D's coefficients may span
+    /// more than the doubles resolve (ω = 1e7 gives s² + 1e6 s + 1e14), its roots do not.
+    pub poles: Vec<Complex<f64>>,
 }
 
 /// The linearization of `model` at the state `y` (an equilibrium, for a meaningful model).
@@ -95,7 +98,8 @@ impl StateSpace {
             return Ok(None);
         };
         let n = self.a.nrows();
-        let denominator = characteristic_polynomial(&self.a)?;
+        let poles = spectrum(&self.a)?.eigenvalues;
+        let denominator = polynomial_with_roots(&poles);
         // The Markov parameters m_j = cᵀA^{j−1}b give N exactly where it is structurally
         // zero (the relative degree): N(s) = Σ_k (Σ_{i<k} a_i m_{k−i}) s^{n−k}.
         let mut markov = Vec::with_capacity(n);
@@ -104,22 +108,43 @@ impl StateSpace {
             markov.push(v[row]);
             v = &self.a * v;
         }
+        // A coefficient that cancels to rounding of its terms is zero: structurally (the
+        // relative degree) or at this point (a zero at the origin), never the ±√rounding
+        // pair of roots it would give.
         let numerator: Vec<f64> = (1..=n)
-            .map(|k| (0..k).map(|i| denominator[i] * markov[k - 1 - i]).sum())
+            .map(|k| {
+                let terms = (0..k).map(|i| denominator[i] * markov[k - 1 - i]);
+                let (sum, size) = terms.fold((0.0, 0.0), |(s, a), t| (s + t, a + t.abs()));
+                if sum.abs() <= CANCELLED * size {
+                    0.0
+                } else {
+                    sum
+                }
+            })
             .collect();
         Ok(Some(TransferFunction {
             numerator: trim_leading(numerator),
             denominator,
+            poles,
         }))
     }
 }
+
+/// A sum this small next to the sum of its terms' magnitudes is rounding: ~450 ε, room for
+/// the products of A that make the Markov parameters.
+const CANCELLED: f64 = 1e-13;
 
 /// det(sI − A), from the highest power down (leading 1): the product of (s − λᵢ) over the
 /// eigenvalues, in complex arithmetic (the imaginary parts cancel between conjugates).
 /// The Faddeev–LeVerrier recursion lost up to 1e-9 of the coefficients here.
 pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Result<Vec<f64>, EvalError> {
+    Ok(polynomial_with_roots(&spectrum(a)?.eigenvalues))
+}
+
+/// The monic polynomial with these roots (conjugate pairs for real coefficients).
+fn polynomial_with_roots(roots: &[Complex<f64>]) -> Vec<f64> {
     let mut coefficients = vec![Complex::new(1.0, 0.0)];
-    for lambda in spectrum(a)?.eigenvalues {
+    for lambda in roots {
         let mut next = coefficients.clone();
         next.push(Complex::new(0.0, 0.0));
         for (k, c) in coefficients.iter().enumerate() {
@@ -127,12 +152,12 @@ pub fn characteristic_polynomial(a: &DMatrix<f64>) -> Result<Vec<f64>, EvalError
         }
         coefficients = next;
     }
-    Ok(coefficients.iter().map(|c| c.re).collect())
+    coefficients.iter().map(|c| c.re).collect()
 }
 
+/// The polynomial without its leading zero coefficients.
 fn trim_leading(mut p: Vec<f64>) -> Vec<f64> {
-    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    while p.len() > 1 && p[0].abs() <= 1e-13 * scale {
+    while p.len() > 1 && p[0] == 0.0 {
         p.remove(0);
     }
     p
@@ -144,6 +169,7 @@ impl TransferFunction {
         TransferFunction {
             numerator: self.numerator.iter().map(|c| c * factor).collect(),
             denominator: self.denominator.iter().map(|c| c * factor).collect(),
+            poles: self.poles.clone(),
         }
     }
 
@@ -153,7 +179,7 @@ impl TransferFunction {
     }
 
     pub fn poles(&self) -> Result<Vec<Complex<f64>>, EvalError> {
-        roots(&self.denominator)
+        Ok(self.poles.clone())
     }
 
     pub fn zeros(&self) -> Result<Vec<Complex<f64>>, EvalError> {
@@ -166,12 +192,19 @@ pub fn polynomial_value(p: &[f64], s: Complex<f64>) -> Complex<f64> {
     p.iter().fold(Complex::new(0.0, 0.0), |acc, &c| acc * s + c)
 }
 
-/// The roots of a polynomial (highest power first), as the eigenvalues of its companion matrix.
+/// The roots of a polynomial (highest power first): exact zeros for its trailing zero
+/// coefficients, the others the eigenvalues of its companion matrix.
 pub fn roots(p: &[f64]) -> Result<Vec<Complex<f64>>, EvalError> {
-    let p = trim_leading(p.to_vec());
+    let mut p = trim_leading(p.to_vec());
+    let mut at_origin = 0;
+    while p.len() > 1 && p[p.len() - 1] == 0.0 {
+        p.pop();
+        at_origin += 1;
+    }
+    let origin = vec![Complex::new(0.0, 0.0); at_origin];
     let n = p.len() - 1;
     if n == 0 {
-        return Ok(Vec::new());
+        return Ok(origin);
     }
     let mut companion = DMatrix::zeros(n, n);
     for j in 0..n {
@@ -180,7 +213,9 @@ pub fn roots(p: &[f64]) -> Result<Vec<Complex<f64>>, EvalError> {
     for i in 1..n {
         companion[(i, i - 1)] = 1.0;
     }
-    Ok(spectrum(&companion)?.eigenvalues)
+    let mut found = spectrum(&companion)?.eigenvalues;
+    found.extend(origin);
+    Ok(found)
 }
 
 /// Poles and zeros of one transfer function as one parameter varies (Figs. 6–7 of the paper).

@@ -11,6 +11,12 @@ pub fn illinois<T>(
     tolerance: f64,
     mut evaluate: impl FnMut(f64) -> Option<(f64, T)>,
 ) -> Option<T> {
+    // An end already on the root: the bracket would otherwise close on the other end.
+    for end in [lo, hi] {
+        if end.1 == 0.0 {
+            return evaluate(end.0).map(|(_, point)| point);
+        }
+    }
     let mut best = None;
     let mut side = 0i8;
     for _ in 0..60 {
@@ -67,6 +73,16 @@ mod tests {
             .expect("converges");
             assert!((s - root).abs() <= 1e-12, "{s} vs {root}");
             assert!(calls < 40, "{calls} evaluations");
+        }
+    }
+
+    #[test]
+    fn an_end_on_the_root_is_the_root() {
+        // (a grid value exactly on a crossing: its value is 0, the other end's is not)
+        let f = |s: f64| s;
+        for (lo, hi) in [(0.0, 0.05), (-0.05, 0.0)] {
+            let s = illinois((lo, f(lo)), (hi, f(hi)), 1e-14, |s| Some((f(s), s)));
+            assert_eq!(s, Some(0.0), "[{lo}, {hi}]");
         }
     }
 

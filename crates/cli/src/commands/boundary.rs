@@ -145,6 +145,14 @@ fn parse_mark(
         let i = info
             .parameter_index(name)
             .map_err(|e| fail(format!("--mark: {e}")))?;
+        let p = &info.parameters[i];
+        if !p.allows(*value) {
+            return Err(fail(format!(
+                "--mark: {name} = {} is outside its range {}",
+                output::number(*value),
+                p.range()
+            )));
+        }
         if let Some(j) = indices.iter().position(|&k| k == i) {
             at[j] = Some(*value);
         }

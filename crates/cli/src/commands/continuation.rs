@@ -107,6 +107,19 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         ),
         None => None,
     };
+    if !args.branch_names.is_empty() && args.plot.plot.is_empty() {
+        return Err(Failure::input(
+            "--branch-names names the branches of what --plot draws: give --plot too",
+        )
+        .at("--branch-names"));
+    }
+    if let Some(k) = args.branch_names.iter().position(|n| n.trim().is_empty()) {
+        return Err(Failure::input(format!(
+            "--branch-names: name {} is empty (give one name per branch, `trivial,tumbled`)",
+            k + 1
+        ))
+        .at("--branch-names"));
+    }
     Ok(Plan {
         model,
         index,
@@ -226,6 +239,14 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         .filter_map(|(k, b)| shortfall(&args.vary, k + 1, b, &plan.options))
         .chain(no_switch)
         .collect();
+    if plan.names.len() > branches.len() && !crate::quiet() {
+        eprintln!(
+            "note: --branch-names gives {} names for {} branches; {} unused",
+            plan.names.len(),
+            branches.len(),
+            plan.names[branches.len()..].join(", ")
+        );
+    }
     super::draw(io.files, &plan.figures, || {
         let mut plot = diagram(info, plan.index, plan.plotted, &branches, &plan.names);
         if let Plot::Lines(f) = &mut plot {

@@ -378,7 +378,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             notes.extend(short);
             for hopf in &hopfs {
                 let mut observer = quiet;
-                let at = output::number(hopf.point.parameter);
+                let at = crate::numbers::shown(hopf.point.parameter);
                 match continuation.from_hopf(hopf, &plan.cycles, &mut observer) {
                     Ok(cycles) => started.push(Started {
                         origin: format!("HB at {}={at}", args.vary),
@@ -420,7 +420,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                         "PD of branch {} at {}={}",
                         k + 1,
                         args.vary,
-                        output::number(pd.point.parameter)
+                        crate::numbers::shown(pd.point.parameter)
                     ),
                     cycles,
                 }),

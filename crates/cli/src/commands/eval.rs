@@ -152,7 +152,8 @@ fn text(args: &Args) -> Result<String, Failure> {
                     output::number(f[i]),
                 ]);
             }
-            out.push_str(&output::table(&table));
+            // Each row a state of its own unit: rounded, not judged noise next to the others.
+            out.push_str(&output::table_of_kinds(&table, &[]));
             out.push_str("\njacobian ∂f/∂y:\n");
             out.push_str(&matrix_table(
                 &jy,
@@ -173,7 +174,7 @@ fn text(args: &Args) -> Result<String, Failure> {
                 for (c, value) in coordinates.iter().zip(forcing) {
                     table.push(vec![c.to_string(), output::number(*value)]);
                 }
-                out.push_str(&output::table(&table));
+                out.push_str(&output::table_of_kinds(&table, &[]));
             }
             Ok(out)
         }

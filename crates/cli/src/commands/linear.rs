@@ -92,12 +92,14 @@ pub struct RootLocusArgs {
     /// Number of values from --from to --to.
     #[arg(long, default_value_t = 61)]
     points: usize,
-    /// The input parameter of the transfer function.
-    #[arg(long, default_value = "Mbar")]
-    input: String,
-    /// The output state of the transfer function.
-    #[arg(long, default_value = "theta")]
-    output: String,
+    /// The input parameter of the transfer function (default: the spec's first input, `Mbar`
+    /// for the paper's model).
+    #[arg(long)]
+    input: Option<String>,
+    /// The output state of the transfer function (default: the first coordinate that is not
+    /// ignorable, `theta` for the paper's model).
+    #[arg(long)]
+    output: Option<String>,
     /// Draw the locus: poles solid, zeros dashed, at the first value the poles marked × and
     /// the zeros ○.
     #[command(flatten)]
@@ -295,7 +297,9 @@ pub fn run_trim(args: &TrimArgs, io: &mut Io) -> Result<(), Failure> {
                 "stability".into(),
                 s.classification.stability.to_string(),
             ]);
-            let mut text = output::rows(&rows, format);
+            // Each row a quantity of its own (a state of its own unit, a derived quantity):
+            // rounded, but not judged noise next to the others.
+            let mut text = output::rows_of_kinds(&rows, &[], format);
             if format == Format::Table {
                 text.push_str(&stability_lines(&s));
             }
@@ -480,7 +484,10 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
-                let list = |z: &[Complex<f64>]| crate::numbers::shown_complexes(z).join(", ");
+                let list = |z: &[Complex<f64>]| match z {
+                    [] => "none".to_string(),
+                    z => crate::numbers::shown_complexes(z).join(", "),
+                };
                 text.push_str(&format!(
                     "poles: {}\nzeros: {}\n",
                     list(&poles),
@@ -530,7 +537,32 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
         "values",
         "--points",
     )?;
-    let (input, output_state) = input_and_output(info, &args.input, &args.output)?;
+    let input_name = match &args.input {
+        Some(name) => name.clone(),
+        None => spec_inputs(info)
+            .first()
+            .map(|&i| info.parameters[i].name.to_string())
+            .ok_or_else(|| {
+                Failure::input(format!(
+                    "--input: {} marks no parameter `input = true`; name the input parameter",
+                    info.name
+                ))
+                .at("--input")
+            })?,
+    };
+    let output_name = match &args.output {
+        Some(name) => name.clone(),
+        None => info
+            .coordinates
+            .iter()
+            .find(|c| !c.ignorable)
+            .map(|c| c.name.to_string())
+            .ok_or_else(|| {
+                Failure::input("--output: every coordinate is ignorable; name the output state")
+                    .at("--output")
+            })?,
+    };
+    let (input, output_state) = input_and_output(info, &input_name, &output_name)?;
     let guess = super::state(info, "--guess", &args.point.guess)?;
     let values: Vec<f64> = (0..args.points)
         .map(|k| {
@@ -564,14 +596,20 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
     )
     .map_err(Failure::runtime)?;
     super::draw(io.files, &plan.figures, || {
-        locus_figure(info, plan.index, &args.input, &args.output, &locus)
+        locus_figure(
+            info,
+            plan.index,
+            info.parameters[plan.input].name,
+            info.state_names[plan.output],
+            &locus,
+        )
     })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
             "model": info.name,
             "vary": args.vary,
-            "input": args.input,
-            "output": args.output,
+            "input": info.parameters[plan.input].name,
+            "output": info.state_names[plan.output],
             "values": locus.values,
             "poles": locus.poles.iter().map(|p| complex_json(p)).collect::<Vec<_>>(),
             "zeros": locus.zeros.iter().map(|z| complex_json(z)).collect::<Vec<_>>(),
@@ -590,12 +628,19 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
+                // A crossing pole is noise where it is 1e-12 of the poles' scale.
+                let scale = locus
+                    .poles
+                    .iter()
+                    .flatten()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max);
                 for (v, z) in &locus.crossings {
                     text.push_str(&format!(
                         "a pole crosses the imaginary axis at {}={} (s = {})\n",
                         args.vary,
                         crate::numbers::shown(*v),
-                        crate::numbers::shown_complex(z)
+                        crate::numbers::shown_complex_beside(z, scale)
                     ));
                 }
             }

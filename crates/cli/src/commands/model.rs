@@ -72,6 +72,7 @@ pub fn describe_json(info: &ModelInfo) -> Value {
         "state_names": info.state_names,
         "parameters": info.parameters.iter().map(|p| json!({
             "name": p.name, "doc": p.doc, "unit": p.unit, "default": p.default, "range": p.range(),
+            "input": p.input,
         })).collect::<Vec<_>>(),
         "derived": info.derived.iter().map(|d| json!({
             "name": d.name, "doc": d.doc, "unit": d.unit, "expression": d.expression,
@@ -109,6 +110,7 @@ pub fn describe_table(info: &ModelInfo) -> String {
         "default".into(),
         "range".into(),
         "unit".into(),
+        "".into(),
         "doc".into(),
     ]];
     for p in info.parameters {
@@ -117,6 +119,7 @@ pub fn describe_table(info: &ModelInfo) -> String {
             output::number(p.default),
             p.range(),
             crate::plot::unit_text(p.unit),
+            if p.input { "input" } else { "" }.into(),
             p.doc.into(),
         ]);
     }

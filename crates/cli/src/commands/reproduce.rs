@@ -386,25 +386,34 @@ fn inputs(info: &slosh_model::ModelInfo) -> Result<Section, Failure> {
     })
 }
 
-/// A Markdown link from the report in `dir` to `doc` in the repository's `docs/`, when this
-/// binary's repository is there to link to; its name in the repository otherwise.
+/// A Markdown link from the report in `dir` to `doc` in the repository's `docs/`, when the
+/// report is written inside the repository this binary was built from (so that the link
+/// goes with the folder); the document's name in the repository otherwise.
 fn docs_link(dir: &Path, doc: &str) -> String {
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
-    match (std::fs::canonicalize(&docs), std::path::absolute(dir)) {
-        (Ok(docs), Ok(dir)) if docs.join(doc).is_file() => {
-            let target = docs.join(doc);
-            let dir: Vec<_> = dir.components().collect();
-            let to: Vec<_> = target.components().collect();
-            let common = dir.iter().zip(&to).take_while(|(a, b)| a == b).count();
-            let mut link: Vec<String> = vec!["..".into(); dir.len() - common];
-            link.extend(
-                to[common..]
-                    .iter()
-                    .map(|c| c.as_os_str().to_string_lossy().into_owned()),
-            );
-            format!("[docs/{doc}]({})", link.join("/"))
+    let repository = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let plain = format!("docs/{doc} in the slosh repository");
+    let (Ok(repository), Ok(dir)) = (std::fs::canonicalize(repository), std::path::absolute(dir))
+    else {
+        return plain;
+    };
+    // `..` resolved by name: the folder may not exist yet.
+    let mut resolved = PathBuf::new();
+    for c in dir.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                resolved.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => resolved.push(c),
         }
-        _ => format!("docs/{doc} in the slosh repository"),
+    }
+    let dir = std::fs::canonicalize(&resolved).unwrap_or(resolved);
+    match dir.strip_prefix(&repository) {
+        Ok(inside) if repository.join("docs").join(doc).is_file() => {
+            let up = "../".repeat(inside.components().count());
+            format!("[docs/{doc}]({up}docs/{doc})")
+        }
+        _ => plain,
     }
 }
 
@@ -415,7 +424,7 @@ fn html_links(text: &str) -> String {
     while let Some(open) = rest.find('[') {
         let link = rest[open..].split_once("](").and_then(|(label, tail)| {
             let (url, after) = tail.split_once(')')?;
-            (!label[1..].contains('[')).then(|| (&label[1..], url, after))
+            (!label[1..].contains(['[', ']'])).then(|| (&label[1..], url, after))
         });
         match link {
             Some((label, url, after)) => {
@@ -992,5 +1001,35 @@ impl Report {
         }
         out.push_str("</body></html>\n");
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_notes_are_linked_from_inside_the_repository() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let link = "[docs/paper-notes.md](../docs/paper-notes.md)";
+        assert_eq!(docs_link(&root.join("paper"), "paper-notes.md"), link);
+        assert_eq!(docs_link(&root.join("a/../paper"), "paper-notes.md"), link);
+        assert_eq!(
+            docs_link(&root.join("results/paper"), "paper-notes.md"),
+            "[docs/paper-notes.md](../../docs/paper-notes.md)"
+        );
+        let outside = std::env::temp_dir().join("elsewhere");
+        assert_eq!(
+            docs_link(&outside, "paper-notes.md"),
+            "docs/paper-notes.md in the slosh repository"
+        );
+    }
+
+    #[test]
+    fn markdown_links_become_html_links() {
+        assert_eq!(
+            html_links("see [notes](../docs/n.md), [x] and a](b)"),
+            "see <a href=\"../docs/n.md\">notes</a>, [x] and a](b)"
+        );
     }
 }

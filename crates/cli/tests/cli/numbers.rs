@@ -78,11 +78,8 @@ fn csv_json_and_full_digits_keep_every_digit() {
         "3",
     ]);
     assert_eq!(row(&three, "theta")[1], "-0.199", "{three}");
-    assert_eq!(
-        row(&three, "z_dot")[1],
-        "0",
-        "noise of 1e-17 next to 28: {three}"
-    );
+    // A table of quantities of different kinds judges none noise next to another.
+    assert_eq!(row(&three, "z_dot")[1], "-6.85e-17", "{three}");
 }
 
 #[test]

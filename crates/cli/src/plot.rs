@@ -128,6 +128,18 @@ pub enum Plot {
     Heat(HeatMap),
 }
 
+impl Plot {
+    /// The same plot with `suffix` after its title (the parameters the run fixed:
+    /// [`fixed_text`]).
+    pub fn titled(mut self, suffix: &str) -> Plot {
+        match &mut self {
+            Plot::Lines(f) => f.title.push_str(suffix),
+            Plot::Heat(m) => m.title.push_str(suffix),
+        }
+        self
+    }
+}
+
 const SIZE: (u32, u32) = (900, 640);
 /// The family every text of a figure names: the font the project ships, and a generic
 /// fallback for a viewer of the SVG that has neither it nor its metrics.

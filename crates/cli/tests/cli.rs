@@ -533,6 +533,8 @@ fn trim_tf_and_rootlocus_report_the_paper_s_linear_model() {
     let v = json(&slosh(&[
         "rootlocus",
         "slosh_vehicle",
+        "--input",
+        "Mbar",
         "--vary",
         "eps",
         "--from",
@@ -562,6 +564,8 @@ fn trim_tf_and_rootlocus_report_the_paper_s_linear_model() {
         &[
             "rootlocus",
             "slosh_vehicle",
+            "--input",
+            "Mbar",
             "--vary",
             "eps",
             "--from",
@@ -761,6 +765,8 @@ fn a_continuation_of_non_isolated_equilibria_fails_with_the_reason() {
         &[
             "rootlocus",
             "slosh_vehicle",
+            "--input",
+            "Mbar",
             "--vary",
             "eps",
             "--from",

@@ -171,6 +171,8 @@ fn root_locus_legends_draw_lines_as_drawn_and_only_what_is_visible() {
         succeeds(&[
             "rootlocus",
             "slosh_vehicle",
+            "--input",
+            "Mbar",
             "--vary",
             vary,
             "--from",

@@ -102,11 +102,20 @@ impl StateSpace {
         let denominator = polynomial_with_roots(&poles);
         // The Markov parameters m_j = cᵀA^{j−1}b give N exactly where it is structurally
         // zero (the relative degree): N(s) = Σ_k (Σ_{i<k} a_i m_{k−i}) s^{n−k}.
+        // A Markov parameter within rounding of its bound (|A|^{j−1}|b|)[row] is zero: the
+        // output does not see the input through it (θ and F̄_z at β = 0 gave −3e-18 s²).
         let mut markov = Vec::with_capacity(n);
         let mut v = self.b.column(input).clone_owned();
+        let mut bound = v.abs();
+        let magnitudes = self.a.abs();
         for _ in 0..n {
-            markov.push(v[row]);
+            markov.push(if v[row].abs() <= CANCELLED * bound[row] {
+                0.0
+            } else {
+                v[row]
+            });
             v = &self.a * v;
+            bound = &magnitudes * bound;
         }
         // A coefficient that cancels to rounding of its terms is zero: structurally (the
         // relative degree) or at this point (a zero at the origin), never the ±√rounding

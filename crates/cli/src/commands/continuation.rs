@@ -248,11 +248,8 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         );
     }
     super::draw(io.files, &plan.figures, || {
-        let mut plot = diagram(info, plan.index, plan.plotted, &branches, &plan.names);
-        if let Plot::Lines(f) = &mut plot {
-            f.title.push_str(&plot::fixed_text(info, &plan.fixed));
-        }
-        plot
+        diagram(info, plan.index, plan.plotted, &branches, &plan.names)
+            .titled(&plot::fixed_text(info, &plan.fixed))
     })?;
     let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
     let text = render(

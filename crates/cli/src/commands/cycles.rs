@@ -487,14 +487,22 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             .flat_map(|s| s.cycles.points.iter().map(|p| p.amplitude.as_slice()));
         plot::widest_state(info.ny(), states)
     });
-    super::draw(io.files, &plan.figures[0], || match &curves {
-        Some((request, traced)) => {
-            super::cycle_curves::diagram(info, [plan.index, request.second], traced)
+    let fixed = plot::fixed_text(info, &args.parameters.overrides(info)?);
+    super::draw(io.files, &plan.figures[0], || {
+        match &curves {
+            Some((request, traced)) => {
+                super::cycle_curves::diagram(info, [plan.index, request.second], traced)
+            }
+            None => diagram(info, plan.index, state, equilibria.as_ref(), &started),
         }
-        None => diagram(info, plan.index, state, equilibria.as_ref(), &started),
+        .titled(&fixed)
     })?;
-    super::draw(io.files, &plan.figures[1], || orbits(info, state, &started))?;
-    super::draw(io.files, &plan.figures[2], || multipliers(info, &started))?;
+    super::draw(io.files, &plan.figures[1], || {
+        orbits(info, state, &started).titled(&fixed)
+    })?;
+    super::draw(io.files, &plan.figures[2], || {
+        multipliers(info, &started).titled(&fixed)
+    })?;
     let partial = (!shortfalls.is_empty()).then(|| shortfalls.join("; "));
     let text = render(
         info,

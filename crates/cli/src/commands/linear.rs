@@ -92,8 +92,9 @@ pub struct RootLocusArgs {
     /// Number of values from --from to --to.
     #[arg(long, default_value_t = 61)]
     points: usize,
-    /// The input parameter of the transfer function (default: the spec's first input, `Mbar`
-    /// for the paper's model).
+    /// The input parameter of the transfer function, one the spec marks `input = true`
+    /// (default: the spec's input when it marks one only; the paper's model has two, Fz and
+    /// Mbar).
     #[arg(long)]
     input: Option<String>,
     /// The output state of the transfer function (default: the first coordinate that is not
@@ -330,12 +331,14 @@ pub fn run_linearize(args: &LinearizeArgs, io: &mut Io) -> Result<(), Failure> {
     let ss = if args.full { full } else { full.reduced() };
     let inputs = input_indices(info, &args.inputs)?;
     let states: Vec<&str> = ss.states.iter().map(|&i| info.state_names[i]).collect();
+    let fixed = plot::fixed_text(info, &args.point.parameters.overrides(info)?);
     super::draw(io.files, &figures, || {
         complex_plane(
             format!("{}: eigenvalues of A", info.name),
             (&s.eigenvalues, "eigenvalues"),
             (&[], ""),
         )
+        .titled(&fixed)
     })?;
     let input_names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
     let text = match args.point.format {
@@ -442,6 +445,7 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
         .at("--leading"));
     }
     let g = monic.scaled(args.leading);
+    let fixed = args.point.parameters.overrides(info)?;
     super::draw(io.files, &figures, || {
         let title = format!(
             "{}: poles and zeros of {}/{}",
@@ -454,6 +458,7 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
             (&poles, "poles (roots of D)"),
             (&zeros, "zeros (roots of N)"),
         )
+        .titled(&plot::fixed_text(info, &fixed))
     })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({
@@ -539,16 +544,26 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
     )?;
     let input_name = match &args.input {
         Some(name) => name.clone(),
-        None => spec_inputs(info)
-            .first()
-            .map(|&i| info.parameters[i].name.to_string())
-            .ok_or_else(|| {
-                Failure::input(format!(
+        None => match spec_inputs(info).as_slice() {
+            [only] => info.parameters[*only].name.to_string(),
+            [] => {
+                return Err(Failure::input(format!(
                     "--input: {} marks no parameter `input = true`; name the input parameter",
                     info.name
                 ))
-                .at("--input")
-            })?,
+                .at("--input"));
+            }
+            several => {
+                let names: Vec<&str> = several.iter().map(|&i| info.parameters[i].name).collect();
+                return Err(Failure::input(format!(
+                    "--input: {} has {} inputs, {}: name the one of the transfer function",
+                    info.name,
+                    names.len(),
+                    names.join(", ")
+                ))
+                .at("--input"));
+            }
+        },
     };
     let output_name = match &args.output {
         Some(name) => name.clone(),
@@ -595,6 +610,7 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
         &plan.guess,
     )
     .map_err(Failure::runtime)?;
+    let fixed = plot::fixed_text(info, &args.point.parameters.overrides(info)?);
     super::draw(io.files, &plan.figures, || {
         locus_figure(
             info,
@@ -603,6 +619,7 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
             info.state_names[plan.output],
             &locus,
         )
+        .titled(&fixed)
     })?;
     let text = match args.point.format {
         Format::Json => output::json(&json!({

@@ -196,8 +196,9 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         vec![plot::widest_state(info.ny(), states)]
     });
     let family_name = plan.family.as_ref().map(|f| f.name.as_str());
+    let fixed = plot::fixed_text(info, &args.parameters.overrides(info)?);
     super::draw(io.files, &plan.figures, || {
-        time_histories(info, family_name, &plotted, &runs)
+        time_histories(info, family_name, &plotted, &runs).titled(&fixed)
     })?;
     let failures: Vec<String> = runs
         .iter()

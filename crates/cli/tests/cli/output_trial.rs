@@ -86,6 +86,8 @@ fn a_crossing_on_a_grid_value_is_found_there() {
     let v = json(&[
         "rootlocus",
         &spec,
+        "--input",
+        "phi1",
         "--vary",
         "zeta",
         "--from",
@@ -106,9 +108,37 @@ fn a_crossing_on_a_grid_value_is_found_there() {
             && (pole[1].as_f64().unwrap().abs() - 2.0).abs() < 1e-12,
         "{v}"
     );
-    // The defaults are the model's own: its first input and its first coordinate.
-    assert_eq!(v["input"], "phi1");
+    // The output defaults to the model's first coordinate; of two inputs, neither is taken
+    // for the user (Fz or Mbar, until this find Mbar for every model).
     assert_eq!(v["output"], "q");
+    fails(
+        &[
+            "rootlocus",
+            &spec,
+            "--vary",
+            "zeta",
+            "--from",
+            "-0.1",
+            "--to",
+            "0.1",
+        ],
+        2,
+        "--input: msd has 2 inputs, phi1, u2: name the one of the transfer function",
+    );
+    fails(
+        &[
+            "rootlocus",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            "0",
+            "--to",
+            "0.6",
+        ],
+        2,
+        "has 2 inputs, Fz, Mbar",
+    );
 }
 
 /// A double zero at the origin is exact (it was ±4e-7, a zero in the right half-plane).
@@ -221,4 +251,60 @@ fn the_models_say_which_parameters_are_inputs() {
     let v = json(&["model", &spec, "--format", "json"]);
     assert_eq!(v["parameters"][4]["input"], true, "{v}");
     assert_eq!(v["parameters"][0]["input"], false, "{v}");
+}
+
+/// Every figure's title names what `--set` fixed (it did for sweep, boundary and continue
+/// only).
+#[test]
+fn every_figure_title_names_the_fixed_parameters() {
+    let dir = scratch("fixed-titles");
+    let svg = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let runs: [(&str, Vec<&str>); 4] = [
+        (
+            "simulate.svg",
+            vec![
+                "simulate",
+                "slosh_vehicle",
+                "--init",
+                "theta=0.01",
+                "--t-end",
+                "1",
+            ],
+        ),
+        (
+            "tf.svg",
+            vec![
+                "tf",
+                "slosh_vehicle",
+                "--input",
+                "Mbar",
+                "--output",
+                "theta",
+            ],
+        ),
+        (
+            "locus.svg",
+            vec![
+                "rootlocus",
+                "slosh_vehicle",
+                "--input",
+                "Mbar",
+                "--vary",
+                "beta",
+                "--from",
+                "0",
+                "--to",
+                "3",
+                "--points",
+                "5",
+            ],
+        ),
+        ("linearize.svg", vec!["linearize", "slosh_vehicle"]),
+    ];
+    for (name, args) in runs {
+        let path = svg(name);
+        succeeds(&[&args[..], &["--set", "eps=0.1,kbar=15", "--plot", &path]].concat());
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("(ε = 0.1, k̄ = 15)"), "{name}: {text}");
+    }
 }

@@ -23,7 +23,13 @@ pub struct Cli {
     /// Significant digits of the numbers in tables, plot labels and the report (1 to 17), or
     /// `full` for every digit; below 1e-12 of its column a number shows as 0. CSV and JSON
     /// always keep every digit.
-    #[arg(long, global = true, value_name = "N|full", default_value = "6")]
+    #[arg(
+        long,
+        global = true,
+        value_name = "N|full",
+        default_value = "6",
+        allow_hyphen_values = true
+    )]
     pub digits: numbers::Digits,
     #[command(subcommand)]
     pub command: Command,

@@ -668,16 +668,18 @@ fn subscript_digit(c: char) -> char {
     char::from_u32('₀' as u32 + c.to_digit(10).unwrap_or(0)).unwrap_or(c)
 }
 
-/// A unit as it is printed: powers as superscripts (`1/s^2` → 1/s², `m^-1` → m⁻¹).
+/// A unit as it is printed: integer powers as superscripts (`1/s^2` → 1/s², `m^-1` → m⁻¹;
+/// `x^2.5` stays as written, superscripts have no decimal point).
 pub fn unit_text(unit: &str) -> String {
     const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     let mut out = String::new();
     let mut chars = unit.chars().peekable();
     while let Some(c) = chars.next() {
-        let exponent_follows = chars
-            .peek()
-            .is_some_and(|n| n.is_ascii_digit() || *n == '-');
-        if c != '^' || !exponent_follows {
+        let rest: String = chars.clone().collect();
+        let exponent = rest.strip_prefix('-').unwrap_or(&rest);
+        let digits = exponent.chars().take_while(char::is_ascii_digit).count();
+        let integer = digits > 0 && !exponent[digits..].starts_with('.');
+        if c != '^' || !integer {
             out.push(c);
             continue;
         }
@@ -845,6 +847,9 @@ mod tests {
         assert_eq!(unit_text("kg m^2"), "kg m²");
         assert_eq!(unit_text("m^-1"), "m⁻¹");
         assert_eq!(unit_text("N m/rad"), "N m/rad");
+        assert_eq!(unit_text("x^2.5"), "x^2.5");
+        assert_eq!(unit_text("1/(m^2 s^2)"), "1/(m² s²)");
+        assert_eq!(unit_text("a^b"), "a^b");
         assert_eq!(axis_label("kbar", "1/s^2"), "k\u{304} [1/s²]");
     }
 

@@ -84,7 +84,7 @@ fn csv_json_and_full_digits_keep_every_digit() {
 
 #[test]
 fn digits_outside_one_to_seventeen_are_refused_with_the_allowed_values() {
-    for bad in ["0", "18", "six"] {
+    for bad in ["0", "18", "six", "-1"] {
         fails(
             &["trim", "slosh_vehicle", "--digits", bad],
             2,

@@ -114,11 +114,22 @@ fn refuse_overwriting(studies: &[Study], job: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Creates the output folder `dir` (and its parents), or says why it cannot be one.
+fn create_folder(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(if dir.exists() && !dir.is_dir() {
+            format!("--out {}: is a file, not a folder", dir.display())
+        } else {
+            format!("cannot create the folder {}: {e}", dir.display())
+        })
+        .at("--out")
+    })
+}
+
 /// Checks every study as its command would before computing (names, values, ranges, output
 /// folders), so that a mistake in the last study stops the job before the first runs.
 pub fn check_all(studies: &[Study], dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
+    create_folder(dir)?;
     refuse_escapes(studies, dir)?;
     // Staged only to check that they can be written; dropped, they are removed. (No two
     // studies write one file: the job was refused when read.)
@@ -224,8 +235,7 @@ pub fn run_studies(
     io: &mut Io,
     commit_each: bool,
 ) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Failure::input(format!("cannot create {}: {e}", dir.display())))?;
+    create_folder(dir)?;
     for study in studies {
         let start = std::time::Instant::now();
         let mut stdout = Titled {

@@ -308,3 +308,17 @@ fn every_figure_title_names_the_fixed_parameters() {
         assert!(text.contains("(ε = 0.1, k̄ = 15)"), "{name}: {text}");
     }
 }
+
+#[test]
+fn an_output_folder_that_is_a_file_is_named_as_such() {
+    let file = scratch("out-file").join("afile");
+    std::fs::write(&file, "mine").unwrap();
+    let path = file.to_str().unwrap();
+    fails(&["reproduce", "--out", path], 2, "is a file, not a folder");
+    fails(
+        &["run", "examples/paper.toml", "--out", path],
+        2,
+        "is a file, not a folder",
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+}

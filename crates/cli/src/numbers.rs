@@ -36,10 +36,10 @@ impl std::str::FromStr for Digits {
     }
 }
 
-/// A number this much smaller than the largest of its kind (in its table column, or the
-/// modulus of its complex number) is rounding noise, shown as 0: the computations carry
-/// about 16 digits and lose a few to cancellation, so below 1e-12 of the scale no digit is
-/// left.
+/// A number this much smaller than the largest of its kind (in both its table row and its
+/// column, or the modulus of its complex number) is rounding noise, shown as 0: the
+/// computations carry about 16 digits and lose a few to cancellation, so below 1e-12 of the
+/// scale no digit is left.
 pub const NOISE: f64 = 1e-12;
 
 thread_local! {
@@ -99,13 +99,11 @@ pub fn shown_complex_beside(z: &nalgebra::Complex<f64>, scale: f64) -> String {
     complex_beside(z.re, z.im, scale.max(z.norm()))
 }
 
-/// Complex numbers (eigenvalues, poles, zeros) for people, noise next to the largest modulus
-/// of them all shown as 0.
+/// Complex numbers (eigenvalues, poles, zeros) for people, each part shown as 0 where it is
+/// noise next to its own number's modulus (−1e-17 + 3.2i is 3.2i), never next to the others:
+/// a real eigenvalue of −1e-9 beside one of −1e5 is a value, and its sign is the stability.
 pub fn shown_complexes(z: &[nalgebra::Complex<f64>]) -> Vec<String> {
-    let scale = z.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    z.iter()
-        .map(|z| complex_beside(z.re, z.im, scale))
-        .collect()
+    z.iter().map(shown_complex).collect()
 }
 
 fn complex_beside(re: f64, im: f64, scale: f64) -> String {
@@ -220,13 +218,24 @@ impl ColumnScales {
         }
     }
 
-    /// `row` for people: its numbers rounded to the current digits, noise next to its
-    /// column's largest shown as 0; other cells as they are.
+    /// `row` for people: its numbers rounded to the current digits, noise next to both its
+    /// column's largest and its row's largest shown as 0 (a coupling of 1e-12 in a column of
+    /// 1e8 is a value where its row's other entries are 1e-8); other cells as they are.
     pub fn shown(&self, row: &[String]) -> Vec<String> {
+        let numbers: Vec<Option<Numeric>> = row.iter().map(|c| Numeric::parse(c)).collect();
+        let row_scale = numbers
+            .iter()
+            .flatten()
+            .map(Numeric::magnitude)
+            .fold(0.0, f64::max);
         row.iter()
+            .zip(&numbers)
             .enumerate()
-            .map(|(c, cell)| match (digits(), Numeric::parse(cell)) {
-                (Digits::Significant(_), Some(n)) => n.shown(self.0.get(c).copied().unwrap_or(0.0)),
+            .map(|(c, (cell, number))| match (digits(), number) {
+                (Digits::Significant(_), Some(n)) => {
+                    let column = self.0.get(c).copied().unwrap_or(0.0);
+                    n.shown(column.min(row_scale))
+                }
                 _ => cell.clone(),
             })
             .collect()
@@ -327,8 +336,8 @@ mod tests {
         assert_eq!(digits(), Digits::default(), "with_digits restores");
         let c = nalgebra::Complex::new;
         assert_eq!(
-            shown_complexes(&[c(-1e-15, 0.0), c(-0.10933458706841925, 6.5469229119941454)]),
-            ["0", "-0.109335+6.54692i"]
+            shown_complexes(&[c(-1e-9, 0.0), c(-1e5, 0.0), c(1e-17, -3.2)]),
+            ["-1e-9", "-100000", "0-3.2i"]
         );
         assert_eq!(
             shown_complex(&c(1.2, 1e-17)),

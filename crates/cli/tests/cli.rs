@@ -817,6 +817,8 @@ mod inputs;
 mod numbers;
 #[path = "cli/output_trial.rs"]
 mod output_trial;
+#[path = "cli/second_output_trial.rs"]
+mod second_output_trial;
 
 /// `slosh --help` says what the tool does, not the crate's description (newcomer trial, item 4).
 #[test]

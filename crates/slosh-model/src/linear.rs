@@ -36,6 +36,9 @@ pub struct TransferFunction {
     /// The roots of D, kept from the eigenvalues D was made of: D's coefficients may span
     /// more than the doubles resolve (ω = 1e7 gives s² + 1e6 s + 1e14), its roots do not.
     pub poles: Vec<Complex<f64>>,
+    /// The powers of s whose coefficient in N cancelled to the rounding of its terms and was
+    /// set to 0: a zero at the origin there is within this computation's resolution.
+    pub cancelled: Vec<usize>,
 }
 
 /// The linearization of `model` at the state `y` (an equilibrium, for a meaningful model).
@@ -120,21 +123,29 @@ impl StateSpace {
         // A coefficient that cancels to rounding of its terms is zero: structurally (the
         // relative degree) or at this point (a zero at the origin), never the ±√rounding
         // pair of roots it would give.
+        let mut cancelled = Vec::new();
         let numerator: Vec<f64> = (1..=n)
             .map(|k| {
                 let terms = (0..k).map(|i| denominator[i] * markov[k - 1 - i]);
                 let (sum, size) = terms.fold((0.0, 0.0), |(s, a), t| (s + t, a + t.abs()));
                 if sum.abs() <= CANCELLED * size {
+                    if size > 0.0 {
+                        cancelled.push(n - k);
+                    }
                     0.0
                 } else {
                     sum
                 }
             })
             .collect();
+        let numerator = trim_leading(numerator);
+        // Leading powers dropped from N are its relative degree, not a resolution limit.
+        cancelled.retain(|&power| power < numerator.len());
         Ok(Some(TransferFunction {
-            numerator: trim_leading(numerator),
+            numerator,
             denominator,
             poles,
+            cancelled,
         }))
     }
 }
@@ -179,6 +190,7 @@ impl TransferFunction {
             numerator: self.numerator.iter().map(|c| c * factor).collect(),
             denominator: self.denominator.iter().map(|c| c * factor).collect(),
             poles: self.poles.clone(),
+            cancelled: self.cancelled.clone(),
         }
     }
 

@@ -460,6 +460,15 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
         )
         .titled(&plot::fixed_text(info, &fixed))
     })?;
+    if !g.cancelled.is_empty() && !crate::quiet() {
+        let powers: Vec<String> = g.cancelled.iter().map(|p| format!("s^{p}")).collect();
+        eprintln!(
+            "note: N's coefficient of {} cancels to the rounding of its terms and is shown as 0: \
+             a zero at the origin there is within this computation's resolution (1e-13 of the \
+             terms), not proved",
+            powers.join(", ")
+        );
+    }
     let text = match args.point.format {
         Format::Json => output::json(&json!({
             "model": info.name,
@@ -469,6 +478,7 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
             "denominator": g.denominator,
             "poles": complex_json(&poles),
             "zeros": complex_json(&zeros),
+            "cancelled_powers": g.cancelled,
         })),
         format => {
             let degree = g.denominator.len() - 1;
@@ -487,7 +497,9 @@ pub fn run_tf(args: &TfArgs, io: &mut Io) -> Result<(), Failure> {
                     output::number(g.denominator[k]),
                 ]);
             }
-            let mut text = output::rows(&rows, format);
+            // The coefficients of one polynomial may span more than 12 decades: each row its
+            // own kind, rounded but never judged noise next to another.
+            let mut text = output::rows_of_kinds(&rows, &[], format);
             if format == Format::Table {
                 let list = |z: &[Complex<f64>]| match z {
                     [] => "none".to_string(),
@@ -656,7 +668,7 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
                     text.push_str(&format!(
                         "a pole crosses the imaginary axis at {}={} (s = {})\n",
                         args.vary,
-                        crate::numbers::shown(*v),
+                        crate::numbers::shown_beside(*v, args.to - args.from),
                         crate::numbers::shown_complex_beside(z, scale)
                     ));
                 }

@@ -104,7 +104,8 @@ pub fn describe_table(info: &ModelInfo) -> String {
             c.doc.into(),
         ]);
     }
-    out.push_str(&output::table(&rows));
+    // A quantity per row (its own unit): rounded, never judged noise next to another.
+    out.push_str(&output::table_of_kinds(&rows, &[]));
     let mut rows = vec![vec![
         "  parameter".to_string(),
         "default".into(),
@@ -123,7 +124,8 @@ pub fn describe_table(info: &ModelInfo) -> String {
             p.doc.into(),
         ]);
     }
-    out.push_str(&output::table(&rows));
+    // A quantity per row (its own unit): rounded, never judged noise next to another.
+    out.push_str(&output::table_of_kinds(&rows, &[]));
     for d in info.derived {
         out.push_str(&format!(
             "  derived {} = {}  ({})\n",

@@ -316,7 +316,12 @@ fn an_output_folder_that_is_a_file_is_named_as_such() {
     let path = file.to_str().unwrap();
     fails(&["reproduce", "--out", path], 2, "is a file, not a folder");
     fails(
-        &["run", "examples/paper.toml", "--out", path],
+        &[
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/paper.toml"),
+            "--out",
+            path,
+        ],
         2,
         "is a file, not a folder",
     );

@@ -287,10 +287,29 @@ pub fn root_locus(
         let largest = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
         Ok((g, poles, largest))
     };
+    // The last value whose largest real part is not 0, and a value since then exactly on
+    // the axis: a crossing there if the sides differ, a touch (no crossing) if they agree.
     let mut previous: Option<(f64, f64, Vec<f64>)> = None;
+    let mut on_axis: Option<(f64, Complex<f64>)> = None;
+    let rightmost = |poles: &[Complex<f64>]| {
+        poles
+            .iter()
+            .copied()
+            .max_by(|a, b| a.re.total_cmp(&b.re))
+            .unwrap_or_default()
+    };
     for &value in values {
         let (g, poles, largest) = at(value, &mut y)?;
-        if let Some((v0, r0, y0)) = &previous
+        if largest == 0.0 {
+            on_axis.get_or_insert((value, rightmost(&poles)));
+        } else if let Some(point) = on_axis.take() {
+            if previous
+                .as_ref()
+                .is_some_and(|(_, r0, _)| (*r0 < 0.0) != (largest < 0.0))
+            {
+                locus.crossings.push(point);
+            }
+        } else if let Some((v0, r0, y0)) = &previous
             && (*r0 < 0.0) != (largest < 0.0)
         {
             let mut y_root = y0.clone();
@@ -298,11 +317,7 @@ pub fn root_locus(
             let crossing =
                 bifurcation::roots::illinois((*v0, *r0), (value, largest), tolerance, |v| {
                     let (_, poles, largest) = at(v, &mut y_root).ok()?;
-                    let pole = poles
-                        .into_iter()
-                        .max_by(|a, b| a.re.total_cmp(&b.re))
-                        .unwrap_or_default();
-                    Some((largest, (v, pole)))
+                    Some((largest, (v, rightmost(&poles))))
                 });
             if let Some(c) = crossing {
                 locus.crossings.push(c);
@@ -312,7 +327,9 @@ pub fn root_locus(
         locus
             .zeros
             .push(g.zeros().map_err(crate::TrimError::Evaluation)?);
-        previous = Some((value, largest, y.clone()));
+        if largest != 0.0 {
+            previous = Some((value, largest, y.clone()));
+        }
     }
     Ok(locus)
 }

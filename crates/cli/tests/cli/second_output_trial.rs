@@ -194,3 +194,39 @@ fn a_crossing_at_zero_reads_zero() {
         "{table}"
     );
 }
+
+/// Re λ = −p²/2 touches the axis at p = 0 and never crosses: no crossing (there were two).
+#[test]
+fn a_pole_that_touches_the_axis_does_not_cross_it() {
+    let tangent = spec(
+        "tangent",
+        r#"[model]
+doc = "damping p² that vanishes at p = 0"
+[coordinates]
+x = { doc = "x" }
+[parameters]
+p = { default = 0.0 }
+F = { default = 0.0, input = true }
+[energy]
+T = "0.5*x_dot.powi(2)"
+V = "2*x.powi(2)"
+[forces]
+x = "F - p*p*x_dot"
+"#,
+    );
+    let v = json(&[
+        "rootlocus",
+        &tangent,
+        "--vary",
+        "p",
+        "--from",
+        "-1",
+        "--to",
+        "1",
+        "--points",
+        "5",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["crossings"], serde_json::json!([]), "{v}");
+}

@@ -157,71 +157,41 @@ fn beyond(
         "agree (1e-6)".into(),
     ]];
     let mut all = true;
-    for target in [0.92, 0.95] {
-        let row = rows
-            .iter()
-            .min_by(|a, b| {
-                (Csv::number(a, c_eps) - target)
-                    .abs()
-                    .total_cmp(&(Csv::number(b, c_eps) - target).abs())
-            })
-            .expect("rows exist");
-        let (e, period, amplitude) = (
-            Csv::number(row, c_eps),
-            Csv::number(row, c_period),
-            Csv::number(row, c_amplitude),
-        );
-        let mut p = base.to_vec();
-        p[eps] = e;
-        p[beta] = -0.5;
-        let mut y0 = vec![0.0; info.ny()];
-        y0[theta] = 0.1;
-        // Long enough for the slowest multiplier (≈ 0.997 per period) to settle the orbit,
-        // then two more periods sampled finely.
-        // The settling run only has to reach the attracting orbit (its errors decay with
-        // the orbit's multipliers), so it runs at the default tolerances; the periods
-        // compared run at 1e-11.
-        let settle = |y0: &[f64], t_end: f64, output: Output, rtol: f64| {
-            simulate(
-                model,
-                &p,
-                y0,
-                &SimulationOptions {
-                    t_end,
-                    output,
-                    rtol,
-                    atol: rtol * 1e-2,
-                    ..Default::default()
-                },
+    // The two cycles' simulations are independent: one on each core.
+    let cycles: Vec<(f64, f64, f64)> = [0.92, 0.95]
+        .iter()
+        .map(|&target| {
+            let row = rows
+                .iter()
+                .min_by(|a, b| {
+                    (Csv::number(a, c_eps) - target)
+                        .abs()
+                        .total_cmp(&(Csv::number(b, c_eps) - target).abs())
+                })
+                .expect("rows exist");
+            (
+                Csv::number(row, c_eps),
+                Csv::number(row, c_period),
+                Csv::number(row, c_amplitude),
             )
-            .map_err(|m| Failure::runtime(format!("the simulation at eps={e}: {m}")))
-        };
-        let settled = settle(&y0, 3000.0, Output::Times(vec![3000.0]), 1e-9)?;
-        let end = settled.states.last().cloned().unwrap_or_default();
-        let run = settle(&end, 2.2 * period, Output::Every(period / 4000.0), 1e-11)?;
-        // The last period: between the last two upward crossings of θ = 0.
-        let crossings: Vec<f64> = run
-            .times
-            .windows(2)
-            .zip(run.states.windows(2))
-            .filter(|(_, y)| y[0][theta] < 0.0 && y[1][theta] >= 0.0)
-            .map(|(t, y)| t[0] + (t[1] - t[0]) * -y[0][theta] / (y[1][theta] - y[0][theta]))
+        })
+        .collect();
+    let simulated: Vec<Result<(f64, f64), Failure>> = std::thread::scope(|scope| {
+        let runs: Vec<_> = cycles
+            .iter()
+            .map(|&(e, period, _)| {
+                let mut p = base.to_vec();
+                p[eps] = e;
+                p[beta] = -0.5;
+                scope.spawn(move || simulated_cycle(model, &p, theta, period))
+            })
             .collect();
-        let (simulated_period, simulated_amplitude) = match crossings.as_slice() {
-            [.., a, b] => {
-                let last = run
-                    .times
-                    .iter()
-                    .zip(&run.states)
-                    .filter(|(t, _)| **t >= *a && **t <= *b)
-                    .map(|(_, y)| y[theta]);
-                let (lo, hi) = last.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    (lo.min(v), hi.max(v))
-                });
-                (b - a, 0.5 * (hi - lo))
-            }
-            _ => (f64::NAN, f64::NAN),
-        };
+        runs.into_iter()
+            .map(|run| run.join().expect("a simulation thread does not panic"))
+            .collect()
+    });
+    for (&(e, period, amplitude), simulated) in cycles.iter().zip(simulated) {
+        let (simulated_period, simulated_amplitude) = simulated?;
         let ok =
             agree(period, simulated_period, 1e-6) && agree(amplitude, simulated_amplitude, 1e-6);
         all &= ok;
@@ -259,6 +229,69 @@ fn beyond(
         ],
         table,
         figures: vec!["cycles.svg", "orbits.svg"],
+    })
+}
+
+/// The period and the amplitude of θ (`theta`, its state index) of the orbit a long simulation
+/// from the perturbed trivial state settles on, at the parameters `p`; `period` is the
+/// collocation's, to sample the last periods finely.
+fn simulated_cycle(
+    model: &dyn slosh_model::Model,
+    p: &[f64],
+    theta: usize,
+    period: f64,
+) -> Result<(f64, f64), Failure> {
+    let mut y0 = vec![0.0; model.info().ny()];
+    y0[theta] = 0.1;
+    // Long enough for the slowest multiplier (≈ 0.997 per period) to settle the orbit, then
+    // two more periods sampled finely. The settling run only has to reach the attracting orbit
+    // (its errors decay with the orbit's multipliers), so it runs at the default tolerances;
+    // the periods compared run at 1e-11.
+    let settle = |y0: &[f64], t_end: f64, output: Output, rtol: f64| {
+        simulate(
+            model,
+            p,
+            y0,
+            &SimulationOptions {
+                t_end,
+                output,
+                rtol,
+                atol: rtol * 1e-2,
+                ..Default::default()
+            },
+        )
+        .map_err(|m| {
+            Failure::runtime(format!(
+                "the simulation of the cycle of period {}: {m}",
+                crate::output::number(period)
+            ))
+        })
+    };
+    let settled = settle(&y0, 3000.0, Output::Times(vec![3000.0]), 1e-9)?;
+    let end = settled.states.last().cloned().unwrap_or_default();
+    let run = settle(&end, 2.2 * period, Output::Every(period / 4000.0), 1e-11)?;
+    // The last period: between the last two upward crossings of θ = 0.
+    let crossings: Vec<f64> = run
+        .times
+        .windows(2)
+        .zip(run.states.windows(2))
+        .filter(|(_, y)| y[0][theta] < 0.0 && y[1][theta] >= 0.0)
+        .map(|(t, y)| t[0] + (t[1] - t[0]) * -y[0][theta] / (y[1][theta] - y[0][theta]))
+        .collect();
+    Ok(match crossings.as_slice() {
+        [.., a, b] => {
+            let last = run
+                .times
+                .iter()
+                .zip(&run.states)
+                .filter(|(t, _)| **t >= *a && **t <= *b)
+                .map(|(_, y)| y[theta]);
+            let (lo, hi) = last.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+            (b - a, 0.5 * (hi - lo))
+        }
+        _ => (f64::NAN, f64::NAN),
     })
 }
 

@@ -251,6 +251,18 @@ pub struct RootLocus {
     pub crossings: Vec<(f64, Complex<f64>)>,
 }
 
+impl RootLocus {
+    /// The largest modulus of its poles: the scale next to which a crossing pole of 1e-14 is
+    /// the origin.
+    pub fn pole_scale(&self) -> f64 {
+        self.poles
+            .iter()
+            .flatten()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The root locus of G = δy_output/δp_input of the reduced model linearized at the steady
 /// state, as `parameter` takes `values` (increasing). The steady state is followed from
 /// `guess` by Newton's method at each value.

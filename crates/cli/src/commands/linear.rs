@@ -658,12 +658,7 @@ pub fn run_rootlocus(args: &RootLocusArgs, io: &mut Io) -> Result<(), Failure> {
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
                 // A crossing pole is noise where it is 1e-12 of the poles' scale.
-                let scale = locus
-                    .poles
-                    .iter()
-                    .flatten()
-                    .map(|z| z.norm())
-                    .fold(0.0, f64::max);
+                let scale = locus.pole_scale();
                 for (v, z) in &locus.crossings {
                     text.push_str(&format!(
                         "a pole crosses the imaginary axis at {}={} (s = {})\n",

@@ -920,12 +920,7 @@ impl Report {
             )
             .map_err(Failure::runtime)?;
             // A crossing pole is noise where it is 1e-12 of the poles' scale.
-            let scale = locus
-                .poles
-                .iter()
-                .flatten()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max);
+            let scale = locus.pole_scale();
             for (value, z) in &locus.crossings {
                 table.push(vec![
                     figure.into(),

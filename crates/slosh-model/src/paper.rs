@@ -16,7 +16,11 @@ pub struct Parameters {
     pub cphi: f64,
 }
 
-/// The baseline of Section 3.1 (c̄_x = 0.1 as well; it enters only the decoupled axial mode).
+/// The axial damping c̄_x of the baseline of Section 3.1: it enters only the decoupled axial
+/// mode, so not [`Parameters`].
+pub const BASELINE_CX: f64 = 0.1;
+
+/// The baseline of Section 3.1 (with [`BASELINE_CX`]).
 pub const BASELINE: Parameters = Parameters {
     eps: 0.3,
     rho: 1.1,

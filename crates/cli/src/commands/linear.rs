@@ -224,6 +224,12 @@ fn spec_inputs(info: &slosh_model::ModelInfo) -> Vec<usize> {
         .collect()
 }
 
+/// The names of the parameters `indices`, `Fz, Mbar`.
+fn parameter_names(info: &slosh_model::ModelInfo, indices: &[usize]) -> String {
+    let names: Vec<&str> = indices.iter().map(|&i| info.parameters[i].name).collect();
+    names.join(", ")
+}
+
 /// The parameter index of a transfer function's input (one of the spec's inputs, if it
 /// marks any) and the state index of its output.
 fn input_and_output(
@@ -236,13 +242,12 @@ fn input_and_output(
         .map_err(|e| Failure::input(e).at("--input"))?;
     let inputs = spec_inputs(info);
     if !inputs.is_empty() && !inputs.contains(&index) {
-        let names: Vec<&str> = inputs.iter().map(|&i| info.parameters[i].name).collect();
         return Err(Failure::input(format!(
             "--input: `{input}` is not an input of {}: a transfer function's input is a force \
              or moment, here {} (the spec marks them `input = true`); for the effect of \
              `{input}` on the poles, see `slosh rootlocus --vary {input}`",
             info.name,
-            names.join(", ")
+            parameter_names(info, &inputs)
         ))
         .at("--input"));
     }
@@ -566,12 +571,11 @@ pub fn plan_rootlocus(args: &RootLocusArgs, files: &mut Files) -> Result<LocusPl
                 .at("--input"));
             }
             several => {
-                let names: Vec<&str> = several.iter().map(|&i| info.parameters[i].name).collect();
                 return Err(Failure::input(format!(
                     "--input: {} has {} inputs, {}: name the one of the transfer function",
                     info.name,
-                    names.len(),
-                    names.join(", ")
+                    several.len(),
+                    parameter_names(info, several)
                 ))
                 .at("--input"));
             }

@@ -306,7 +306,7 @@ fn inputs(info: &slosh_model::ModelInfo) -> Result<Section, Failure> {
         ("kbar", b.kbar),
         ("lambda", b.lambda),
         ("cz", b.cz),
-        ("cx", 0.1),
+        ("cx", paper::BASELINE_CX),
         ("ctheta", b.ctheta),
         ("cphi", b.cphi),
     ];

@@ -14,8 +14,8 @@ use systems::{Bautin, BogdanovTakens, Brusselator, DoubleHopf, ZeroHopf};
 
 /// The first special point of `kind` on the branch of equilibria through `x0` as parameter
 /// `index` goes from `parameters[index]` to `max`.
-fn first_special<F: VectorField>(
-    field: &F,
+fn first_special(
+    field: &dyn VectorField,
     parameters: &[f64],
     index: usize,
     x0: &[f64],
@@ -45,8 +45,8 @@ fn first_special<F: VectorField>(
 
 /// The curve of `kind` through the special point `start` of a run in parameter 0, traced in
 /// the direction of increasing parameter 1 (`direction` = 1) or decreasing (−1).
-fn trace<F: VectorField>(
-    field: &F,
+fn trace(
+    field: &dyn VectorField,
     parameters: &[f64],
     start: &SpecialPoint,
     kind: CurveKind,

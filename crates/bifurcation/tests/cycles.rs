@@ -109,8 +109,8 @@ impl VectorField for Bautin {
 }
 
 /// The Hopf points of an equilibrium run of `field` in parameter `index` from x0.
-fn hopf_points<F: VectorField>(
-    field: &F,
+fn hopf_points(
+    field: &dyn VectorField,
     parameters: &[f64],
     index: usize,
     x0: &[f64],
@@ -138,8 +138,8 @@ fn hopf_points<F: VectorField>(
         .collect()
 }
 
-fn cycles_from_hopf<F: VectorField>(
-    field: &F,
+fn cycles_from_hopf(
+    field: &dyn VectorField,
     parameters: &[f64],
     hopf: &SpecialPoint,
     options: &CycleOptions,
@@ -376,7 +376,7 @@ impl VectorField for Rossler {
 }
 
 /// One period of the cycle that a long simulation from x0 settles on.
-fn settled_orbit<F: VectorField>(field: &F, parameters: &[f64], x0: &[f64]) -> bifurcation::Orbit {
+fn settled_orbit(field: &dyn VectorField, parameters: &[f64], x0: &[f64]) -> bifurcation::Orbit {
     let options = ShootingOptions::default();
     let (mut x, _) = shooting::flow(field, parameters, x0, 500.0, &options).unwrap();
     let (mut times, mut states) = (vec![0.0], vec![x.clone()]);
@@ -396,7 +396,7 @@ fn rossler_doubles_its_period_where_shooting_finds_a_multiplier_minus_one() {
     let parameters = [2.5, 0.2, 0.2];
     let orbit = settled_orbit(&Rossler, &parameters, &[1.0, 1.0, 0.0]);
     let continuation = CycleContinuation {
-        field: &Rossler,
+        field: &Rossler as &dyn VectorField,
         parameters: parameters.to_vec(),
         index: 0,
     };
@@ -555,7 +555,7 @@ fn unit_circle() -> bifurcation::Orbit {
     bifurcation::Orbit { times, states }
 }
 
-fn from_circle(field: &Transverse, nu: f64, options: &CycleOptions) -> Cycles {
+fn from_circle(field: &dyn VectorField, nu: f64, options: &CycleOptions) -> Cycles {
     let mut observer = |_: &CyclePoint| {};
     CycleContinuation {
         field,
@@ -707,7 +707,7 @@ fn a_period_growing_without_bound_ends_the_branch_and_says_so() {
         }
     };
     let cycles = CycleContinuation {
-        field: &InfinitePeriod,
+        field: &InfinitePeriod as &dyn VectorField,
         parameters: vec![mu],
         index: 0,
     }
@@ -774,7 +774,7 @@ fn van_der_pol_samples(per_period: usize, turns: usize) -> bifurcation::Orbit {
 #[test]
 fn t6_1_an_orbit_of_several_turns_gives_the_cycle_of_one() {
     let continuation = CycleContinuation {
-        field: &VanDerPol,
+        field: &VanDerPol as &dyn VectorField,
         parameters: vec![1.0],
         index: 0,
     };
@@ -817,7 +817,7 @@ fn t6_4_a_branch_that_shrinks_to_a_hopf_point_ends_there_without_a_fold() {
     };
     let mut observer = |_: &CyclePoint| {};
     let cycles = CycleContinuation {
-        field: &VanDerPol,
+        field: &VanDerPol as &dyn VectorField,
         parameters: vec![1.0],
         index: 0,
     }
@@ -856,7 +856,7 @@ fn t6_7_a_mesh_too_coarse_for_the_cycle_ends_the_branch_unresolved() {
     let orbit = van_der_pol_samples(200, 1);
     let mut observer = |_: &CyclePoint| {};
     let cycles = CycleContinuation {
-        field: &VanDerPol,
+        field: &VanDerPol as &dyn VectorField,
         parameters: vec![1.0],
         index: 0,
     }
@@ -883,7 +883,7 @@ fn t6_6_a_first_cycle_lost_in_rounding_is_refused() {
     let hopf = &hopf_points(&VanDerPol, &[-0.5], 0, &[0.0, 0.0], (-0.5, 0.5))[0];
     let mut observer = |_: &CyclePoint| {};
     let error = CycleContinuation {
-        field: &VanDerPol,
+        field: &VanDerPol as &dyn VectorField,
         parameters: vec![-0.5],
         index: 0,
     }
@@ -958,7 +958,7 @@ fn the_condensation_solves_the_collocation_system_as_faer_sparse_lu_does() {
         };
         let mut observer = |_: &CyclePoint| {};
         let cycles = CycleContinuation {
-            field: &Rossler,
+            field: &Rossler as &dyn VectorField,
             parameters: parameters.to_vec(),
             index: 0,
         }

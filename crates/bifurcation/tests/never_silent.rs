@@ -103,7 +103,7 @@ fn circulatory_derivative(_mu: f64) -> DMatrix<f64> {
 
 fn run(field: &Linear, from: f64, to: f64, step: f64) -> bifurcation::Branch {
     EquilibriumContinuation {
-        field,
+        field: field as &dyn VectorField,
         parameters: vec![from],
         index: 0,
     }
@@ -276,7 +276,7 @@ fn steps_that_cannot_work_are_refused_not_a_panic_or_a_loop() {
         derivative: identity_derivative,
     };
     let continuation = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![-0.5],
         index: 0,
     };
@@ -366,7 +366,7 @@ impl VectorField for VanDerPol {
 
 fn hopf_of(field: &VanDerPol) -> bifurcation::SpecialPoint {
     let branch = EquilibriumContinuation {
-        field,
+        field: field as &dyn VectorField,
         parameters: vec![-0.5],
         index: 0,
     }

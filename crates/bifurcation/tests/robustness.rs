@@ -79,7 +79,7 @@ fn branches_a_thousandth_apart_are_not_confused_even_with_long_steps() {
     };
     for max_step in [0.05, 0.5] {
         let branch = EquilibriumContinuation {
-            field: &field,
+            field: &field as &dyn VectorField,
             parameters: vec![0.0],
             index: 0,
         }
@@ -126,7 +126,7 @@ fn a_fold_sharper_than_the_step_is_found_and_turned() {
         defined: always,
     };
     let branch = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![1.0],
         index: 0,
     }
@@ -176,7 +176,7 @@ fn two_folds_close_together_are_both_found() {
         defined: always,
     };
     let branch = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![-6.0],
         index: 0,
     }
@@ -218,7 +218,7 @@ fn a_field_that_stops_being_defined_ends_the_run_as_a_failure_with_where_and_why
         defined: |mu| mu < 0.5,
     };
     let branch = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![0.0],
         index: 0,
     }

@@ -33,8 +33,8 @@ fn options(min: f64, max: f64, initial_step: f64, max_step: f64) -> Continuation
     }
 }
 
-fn run<F: VectorField>(
-    field: &F,
+fn run(
+    field: &dyn VectorField,
     parameters: &[f64],
     index: usize,
     x0: &[f64],
@@ -471,7 +471,7 @@ fn special_points_exactly_on_a_step_or_a_bound() {
     assert_bound(&branch, 3.0, "Lorenz origin, steps of 0.25");
     // Branch switching works from that exactly-hit branch point.
     let switched = EquilibriumContinuation {
-        field: &lorenz,
+        field: &lorenz as &dyn VectorField,
         parameters: vec![sigma, 0.0, b],
         index: 1,
     }
@@ -556,7 +556,7 @@ fn cusp_fold_curve() {
     }
     let lp = lps[0];
     let curve = CurveContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![lp.point.parameter, 3.0],
         indices: [0, 1],
         kind: CurveKind::Fold,
@@ -641,7 +641,7 @@ fn cusp_fold_curve() {
 fn switch_at_the_supercritical_pitchfork() {
     let field = Pitchfork::supercritical();
     let continuation = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![-0.5],
         index: 0,
     };
@@ -675,7 +675,7 @@ fn switch_at_the_lorenz_pitchfork() {
     let (sigma, b) = (10.0, 8.0 / 3.0);
     let field = Lorenz::new();
     let continuation = EquilibriumContinuation {
-        field: &field,
+        field: &field as &dyn VectorField,
         parameters: vec![sigma, 0.5, b],
         index: 1,
     };
@@ -717,7 +717,7 @@ fn switch_at_the_lorenz_pitchfork() {
 fn no_equilibrium_is_a_start_error() {
     for x0 in [0.0, 0.5, 3.0] {
         let result = EquilibriumContinuation {
-            field: &Fold::new(),
+            field: &Fold::new() as &dyn VectorField,
             parameters: vec![-1.0],
             index: 0,
         }

@@ -151,8 +151,8 @@ fn circle(radius: f64, period: f64, dim: usize) -> bifurcation::Orbit {
     bifurcation::Orbit { times, states }
 }
 
-fn branch<F: VectorField>(
-    field: &F,
+fn branch(
+    field: &dyn VectorField,
     parameters: &[f64],
     orbit: &bifurcation::Orbit,
     options: &CycleOptions,
@@ -176,8 +176,8 @@ pub(crate) fn quintic_fold() -> bifurcation::CycleSpecialPoint {
 
 /// The fold of the quintic's cycles at ν (ν > 0) in `field` (the quintic in other coordinates,
 /// or coupled to more states), on the branch of [`fold_branch`].
-pub(crate) fn fold_of<F: VectorField>(
-    field: &F,
+pub(crate) fn fold_of(
+    field: &dyn VectorField,
     nu: f64,
     mesh: &CycleOptions,
 ) -> bifurcation::CycleSpecialPoint {
@@ -190,7 +190,7 @@ pub(crate) fn fold_of<F: VectorField>(
 
 /// The branch of `field`'s cycles at ν from the quintic's large cycle at μ = −0.2 ν², r² =
 /// ν(1 + √0.2)/2, towards the fold, with `options`' mesh and steps.
-pub(crate) fn fold_branch<F: VectorField>(field: &F, nu: f64, mesh: &CycleOptions) -> Cycles {
+pub(crate) fn fold_branch(field: &dyn VectorField, nu: f64, mesh: &CycleOptions) -> Cycles {
     let options = CycleOptions {
         min: -1.0 - nu * nu,
         max: 1.0,
@@ -203,8 +203,8 @@ pub(crate) fn fold_branch<F: VectorField>(field: &F, nu: f64, mesh: &CycleOption
 }
 
 /// The curve from `start` along both directions of the second parameter (index 1).
-fn both_ways<F: VectorField>(
-    field: &F,
+fn both_ways(
+    field: &dyn VectorField,
     parameters: &[f64],
     start: &bifurcation::CycleSpecialPoint,
     second_bounds: (f64, f64),
@@ -452,7 +452,7 @@ fn a_curve_starts_only_at_a_fold_or_a_period_doubling() {
         .find(|s| s.kind == SpecialKind::PD)
         .unwrap();
     let continuation = CycleContinuation {
-        field: &Mobius,
+        field: &Mobius as &dyn VectorField,
         parameters: vec![0.5, 0.0],
         index: 0,
     };

@@ -239,7 +239,7 @@ fn the_branch_around_a_fold_is_the_parabola_its_normal_form_predicts() {
     };
     let mut observer = |_: &bifurcation::CyclePoint| {};
     let through = bifurcation::CycleContinuation {
-        field: &Coupled,
+        field: &Coupled as &dyn VectorField,
         parameters: vec![before.parameter, nu],
         index: 0,
     }

@@ -5,7 +5,7 @@ use super::systems::HopfNormalForm;
 use super::{cycles_from_hopf, hopf_points};
 use bifurcation::{
     CycleContinuation, CycleCurveEnd, CycleCurvePoint, CycleEnd, CycleOptions, CyclePoint,
-    SpecialKind,
+    SpecialKind, VectorField,
 };
 use std::f64::consts::PI;
 
@@ -32,7 +32,7 @@ fn t7_1_a_long_step_through_the_hopf_point_ends_there_without_a_false_fold() {
     };
     let mut observer = |_: &CyclePoint| {};
     let cycles = CycleContinuation {
-        field: &HopfNormalForm,
+        field: &HopfNormalForm as &dyn VectorField,
         parameters: vec![0.5, 1.0, -1.0],
         index: 0,
     }
@@ -99,7 +99,7 @@ fn t7_4_a_field_whose_cycles_are_tiny_starts_within_the_range() {
 fn t7_9_a_curve_that_starts_on_a_bound_of_its_range_does_not_repeat_its_first_point() {
     let lpc = quintic_fold();
     let continuation = CycleContinuation {
-        field: &Quintic,
+        field: &Quintic as &dyn VectorField,
         parameters: vec![-0.2, 1.0],
         index: 0,
     };
@@ -132,7 +132,7 @@ fn t7_4_the_first_cycle_stays_within_a_bound_near_the_hopf_point() {
     let parameters = [-0.5, 1.0, -1.0];
     let hopf = &hopf_points(&HopfNormalForm, &parameters, 0, &[0.0, 0.0], (-0.5, 0.5))[0];
     let continuation = CycleContinuation {
-        field: &HopfNormalForm,
+        field: &HopfNormalForm as &dyn VectorField,
         parameters: parameters.to_vec(),
         index: 0,
     };
@@ -185,7 +185,7 @@ fn t7_11_the_cycle_located_at_a_hopf_end_is_neutral() {
     };
     let mut observer = |_: &CyclePoint| {};
     let cycles = CycleContinuation {
-        field: &HopfNormalForm,
+        field: &HopfNormalForm as &dyn VectorField,
         parameters: vec![0.5, 1.0, -1.0],
         index: 0,
     }

@@ -674,7 +674,8 @@ fn d26_negative_numbers_are_values() {
 
 #[test]
 fn d27_a_failed_simulation_keeps_its_trajectory_and_says_why() {
-    // Stiff: a slosh damping of 3e4 makes a fast, strongly damped mode.
+    // Stiff: a slosh damping of 3e4 makes a fast, strongly damped mode. A step limit below the
+    // default (1e6 steps, 30 s in the tests' build) gives the same diagnosis sooner.
     let o = fails(
         &[
             "simulate",
@@ -687,6 +688,8 @@ fn d27_a_failed_simulation_keeps_its_trajectory_and_says_why() {
             "100",
             "--every",
             "1",
+            "--max-steps",
+            "20000",
         ],
         1,
         "the problem looks stiff",
@@ -727,6 +730,8 @@ fn d27_a_failed_simulation_keeps_its_trajectory_and_says_why() {
             "theta=1e-3",
             "--t-end",
             "1",
+            "--max-steps",
+            "20000",
         ],
         1,
         "the fastest mode oscillates",

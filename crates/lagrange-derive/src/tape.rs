@@ -111,7 +111,12 @@ impl Tape {
 
     /// Evaluates every root at `inputs` into `out`; `values` is scratch space (reused
     /// between calls to save the allocation).
-    pub fn eval<T: DualNum<f64> + Copy>(&self, inputs: &[T], values: &mut Vec<T>, out: &mut [T]) {
+    pub fn eval<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        inputs: &[T],
+        values: &mut Vec<T>,
+        out: &mut [T],
+    ) {
         assert_eq!(inputs.len(), self.inputs, "one value per input");
         values.clear();
         values.reserve(self.ops.len());

@@ -337,7 +337,50 @@ fn finite_difference(t: &Tree, x: &[f64], s: usize) -> Option<(f64, f64)> {
     if (coarse - fine).abs() > 1e-7 * fine.abs().max(1.0) + 4.0 * noise {
         return None;
     }
+    // Rounding larger than a thousandth of the difference: it says nothing (a sine of an
+    // argument near 1e27 has an error of 1e11 radians, and two stencils of noise can agree).
+    if noise > 1e-3 * fine.abs().max(1.0) {
+        return None;
+    }
     Some((fine, noise))
+}
+
+/// `diff` of the tree's DAG at `x` against the finite differences of the naive tree, in each
+/// symbol where those are trustworthy.
+fn diff_agrees(t: &Tree, x: &[f64]) -> Result<(), TestCaseError> {
+    let (mut g, syms) = new_graph();
+    let e = build(&mut g, t);
+    for (s, &sym) in syms.iter().enumerate() {
+        let Some((fd, noise)) = finite_difference(t, x, s) else {
+            continue;
+        };
+        let d = g.diff(e, sym);
+        let exact = eval1(&g, d, x);
+        let scale = exact.abs().max(fd.abs()).max(1e-3);
+        prop_assert!(
+            (exact - fd).abs() <= 1e-5 * scale + noise,
+            "d/dx{s} of {} is {} = {exact}, finite differences give {fd}",
+            g.display(e),
+            g.display(d)
+        );
+    }
+    Ok(())
+}
+
+/// Found by (b): sin(exp((1 + 4 x0²)^(3/2))) at x0 = 1.92 has a derivative of 3e28, where the
+/// function's rounding is larger than its range; the finite difference must be set aside,
+/// not compared.
+#[test]
+fn diff_skips_a_finite_difference_that_is_all_rounding() {
+    let t = Sin(Box::new(Exp(Box::new(PowfPos(
+        Box::new(Add(Box::new(Sym(0)), Box::new(Sym(0)))),
+        3,
+        2,
+    )))));
+    let x = [1.9158123846995188, 0.2, 0.2, 0.2];
+    assert!(usable(naive(&t, &x)));
+    assert!(finite_difference(&t, &x, 0).is_none());
+    diff_agrees(&t, &x).unwrap();
 }
 
 proptest! {
@@ -367,19 +410,7 @@ proptest! {
     #[test]
     fn diff_matches_finite_differences(t in tree(), x in point()) {
         prop_assume!(usable(naive(&t, &x)));
-        let (mut g, syms) = new_graph();
-        let e = build(&mut g, &t);
-        for (s, &sym) in syms.iter().enumerate() {
-            let Some((fd, noise)) = finite_difference(&t, &x, s) else { continue };
-            let d = g.diff(e, sym);
-            let exact = eval1(&g, d, &x);
-            let scale = exact.abs().max(fd.abs()).max(1e-3);
-            prop_assert!(
-                (exact - fd).abs() <= 1e-5 * scale + noise,
-                "d/dx{s} of {} is {} = {exact}, finite differences give {fd}",
-                g.display(e), g.display(d)
-            );
-        }
+        diff_agrees(&t, &x)?;
     }
 
     /// (c) Structural equality is id equality: the same tree built twice, and sums and

@@ -1,7 +1,7 @@
 //! The generator on the paper's model: the whole pipeline (parse -> derive -> emit), and
 //! parsing and deriving alone.
 //!
-//! `cargo bench -p lagrange-derive --features bench --bench generate`
+//! `cargo bench -p lagrange-derive --features lagrange-derive/bench --bench generate`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use lagrange_derive::{generate_str, mechanics, spec};

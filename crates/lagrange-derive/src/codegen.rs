@@ -574,90 +574,53 @@ fn compound(place: Expr, op: BinOp, value: Expr) -> Stmt {
 /// Forward and back substitution with the factors of `factor_mass`, skipping the entries that
 /// are structurally zero and the unit pivots. `columns` selects the form that solves for
 /// several right-hand sides at once (`_x[i][c]`) instead of one vector (`_x[i]`).
-#[allow(clippy::needless_range_loop)]
 fn solve_body(structure: &[Vec<Structure>], columns: bool) -> Vec<Stmt> {
     let n = structure.len();
-    let column = || path(&Ident::new("_c", Span::call_site()));
-    let x = |i: usize| {
-        let row = element("_x", &[i]);
+    let index = Literal::usize_unsuffixed;
+    let x = |i: usize| -> Expr {
+        let i = index(i);
         if columns {
-            Expr::Index(syn::ExprIndex {
-                attrs: Vec::new(),
-                expr: Box::new(row),
-                bracket_token: Default::default(),
-                index: Box::new(column()),
-            })
+            syn::parse_quote!(_x[#i][_c])
         } else {
-            row
+            syn::parse_quote!(_x[#i])
         }
     };
-    // One statement, in a loop over the columns for the columns form.
-    let each_column = |statement: Stmt| -> Stmt {
-        if !columns {
-            return statement;
-        }
-        let range = Expr::Range(syn::ExprRange {
-            attrs: Vec::new(),
-            start: Some(Box::new(Expr::Lit(syn::ExprLit {
-                attrs: Vec::new(),
-                lit: syn::Lit::new(Literal::usize_unsuffixed(0)),
-            }))),
-            limits: syn::RangeLimits::HalfOpen(Default::default()),
-            end: Some(Box::new(path(&Ident::new("C", Span::call_site())))),
-        });
-        let for_loop = syn::ExprForLoop {
-            attrs: Vec::new(),
-            label: None,
-            for_token: Default::default(),
-            pat: Box::new(syn::Pat::Ident(syn::PatIdent {
-                attrs: Vec::new(),
-                by_ref: None,
-                mutability: None,
-                ident: Ident::new("_c", Span::call_site()),
-                subpat: None,
-            })),
-            in_token: Default::default(),
-            expr: Box::new(range),
-            body: syn::Block {
-                brace_token: Default::default(),
-                stmts: vec![statement],
-            },
-        };
-        Stmt::Expr(Expr::ForLoop(for_loop), None)
-    };
-    let update = |i: usize, k: usize| {
-        let product = binary(
-            element("_lu", &[i, k]),
-            BinOp::Mul(Default::default()),
-            x(k),
-        );
-        each_column(compound(
-            x(i),
-            BinOp::SubAssign(Default::default()),
-            product,
-        ))
-    };
+    // Row i in one assignment: `_x[i] - _lu[i][k] * _x[k] - …` over the structurally nonzero
+    // k, times the pivot's inverse unless the pivot is one. The forward pass takes the rows
+    // down, the back pass up.
+    let forward = (0..n).map(|i| (i, (0..i).collect::<Vec<_>>(), false));
+    let back = (0..n).rev().map(|i| (i, (i + 1..n).collect(), true));
     let mut statements: Vec<Stmt> = vec![syn::parse_quote!(let _ = (_lu, _inv);)];
-    for i in 0..n {
-        for k in 0..i {
-            if structure[i][k] != Structure::Zero {
-                statements.push(update(i, k));
-            }
+    for (i, ks, pivot) in forward.chain(back) {
+        let ks: Vec<usize> = ks
+            .into_iter()
+            .filter(|&k| structure[i][k] != Structure::Zero)
+            .collect();
+        let scale = pivot && structure[i][i] != Structure::One;
+        if ks.is_empty() && !scale {
+            continue;
         }
-    }
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            if structure[i][k] != Structure::Zero {
-                statements.push(update(i, k));
-            }
+        let (row, place) = (index(i), x(i));
+        let mut value = place.clone();
+        let updated = !ks.is_empty();
+        for k in ks {
+            let (column, xk) = (index(k), x(k));
+            value = syn::parse_quote!(#value - _lu[#row][#column] * #xk);
         }
-        if structure[i][i] != Structure::One {
-            statements.push(each_column(compound(
-                x(i),
-                BinOp::MulAssign(Default::default()),
-                element("_inv", &[i]),
-            )));
+        if scale && updated {
+            value = syn::parse_quote!((#value) * _inv[#row]);
+        } else if scale {
+            value = syn::parse_quote!(#value * _inv[#row]);
         }
+        let assignment: Stmt = syn::parse_quote!(#place = #value;);
+        // The columns form: one loop over the columns per row. A loop per update was most of
+        // the compilation of a large model (docs/performance.md, "Several slosh modes"); the
+        // arithmetic, and so every bit of the result, is the same.
+        statements.push(if columns {
+            syn::parse_quote!(for _c in 0..C { #assignment })
+        } else {
+            assignment
+        });
     }
     statements
 }

@@ -4,7 +4,8 @@
 //! registered model; and the first Lyapunov coefficient of the van der Pol oscillator written
 //! as a mechanical spec, l₁ = −1/4 (⟨q, q⟩ = 1, ω = 1: Kuznetsov's formula by hand, the cubic
 //! term −x²ẋ alone contributing), and l₁ = −c/4 for a cubic damping c down to 1e-12, where
-//! nested differences (an absolute floor near 1e-10) lose the sign.
+//! nested differences (an absolute floor near 1e-10) lose the sign. The tapes a compiled model
+//! reads (written when it was generated) are those its spec derives to at run time.
 
 use bifurcation::VectorField;
 use nalgebra::{DMatrix, DVector};
@@ -175,5 +176,38 @@ fn l1_keeps_its_sign_and_size_down_to_a_damping_of_1e_minus_12() {
             (l1.value / (-c / 4.0) - 1.0).abs() < 1e-10,
             "c = {c:e}: {l1:?}"
         );
+    }
+}
+
+/// Every output of `a` and `b` at the same inputs, bit for bit.
+fn same_values(a: &lagrange_derive::tape::Tape, b: &lagrange_derive::tape::Tape, rng: &mut Rng) {
+    assert_eq!((a.inputs(), a.outputs()), (b.inputs(), b.outputs()));
+    assert_eq!(a.ops().len(), b.ops().len());
+    let inputs: Vec<f64> = (0..a.inputs()).map(|_| rng.uniform(-1.5, 1.5)).collect();
+    let (mut out_a, mut out_b) = (vec![0.0; a.outputs()], vec![0.0; b.outputs()]);
+    a.eval(&inputs, &mut Vec::new(), &mut out_a);
+    b.eval(&inputs, &mut Vec::new(), &mut out_b);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&out_a), bits(&out_b));
+}
+
+#[test]
+fn the_tapes_written_at_generation_are_those_the_spec_derives_to_now() {
+    let mut rng = Rng::new(41);
+    for model in models() {
+        let info = model.info();
+        let equations =
+            lagrange_derive::derive_model(info.spec_file, info.spec, info.spec_text, info.name)
+                .expect("the spec derives");
+        let derived = lagrange_derive::model_tapes::ModelTapes::new(
+            &lagrange_derive::factor::for_code(&equations),
+        )
+        .expect("tapes");
+        let read = model
+            .higher_derivatives()
+            .expect("a compiled model has its tapes");
+        same_values(read.tape(), &derived.mass_forcing, &mut rng);
+        same_values(read.residual_tape(), &derived.residual, &mut rng);
+        assert_eq!(read.dim(), info.ny(), "{}", info.name);
     }
 }

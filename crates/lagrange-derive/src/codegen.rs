@@ -1004,6 +1004,11 @@ pub fn functions_file_name(eq: &Equations) -> String {
     format!("{MODELS_FOLDER}/{}.rs", eq.model_name)
 }
 
+/// Where a variant's tapes go ([`crate::model_tapes`]): `models/<model>.tapes`.
+pub fn tapes_file_name(eq: &Equations) -> String {
+    format!("{MODELS_FOLDER}/{}.tapes", eq.model_name)
+}
+
 /// Where the text of a spec goes: `models/<spec>.spec.toml`.
 pub fn spec_copy_name(spec: &str) -> String {
     format!("{MODELS_FOLDER}/{spec}.spec.toml")
@@ -1025,6 +1030,8 @@ pub struct RegistryEntry<'a> {
     pub functions_file: String,
     /// The readable equations as text, LaTeX and JSON.
     pub equations_files: [String; 3],
+    /// The tapes of its higher derivatives ([`tapes_file_name`]).
+    pub tapes_file: String,
 }
 
 /// The registry: a module per spec with a submodule per variant (the functions included from
@@ -1060,6 +1067,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
             let variant = &eq.variant;
             let spec_file = e.spec_file;
             let spec_copy = format!("/{}", e.spec_copy);
+            let tapes_file = format!("/{}", e.tapes_file);
             let model_doc = &eq.doc;
             let coordinates = eq.coordinates.iter().map(|c| {
                 let (n, d, u, ig) = (&c.name, &c.doc, &c.unit, c.ignorable);
@@ -1118,6 +1126,7 @@ pub fn registry_source(entries: &[RegistryEntry], runtime: &str) -> String {
                         generalized_forces,
                         derived_parameters,
                         from_base,
+                        tapes: include_bytes!(concat!(env!("OUT_DIR"), #tapes_file)),
                         higher: ::std::sync::OnceLock::new(),
                     };
                 }

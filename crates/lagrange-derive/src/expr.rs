@@ -38,6 +38,17 @@ pub enum Func {
 }
 
 impl Func {
+    /// Every function, in a fixed order (a function's index in it is its code in
+    /// [`crate::model_tapes`]).
+    pub const ALL: [Func; 6] = [
+        Func::Sin,
+        Func::Cos,
+        Func::Tan,
+        Func::Exp,
+        Func::Ln,
+        Func::Sqrt,
+    ];
+
     /// The Rust method name (`x.sin()`), also used when printing.
     pub fn name(self) -> &'static str {
         match self {

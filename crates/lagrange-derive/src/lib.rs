@@ -12,6 +12,7 @@ pub mod error;
 pub mod expr;
 pub mod factor;
 pub mod mechanics;
+pub mod model_tapes;
 pub mod op_count;
 pub mod parse;
 pub mod rational;
@@ -43,6 +44,9 @@ pub struct GeneratedVariant {
     pub equations_text: String,
     pub equations_latex: String,
     pub equations_json: String,
+    /// The tapes of M, F and the residual's Jacobians ([`model_tapes`]) as bytes, or why
+    /// there are none.
+    pub tapes: Result<Vec<u8>, String>,
 }
 
 /// Parses, derives and emits one spec given as text. `file` names it in messages; the model
@@ -58,18 +62,20 @@ pub fn generate_str(file: &str, name: &str, text: &str) -> Result<Generated, Spe
                 readable::equations_latex(equations),
                 readable::equations_json(equations),
             ],
+            model_tapes::ModelTapes::new(&factor::for_code(equations)).map(|t| t.to_bytes()),
         )
     });
     let variants = derived
         .into_iter()
         .zip(emitted)
         .map(
-            |(equations, (functions, [equations_text, equations_latex, equations_json]))| {
+            |(equations, (functions, [equations_text, equations_latex, equations_json], tapes))| {
                 GeneratedVariant {
                     functions,
                     equations_text,
                     equations_latex,
                     equations_json,
+                    tapes,
                     equations,
                 }
             },
@@ -212,12 +218,18 @@ pub fn generate_dir(
     let mut outputs = Vec::new();
     let mut entries = Vec::new();
     for ((file, g), text) in generated.iter().zip(&texts) {
-        // The spec itself, for what derives it again at run time (exact higher derivatives).
+        // The spec itself, for what reads it again at run time (`slosh model`, the tests).
         let spec_file = codegen::spec_copy_name(&g.spec.name);
         outputs.push(Output::new(&spec_file, text.clone(), &g.spec));
         for v in &g.variants {
             let functions_file = codegen::functions_file_name(&v.equations);
             outputs.push(Output::new(&functions_file, v.functions.clone(), &g.spec));
+            let tapes_file = codegen::tapes_file_name(&v.equations);
+            outputs.push(Output::new(
+                &tapes_file,
+                tapes_file_content(&v.tapes),
+                &g.spec,
+            ));
             let texts = [&v.equations_text, &v.equations_latex, &v.equations_json];
             let equations_files = ["txt", "tex", "json"]
                 .map(|extension| codegen::equations_file_name(&v.equations, extension));
@@ -231,6 +243,7 @@ pub fn generate_dir(
                 equations: &v.equations,
                 functions_file,
                 equations_files,
+                tapes_file,
             });
         }
     }
@@ -238,7 +251,7 @@ pub fn generate_dir(
     let registry = codegen::registry_source(&entries, runtime);
     outputs.push(Output {
         name: codegen::REGISTRY_FILE.to_string(),
-        content: registry,
+        content: registry.into_bytes(),
         spec: None,
     });
     check_file_names(&outputs)?;
@@ -248,7 +261,7 @@ pub fn generate_dir(
     let mut files = Vec::new();
     for output in &outputs {
         let path = out_dir.join(&output.name);
-        if std::fs::read_to_string(&path).ok().as_deref() != Some(output.content.as_str()) {
+        if std::fs::read(&path).ok().as_deref() != Some(output.content.as_slice()) {
             std::fs::write(&path, &output.content)
                 .map_err(|e| io_error(format!("cannot write {}", path.display()), e))?;
         }
@@ -261,17 +274,27 @@ pub fn generate_dir(
 /// spec it comes from (none for the registry).
 struct Output<'a> {
     name: String,
-    content: String,
+    content: Vec<u8>,
     spec: Option<&'a Spec>,
 }
 
 impl<'a> Output<'a> {
-    fn new(name: &str, content: String, spec: &'a Spec) -> Output<'a> {
+    fn new(name: &str, content: impl Into<Vec<u8>>, spec: &'a Spec) -> Output<'a> {
         Output {
             name: name.to_string(),
-            content,
+            content: content.into(),
             spec: Some(spec),
         }
+    }
+}
+
+/// A variant's tapes file: its tapes' bytes, or, where there are none, why, which the
+/// model reports when asked for exact higher derivatives ([`model_tapes::ModelTapes::from_bytes`]
+/// reads it as an error).
+fn tapes_file_content(tapes: &Result<Vec<u8>, String>) -> Vec<u8> {
+    match tapes {
+        Ok(bytes) => bytes.clone(),
+        Err(why) => format!("no tapes: {why}").into_bytes(),
     }
 }
 

@@ -79,6 +79,48 @@ impl Tape {
         Ok(tape)
     }
 
+    /// A tape from its parts (as [`Tape::ops`] and the other accessors give them), checked:
+    /// every operand an earlier slot, every range inside its list, every output a slot.
+    pub fn from_parts(
+        ops: Vec<Op>,
+        terms: Vec<(f64, usize)>,
+        factors: Vec<(usize, i32)>,
+        outputs: Vec<usize>,
+        inputs: usize,
+    ) -> Result<Tape, String> {
+        let range = |start: usize, end: usize, len: usize| start <= end && end <= len;
+        for (k, op) in ops.iter().enumerate() {
+            let valid = match *op {
+                Op::Input(i) => i < inputs,
+                Op::Const(_) => true,
+                Op::Sum(_, start, end) => {
+                    range(start, end, terms.len()) && terms[start..end].iter().all(|t| t.1 < k)
+                }
+                Op::Product(_, start, end) => {
+                    range(start, end, factors.len()) && factors[start..end].iter().all(|f| f.0 < k)
+                }
+                Op::Func(_, a) => a < k,
+                Op::Pow(a, b) => a < k && b < k,
+            };
+            if !valid {
+                return Err(format!("operation {k} ({op:?}) refers past its inputs"));
+            }
+        }
+        if let Some(o) = outputs.iter().find(|&&o| o >= ops.len()) {
+            return Err(format!(
+                "output slot {o} of a tape of {} operations",
+                ops.len()
+            ));
+        }
+        Ok(Tape {
+            ops,
+            terms,
+            factors,
+            outputs,
+            inputs,
+        })
+    }
+
     /// Number of values [`Tape::eval`] takes.
     pub fn inputs(&self) -> usize {
         self.inputs

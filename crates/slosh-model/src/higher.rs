@@ -13,20 +13,21 @@
 use crate::error::EvalError;
 use crate::native_tape::NativeTape;
 use lagrange_derive::mechanics::Equations;
+use lagrange_derive::model_tapes::ModelTapes;
 use lagrange_derive::tape::Tape;
 use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
 use std::sync::OnceLock;
 
-/// Per coordinate of a model: its position's index in the first-order state (none if it is
-/// ignorable) and its velocity's.
-fn layout(eq: &Equations) -> Vec<(Option<usize>, usize)> {
+/// Per coordinate of a model (whether it is ignorable): its position's index in the
+/// first-order state (none if it is ignorable) and its velocity's.
+fn layout(ignorable: &[bool]) -> Vec<(Option<usize>, usize)> {
     let mut next = 0;
-    eq.coordinates
+    ignorable
         .iter()
-        .map(|c| {
-            let position = (!c.ignorable).then_some(next);
-            next += usize::from(!c.ignorable);
+        .map(|&ignorable| {
+            let position = (!ignorable).then_some(next);
+            next += usize::from(!ignorable);
             next += 1;
             (position, next - 1)
         })
@@ -52,31 +53,19 @@ impl HigherDerivatives {
     /// From a model's derived equations; an error names a symbol M or F uses that is not a
     /// coordinate, velocity or parameter.
     pub fn new(eq: &Equations) -> Result<HigherDerivatives, String> {
-        let mut inputs: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
-        inputs.extend(eq.coordinates.iter().map(|c| c.velocity));
-        inputs.extend(&eq.parameter_symbols);
-        let mut roots = eq.mass.clone();
-        roots.extend(&eq.forcing);
-        let tape = Tape::new(&eq.graph, &roots, &inputs)
-            .map_err(|s| format!("M or F depends on `{s}`, which is no input"))?;
-        let mut residual_inputs: Vec<_> = eq.coordinates.iter().map(|c| c.position).collect();
-        residual_inputs.extend(eq.coordinates.iter().map(|c| c.velocity));
-        residual_inputs.extend(eq.coordinates.iter().map(|c| c.acceleration));
-        residual_inputs.extend(&eq.parameter_symbols);
-        let mut residual_roots = eq.residual_q.clone();
-        residual_roots.extend(&eq.residual_v);
-        residual_roots.extend(&eq.residual_p);
-        let residual = Tape::new(&eq.graph, &residual_roots, &residual_inputs)
-            .map_err(|s| format!("the Jacobians depend on `{s}`, which is no input"))?;
-        let layout = layout(eq);
-        Ok(HigherDerivatives {
-            tape,
-            residual,
+        ModelTapes::new(eq).map(HigherDerivatives::from_tapes)
+    }
+
+    /// From a model's tapes (made when it was generated, or from its equations).
+    pub fn from_tapes(tapes: ModelTapes) -> HigherDerivatives {
+        HigherDerivatives {
+            layout: layout(&tapes.ignorable),
+            nq: tapes.nq(),
+            np: tapes.np,
+            tape: tapes.mass_forcing,
+            residual: tapes.residual,
             tangents: OnceLock::new(),
-            nq: eq.nq(),
-            np: eq.np(),
-            layout,
-        })
+        }
     }
 
     /// The tape of M (row-major) and F over (q, q̇, p).

@@ -5,6 +5,7 @@
 use crate::error::{EvalError, ParameterError};
 use crate::higher::HigherDerivatives;
 use crate::lu::Lu;
+use lagrange_derive::model_tapes::ModelTapes;
 use nalgebra::DMatrix;
 
 /// A generalized coordinate as declared in the spec.
@@ -265,8 +266,11 @@ pub struct GeneratedModel<const NQ: usize, const NP: usize, const ND: usize> {
     pub generalized_forces: fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &mut [f64; NQ]),
     /// Derived parameters from the parameters.
     pub derived_parameters: fn(&[f64; NP]) -> [f64; ND],
-    /// The exact higher derivatives, derived from the spec's text when first asked for
-    /// (`Err` with the reason if that failed).
+    /// The tapes of M, F and the residual's Jacobians, made when the model was generated
+    /// (`lagrange_derive::model_tapes`).
+    pub tapes: &'static [u8],
+    /// The exact higher derivatives, read from `tapes` when first asked for (`Err` with the
+    /// reason if there are none).
     pub higher: std::sync::OnceLock<Result<HigherDerivatives, String>>,
 }
 
@@ -493,18 +497,8 @@ fn array<const N: usize>(x: &[f64], what: &'static str) -> Result<[f64; N], Eval
 
 impl<const NQ: usize, const NP: usize, const ND: usize> Model for GeneratedModel<NQ, NP, ND> {
     fn higher_derivatives(&self) -> Option<&HigherDerivatives> {
-        let info = &self.info;
         self.higher
-            .get_or_init(|| {
-                let equations = lagrange_derive::derive_model(
-                    info.spec_file,
-                    info.spec,
-                    info.spec_text,
-                    info.name,
-                )
-                .map_err(|e| e.to_string())?;
-                HigherDerivatives::new(&lagrange_derive::factor::for_code(&equations))
-            })
+            .get_or_init(|| ModelTapes::from_bytes(self.tapes).map(HigherDerivatives::from_tapes))
             .as_ref()
             .ok()
     }

@@ -191,38 +191,6 @@ fn linear_oscillator(mu: f64) -> DMatrix<f64> {
     DMatrix::from_row_slice(2, 2, &[mu, -1.0, 1.0, mu])
 }
 
-/// The same oscillator without its exact forms: B and C are differences of the Jacobian.
-struct ByDifferences(Linear);
-
-impl VectorField for ByDifferences {
-    fn dim(&self) -> usize {
-        self.0.dim()
-    }
-    fn parameter_names(&self) -> Vec<String> {
-        self.0.parameter_names()
-    }
-    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
-        self.0.eval(x, p, out)
-    }
-    fn jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        out: &mut [f64],
-        jx: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        self.0.jacobian(x, p, out, jx)
-    }
-    fn parameter_jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        jp: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        self.0.parameter_jacobian(x, p, jp)
-    }
-}
-
 #[test]
 fn a_coefficient_smaller_than_its_error_leaves_the_criticality_undetermined() {
     let exact = Linear {
@@ -230,14 +198,7 @@ fn a_coefficient_smaller_than_its_error_leaves_the_criticality_undetermined() {
         matrix: linear_oscillator,
         derivative: identity_derivative,
     };
-    let fields: [&dyn VectorField; 2] = [
-        &exact,
-        &ByDifferences(Linear {
-            dim: 2,
-            matrix: linear_oscillator,
-            derivative: identity_derivative,
-        }),
-    ];
+    let fields: [&dyn VectorField; 2] = [&exact, &crate::systems::ByDifferences(&exact)];
     for field in fields {
         let branch = EquilibriumContinuation {
             field,

@@ -55,39 +55,6 @@ fn catalogue() -> Vec<(&'static str, Box<dyn VectorField>)> {
     ]
 }
 
-/// Delegates only f and the first derivatives, so the trait's finite-difference defaults
-/// are used for `hessian_product` and `third_derivative`.
-struct FdSecond<'a>(&'a dyn VectorField);
-
-impl VectorField for FdSecond<'_> {
-    fn dim(&self) -> usize {
-        self.0.dim()
-    }
-    fn parameter_names(&self) -> Vec<String> {
-        self.0.parameter_names()
-    }
-    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
-        self.0.eval(x, p, out)
-    }
-    fn jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        out: &mut [f64],
-        jx: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        self.0.jacobian(x, p, out, jx)
-    }
-    fn parameter_jacobian(
-        &self,
-        x: &[f64],
-        p: &[f64],
-        jp: &mut DMatrix<f64>,
-    ) -> Result<(), FieldError> {
-        self.0.parameter_jacobian(x, p, jp)
-    }
-}
-
 /// Delegates the exact `hessian_product` too, so only `third_derivative` is the default
 /// (a central difference of the exact B).
 struct FdThird<'a>(&'a dyn VectorField);
@@ -406,7 +373,7 @@ fn exact_second_and_third_derivatives_match_defaults() {
     let mut rng = Rng(0xD1B5_4A32_D192_ED03);
     for (name, sys) in catalogue() {
         let (n, m) = (sys.dim(), sys.parameter_names().len());
-        let fd2 = FdSecond(sys.as_ref());
+        let fd2 = systems::ByDifferences(sys.as_ref());
         let fd3 = FdThird(sys.as_ref());
         for _ in 0..20 {
             let x = rng.vec(n, -2.0, 2.0);

@@ -35,6 +35,39 @@
 use bifurcation::{FieldError, VectorField};
 use nalgebra::{DMatrix, DVector};
 
+/// A field with only f, ∂f/∂x and ∂f/∂p of another: its B and C are the library's central
+/// differences of the Jacobian (the trait's defaults), as for a field written by hand.
+pub struct ByDifferences<'a>(pub &'a dyn VectorField);
+
+impl VectorField for ByDifferences<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        self.0.parameter_names()
+    }
+    fn eval(&self, x: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), FieldError> {
+        self.0.eval(x, p, out)
+    }
+    fn jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        jx: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.0.jacobian(x, p, out, jx)
+    }
+    fn parameter_jacobian(
+        &self,
+        x: &[f64],
+        p: &[f64],
+        jp: &mut DMatrix<f64>,
+    ) -> Result<(), FieldError> {
+        self.0.parameter_jacobian(x, p, jp)
+    }
+}
+
 fn names(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }

@@ -183,6 +183,11 @@ fn a_stability_change_no_special_point_explains_is_reported() {
     assert!((sc.point.parameter - 0.5).abs() < 1e-9, "{sc:?}");
     let note = sc.note.as_deref().unwrap();
     assert!(note.contains("from 0 to 2"), "{note}");
+    // And says what to do about it.
+    assert!(
+        note.contains("a smaller largest step may separate them"),
+        "{note}"
+    );
 }
 
 /// ẋ = μx − y, ẏ = x + μy: a Hopf point at μ = 0 whose first Lyapunov coefficient is exactly

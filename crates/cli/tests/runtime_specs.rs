@@ -63,3 +63,112 @@ fn a_spec_with_an_error_is_refused_with_its_place() {
         stderr(&o)
     );
 }
+
+/// The LP coefficient of a run, and of the same run on a copy of the spec given by path.
+fn lp_coefficient(model: &str) -> f64 {
+    let branch = json(&[
+        "continue",
+        model,
+        "--vary",
+        "eps",
+        "--from",
+        "0.6",
+        "--to",
+        "0.05",
+        "--set",
+        "Mbar=0.05",
+        "--guess",
+        "theta=-1.2,phi=1.2",
+        "--format",
+        "json",
+    ]);
+    let lp = branch["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["kind"] == "LP")
+        .expect("the fold of the tumbled branch");
+    lp["coefficient"].as_f64().expect("a coefficient")
+}
+
+#[test]
+fn the_fold_coefficient_has_one_sign_for_the_paper_model_compiled_and_by_path() {
+    // Its sign follows the null vector's orientation, which the SVD's rounding set, and the
+    // two ways gave +8.826 and −8.826; now the largest entry of q is positive in both.
+    let dir = scratch("fold-sign");
+    let copy = dir.join("slosh_vehicle_copy.toml");
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../slosh-model/models/slosh_vehicle.toml"
+    );
+    std::fs::copy(spec, &copy).unwrap();
+    let compiled = lp_coefficient("slosh_vehicle");
+    let by_path = lp_coefficient(&arg(&copy));
+    assert!(
+        (compiled - by_path).abs() < 1e-9 * compiled.abs(),
+        "{compiled} {by_path}"
+    );
+    assert!((compiled.abs() - 8.825992880).abs() < 1e-6, "{compiled}");
+}
+
+/// A user's two-coordinate model whose fold Jacobian nalgebra's SVD got wrong
+/// (‖UΣVᴴ − A‖ = 7e-4): the coefficients were dropped with a note.
+const TRANSCENDENTAL: &str = r#"[coordinates]
+x = { doc = "x" }
+y = { doc = "y" }
+
+[parameters]
+mu = { default = 0.0 }
+F = { default = 0.0 }
+k = { default = 1.0, range = "(0, inf)" }
+c = { default = 0.2 }
+e = { default = 0.1 }
+
+[definitions]
+w = "(1 + x.powi(2)).sqrt()"
+s = "e*(x*y).sin()"
+
+[energy]
+T = "0.5*(1 + 0.1*y.cos().powi(2))*x_dot.powi(2) + 0.5*y_dot.powi(2) + 0.05*x_dot*y_dot*y.sin()"
+V = "-k*(w - 1) + 0.25*x.powi(4)*(0.1*y).exp() + 0.5*y.powi(2) + s + 0.01*(0.5*x).tan()"
+
+[forces]
+x = "F + mu*x_dot - x_dot*(1 + x.powi(2)) + 0.01*diff(s, y)*y_dot"
+y = "-c*y_dot + 0.1*(1 + x_dot.powi(2)).ln() + 0.01*x.recip().recip()"
+
+[dissipation]
+R = "0.1*(1 + y_dot.powi(2)).sqrt() + 0.05*(x*y_dot).powi(2)"
+"#;
+
+#[test]
+fn folds_where_nalgebras_svd_is_wrong_keep_their_coefficients() {
+    let dir = scratch("svd-fold");
+    let spec = dir.join("transcendental.toml");
+    std::fs::write(&spec, TRANSCENDENTAL).unwrap();
+    let branch = json(&[
+        "continue",
+        &arg(&spec),
+        "--vary",
+        "F",
+        "--from",
+        "-1",
+        "--to",
+        "1",
+        "--guess",
+        "x=-1.3",
+        "--format",
+        "json",
+    ]);
+    let folds: Vec<&serde_json::Value> = branch["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["kind"] == "LP")
+        .collect();
+    assert_eq!(folds.len(), 2, "{branch}");
+    for lp in folds {
+        let a = lp["coefficient"].as_f64();
+        assert!(a.is_some_and(|a| a.abs() > 1.0), "{lp}");
+        assert!(lp["note"].is_null(), "{lp}");
+    }
+}

@@ -656,7 +656,8 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
             format!(
                 "the number of unstable eigenvalues changes from {} to {} between parameter {} \
                  and {}, and no fold, branch or Hopf point found there explains it ({} before, \
-                 {} after)",
+                 {} after); several crossings within one step look like this: a smaller largest \
+                 step may separate them",
                 a.classification.unstable,
                 b.classification.unstable,
                 crate::text::number(a.u[self.n()]),

@@ -209,7 +209,9 @@ fn size_complex(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
 }
 
 /// Right and left null vectors of a (nearly) singular real matrix, normalized |q| = 1,
-/// ⟨p, q⟩ = 1.
+/// ⟨p, q⟩ = 1, and q oriented so that its largest entry in magnitude (the first of equal
+/// ones) is positive: the sign of a fold's coefficient is then the same for the same matrix
+/// whatever the SVD's own orientation.
 fn null_vectors(a: &DMatrix<f64>) -> Result<(DVector<f64>, DVector<f64>), FieldError> {
     let svd = eigen::svd(a.clone()).map_err(|e| FieldError(e.0))?;
     let (u, v_t) = (
@@ -217,7 +219,10 @@ fn null_vectors(a: &DMatrix<f64>) -> Result<(DVector<f64>, DVector<f64>), FieldE
         svd.v_t.ok_or(error("no SVD"))?,
     );
     let k = svd.singular_values.imin();
-    let q: DVector<f64> = v_t.row(k).transpose();
+    let mut q: DVector<f64> = v_t.row(k).transpose();
+    if q[q.iamax()] < 0.0 {
+        q = -q;
+    }
     let p: DVector<f64> = u.column(k).into();
     let pq = p.dot(&q);
     if pq.abs() < 1e-12 {

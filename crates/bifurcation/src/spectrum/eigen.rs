@@ -377,16 +377,33 @@ fn faer_eigenvalues(a: &DMatrix<f64>, unit: f64) -> Result<Vec<Complex<f64>>, Ei
 }
 
 /// The singular value decomposition of `a` (real or complex), with U and Vᴴ, in a capped
-/// number of iterations.
+/// number of iterations, checked. nalgebra's iteration is sometimes wrong in the last
+/// singular values (‖UΣVᴴ − A‖ = 7e-4 for a 4×4 Jacobian of entries below 1.13, one
+/// singular value off by 4e-7) where the same iteration on Aᴴ is right to rounding, so a
+/// decomposition that fails its check is made again from Aᴴ = V Σ Uᴴ.
 pub fn svd<T: ComplexField<RealField = f64>>(
     a: DMatrix<T>,
 ) -> Result<SVD<T, Dyn, Dyn>, EigenError> {
-    let (rows, columns) = a.shape();
     if a.iter().any(|x| !x.is_finite()) {
         return Err(EigenError(
             "singular values of a matrix with NaN or infinite entries".into(),
         ));
     }
+    checked_svd(&a).or_else(|first| {
+        let mut flipped = checked_svd(&a.adjoint()).map_err(|_| first)?;
+        let (u, v_t) = (flipped.u.take(), flipped.v_t.take());
+        flipped.u = v_t.map(|m| m.adjoint());
+        flipped.v_t = u.map(|m| m.adjoint());
+        Ok(flipped)
+    })
+}
+
+/// nalgebra's SVD of `a`, or why it cannot serve: no convergence, or factors whose product
+/// is not `a` to 1e-10 of its norm.
+fn checked_svd<T: ComplexField<RealField = f64>>(
+    a: &DMatrix<T>,
+) -> Result<SVD<T, Dyn, Dyn>, EigenError> {
+    let (rows, columns) = a.shape();
     // nalgebra's own tolerance, 5ε: with ε itself its SVD of some complex 2×2 matrices is
     // wrong (‖UΣVᴴ − A‖ = 0.2‖A‖), so the factors are checked as well.
     let svd = SVD::try_new(
@@ -414,7 +431,7 @@ pub fn svd<T: ComplexField<RealField = f64>>(
     // Relative to the largest entry, so that the norms of huge matrices do not overflow.
     let largest = a.iter().map(|x| x.clone().modulus()).fold(0.0, f64::max);
     let unit = T::from_real(if largest > 0.0 { largest } else { 1.0 });
-    let error = ((u * sigma * v_t - &a) / unit.clone()).norm();
+    let error = ((u * sigma * v_t - a) / unit.clone()).norm();
     let accurate = error <= 1e-10 * (a.clone() / unit).norm().max(f64::MIN_POSITIVE);
     if !accurate {
         return Err(EigenError(format!(
@@ -428,6 +445,57 @@ pub fn svd<T: ComplexField<RealField = f64>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Jacobian at a fold of a user's two-coordinate model (column-major), on which
+    /// nalgebra's SVD returned ‖UΣVᴴ − A‖ = 7e-4 for entries of at most 1.13.
+    fn fold_jacobian() -> DMatrix<f64> {
+        DMatrix::from_column_slice(
+            4,
+            4,
+            &[
+                0.0,
+                -0.006077430560247397,
+                0.0,
+                -0.07793514033773027,
+                1.0,
+                -1.129642612413991,
+                0.0,
+                0.0024180575824808916,
+                0.0,
+                -0.07801895040472252,
+                0.0,
+                -1.0004915380797645,
+                0.0,
+                0.00018350825371877993,
+                1.0,
+                -0.324239858674807,
+            ],
+        )
+    }
+
+    #[test]
+    fn an_svd_nalgebra_gets_wrong_is_made_again_from_the_adjoint() {
+        let a = fold_jacobian();
+        let svd = super::svd(a.clone()).expect("accurate");
+        // The singular values by faer (an independent implementation).
+        let faer_values = [
+            1.5107373636021917,
+            1.176567492742262,
+            0.8530958019497834,
+            2.339745003375887e-16,
+        ];
+        let mut values = svd.singular_values.as_slice().to_vec();
+        values.sort_by(|x, y| y.total_cmp(x));
+        for (x, y) in values.iter().zip(faer_values) {
+            assert!((x - y).abs() < 1e-14, "{values:?}");
+        }
+        let product = svd.u.as_ref().unwrap()
+            * DMatrix::from_diagonal(&svd.singular_values)
+            * svd.v_t.as_ref().unwrap();
+        assert!((product - &a).norm() < 1e-14);
+        // The case itself: nalgebra alone fails the check on A.
+        assert!(checked_svd(&a).is_err());
+    }
 
     #[test]
     fn the_circulatory_matrix_on_which_nalgebra_never_returns() {

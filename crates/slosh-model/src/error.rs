@@ -82,6 +82,7 @@ pub enum ParameterError {
 
 fn advice(suggestions: &[String], known: &[String]) -> String {
     match suggestions {
+        [] if known.is_empty() => "; it has none".to_string(),
         [] => format!("; known: {}", known.join(", ")),
         [one] => format!("; did you mean `{one}`?"),
         many => format!(
@@ -151,3 +152,14 @@ impl std::error::Error for ParameterError {}
 
 /// A number for a message, written as everywhere else.
 pub(crate) use bifurcation::text::number as shown;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_model_without_parameters_says_it_has_none() {
+        assert_eq!(advice(&[], &[]), "; it has none");
+        assert_eq!(advice(&[], &["a".into(), "b".into()]), "; known: a, b");
+    }
+}

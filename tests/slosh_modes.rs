@@ -292,3 +292,56 @@ fn the_tutorials_spec_builds_into_the_two_mode_model() {
         }
     }
 }
+
+/// The coefficient of the branch point of the N-mode vehicle's trivial branch in ε₁, with its
+/// error estimate, for the largest step `max_step` (the first a fifth of it, as `slosh
+/// continue` takes them).
+fn branch_point_coefficient(model: &dyn Model, max_step: f64) -> (f64, f64) {
+    let field = ModelField::new(model);
+    let eps1 = index(model, "eps1");
+    let mut p = model.info().defaults();
+    p[eps1] = 0.01;
+    let branch = EquilibriumContinuation {
+        field: &field,
+        parameters: p,
+        index: eps1,
+    }
+    .run(
+        &vec![0.0; model.info().ny()],
+        &ContinuationOptions {
+            min: 0.01,
+            max: 0.3,
+            max_step,
+            initial_step: max_step / 5.0,
+            ..Default::default()
+        },
+    )
+    .expect("the trivial branch");
+    let bp = branch
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::BP)
+        .expect("its branch point");
+    match (bp.coefficient, bp.coefficient_error) {
+        (Some(value), Some(error)) => (value, error),
+        _ => panic!("no coefficient: {:?}", bp.note),
+    }
+}
+
+#[test]
+fn the_branch_point_of_ten_modes_keeps_its_coefficient() {
+    // nalgebra's SVD of the 24×24 Jacobian there failed its check (‖UΣVᴴ − A‖ = 2.3e-9 of
+    // ‖A‖) with the command line's steps for ε₁ from 0.01 to 0.3 (the largest 0.29/50), and
+    // the coefficient was dropped; made again from Aᴴ it is there, and the same as a run
+    // through other points (a step of 0.001) gives.
+    let model = slosh_model::RuntimeModel::from_text(
+        "slosh_vehicle_10modes.toml",
+        "slosh_vehicle_10modes",
+        &slosh_templates::slosh_modes(10),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (c, error) = branch_point_coefficient(&model, 0.29 / 50.0);
+    let (fine, _) = branch_point_coefficient(&model, 0.001);
+    assert!(c < 0.0 && error < 1e-9 * c.abs(), "{c} ± {error}");
+    assert!((c - fine).abs() < 1e-8 * c.abs(), "{c} against {fine}");
+}

@@ -172,3 +172,32 @@ fn folds_where_nalgebras_svd_is_wrong_keep_their_coefficients() {
         assert!(lp["note"].is_null(), "{lp}");
     }
 }
+
+const NO_PARAMETERS: &str = r#"[coordinates]
+x = { doc = "x" }
+
+[energy]
+T = "0.5*x_dot.powi(2)"
+V = "0.5*x.powi(2)"
+
+[forces]
+x = "-0.2*x_dot"
+"#;
+
+#[test]
+fn a_model_without_parameters_or_inputs_says_so() {
+    let dir = scratch("no-parameters");
+    let spec = dir.join("none.toml");
+    std::fs::write(&spec, NO_PARAMETERS).unwrap();
+    let spec = arg(&spec);
+    fails(
+        &["continue", &spec, "--vary", "x", "--from", "0", "--to", "1"],
+        2,
+        "has no parameter `x`; it has none",
+    );
+    let text = succeeds(&["linearize", &spec]);
+    assert!(
+        text.starts_with("δẋ = A δx about the steady state (the model has no inputs, so no B)"),
+        "{text}"
+    );
+}

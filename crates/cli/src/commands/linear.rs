@@ -376,11 +376,13 @@ pub fn run_linearize(args: &LinearizeArgs, io: &mut Io) -> Result<(), Failure> {
             }
             let mut text = output::rows(&rows, format);
             if format == Format::Table {
-                text.insert_str(
-                    0,
+                let heading = if inputs.is_empty() {
+                    "δẋ = A δx about the steady state (the model has no inputs, so no B)\n"
+                } else {
                     "δẋ = A δx + B δu about the steady state: A in the state columns, B in the B: \
-                     columns\n",
-                );
+                     columns\n"
+                };
+                text.insert_str(0, heading);
                 text.push_str(&stability_lines(&s));
             }
             text

@@ -318,6 +318,20 @@ fn check_model_names(generated: &[(String, Generated)]) -> Result<(), SpecError>
 /// No two generated files may have the same path, ignoring case as some file systems do:
 /// the second would overwrite the first.
 fn check_file_names(outputs: &[Output]) -> Result<(), SpecError> {
+    // Checked before anything is written, so that no file of a spec is left half made.
+    for output in outputs {
+        let file = output.name.rsplit('/').next().unwrap_or(&output.name);
+        if let (true, Some(spec)) = (file.len() > MAX_FILE_NAME, output.spec) {
+            return Err(SpecError::new(
+                spec.location.clone(),
+                format!(
+                    "the generated file `{file}` has a name of {} bytes; file systems allow {MAX_FILE_NAME}",
+                    file.len()
+                ),
+            )
+            .help("shorten the spec's file name (the model's name) or its variant's name"));
+        }
+    }
     let files = outputs.iter().map(|o| (o.name.clone(), o.spec));
     let Some(((earlier, first), (name, second))) = first_clash(files) else {
         return Ok(());
@@ -335,6 +349,9 @@ fn check_file_names(outputs: &[Output]) -> Result<(), SpecError> {
         (None, None) => unreachable!("there is one registry"),
     })
 }
+
+/// The longest file name (in bytes) that common file systems take (ext4, APFS, NTFS).
+const MAX_FILE_NAME: usize = 255;
 
 /// The first item whose name equals an earlier one's, ignoring case, with that earlier one.
 fn first_clash<T>(items: impl Iterator<Item = (String, T)>) -> Option<((String, T), (String, T))> {

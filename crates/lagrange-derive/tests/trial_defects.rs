@@ -281,3 +281,28 @@ fn d17_spec_named_models_does_not_clobber_the_registry() {
     let functions = out.read(&included(&registry, "models", "source"));
     assert!(functions.contains("pub fn mass_forcing"), "{functions}");
 }
+
+#[test]
+fn a_spec_whose_file_names_are_too_long_fails_at_the_spec_before_anything_is_written() {
+    // A 240-character spec name: its own file fits the 255 bytes of a file name, the
+    // generated `NAME.equations.json` does not; the build said `models:0:0: cannot write`.
+    let (specs, out) = (TempDir::new("long-specs"), TempDir::new("long-out"));
+    let name = "a".repeat(240);
+    specs.write(&format!("{name}.toml"), OSC);
+    let e = generate(&specs, &out).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{name}.toml:1:1: error: the generated file `{name}."
+        )),
+        "{e}"
+    );
+    assert!(
+        e.contains("file systems allow 255") && e.contains("help: shorten"),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&out.0).unwrap().count(),
+        0,
+        "nothing is written"
+    );
+}

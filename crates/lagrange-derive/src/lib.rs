@@ -288,13 +288,12 @@ impl<'a> Output<'a> {
     }
 }
 
-/// A variant's tapes file: its tapes' bytes, or, where there are none, why, which the
-/// model reports when asked for exact higher derivatives ([`model_tapes::ModelTapes::from_bytes`]
-/// reads it as an error).
+/// A variant's tapes file: its tapes' bytes, or, where there are none, why
+/// ([`model_tapes::ModelTapes::from_bytes`] gives it back as its error).
 fn tapes_file_content(tapes: &Result<Vec<u8>, String>) -> Vec<u8> {
     match tapes {
         Ok(bytes) => bytes.clone(),
-        Err(why) => format!("no tapes: {why}").into_bytes(),
+        Err(why) => model_tapes::ModelTapes::none(why),
     }
 }
 

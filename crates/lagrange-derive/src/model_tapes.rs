@@ -23,6 +23,9 @@ pub struct ModelTapes {
 /// The first bytes of [`ModelTapes::to_bytes`], with the format's version.
 const MAGIC: &[u8; 8] = b"tapes/1\n";
 
+/// The first bytes of a tapes file of a model that has none ([`ModelTapes::none`]).
+const NONE: &str = "no tapes: ";
+
 impl ModelTapes {
     /// From a model's equations; an error names a symbol M, F or the Jacobians use that is
     /// not a coordinate, velocity, acceleration or parameter.
@@ -60,6 +63,12 @@ impl ModelTapes {
         })
     }
 
+    /// The content of a tapes file for a model without tapes: `why`, which
+    /// [`ModelTapes::from_bytes`] gives back as its error.
+    pub fn none(why: &str) -> Vec<u8> {
+        format!("{NONE}{why}").into_bytes()
+    }
+
     /// Number of coordinates.
     pub fn nq(&self) -> usize {
         self.ignorable.len()
@@ -79,6 +88,9 @@ impl ModelTapes {
 
     /// The tapes from [`ModelTapes::to_bytes`]; an error says what is malformed.
     pub fn from_bytes(bytes: &[u8]) -> Result<ModelTapes, String> {
+        if let Some(why) = bytes.strip_prefix(NONE.as_bytes()) {
+            return Err(String::from_utf8_lossy(why).into_owned());
+        }
         let mut r = Reader { bytes, at: 0 };
         if r.take(MAGIC.len())? != MAGIC {
             return Err("not a file of model tapes (or of another version)".into());
@@ -295,6 +307,8 @@ mod tests {
             let e = ModelTapes::from_bytes(&bytes[..end]).expect_err("truncated");
             assert!(e.contains("end early") || e.contains("not a file"), "{e}");
         }
+        let why = ModelTapes::from_bytes(&ModelTapes::none("M depends on `t`")).unwrap_err();
+        assert_eq!(why, "M depends on `t`");
         let mut longer = bytes.clone();
         longer.push(0);
         assert!(

@@ -19,21 +19,6 @@ use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
 use std::sync::OnceLock;
 
-/// Per coordinate of a model (whether it is ignorable): its position's index in the
-/// first-order state (none if it is ignorable) and its velocity's.
-fn layout(ignorable: &[bool]) -> Vec<(Option<usize>, usize)> {
-    let mut next = 0;
-    ignorable
-        .iter()
-        .map(|&ignorable| {
-            let position = (!ignorable).then_some(next);
-            next += usize::from(!ignorable);
-            next += 1;
-            (position, next - 1)
-        })
-        .collect()
-}
-
 /// The tape of M and F of one model, and where its coordinates are in the state.
 pub struct HigherDerivatives {
     tape: Tape,
@@ -59,7 +44,7 @@ impl HigherDerivatives {
     /// From a model's tapes (made when it was generated, or from its equations).
     pub fn from_tapes(tapes: ModelTapes) -> HigherDerivatives {
         HigherDerivatives {
-            layout: layout(&tapes.ignorable),
+            layout: crate::model::state_layout(tapes.ignorable.iter().copied()),
             nq: tapes.nq(),
             np: tapes.np,
             tape: tapes.mass_forcing,

@@ -206,18 +206,26 @@ impl ModelInfo {
     }
 
     pub fn state_layout(&self) -> Vec<(Option<usize>, usize)> {
-        let mut next = 0;
-        self.coordinates
-            .iter()
-            .map(|c| {
-                let position = (!c.ignorable).then_some(next);
-                next += usize::from(!c.ignorable);
-                let velocity = next;
-                next += 1;
-                (position, velocity)
-            })
-            .collect()
+        state_layout(self.coordinates.iter().map(|c| c.ignorable))
     }
+}
+
+/// Per coordinate, given whether each is ignorable: its position's index in the first-order
+/// state (none if it is ignorable) and its velocity's.
+pub(crate) fn state_layout(
+    ignorable: impl IntoIterator<Item = bool>,
+) -> Vec<(Option<usize>, usize)> {
+    let mut next = 0;
+    ignorable
+        .into_iter()
+        .map(|ignorable| {
+            let position = (!ignorable).then_some(next);
+            next += usize::from(!ignorable);
+            let velocity = next;
+            next += 1;
+            (position, velocity)
+        })
+        .collect()
 }
 
 /// Energies at a configuration.

@@ -449,14 +449,7 @@ mod tests {
         let mut g = Graph::new();
         let (x, y, z) = (g.symbol("x"), g.symbol("y"), g.symbol("z"));
         let mut roots = Vec::new();
-        for f in [
-            Func::Sin,
-            Func::Cos,
-            Func::Tan,
-            Func::Exp,
-            Func::Ln,
-            Func::Sqrt,
-        ] {
+        for f in Func::ALL {
             roots.push(g.func(f, x));
         }
         for n in [2, 3, -1, -2, 7, 16, 17, -23, 40] {

@@ -5,6 +5,7 @@ use slosh_model::paper;
 use std::path::{Path, PathBuf};
 
 use crate::common;
+use crate::golden;
 
 use common::{scratch, slosh, succeeds};
 
@@ -278,7 +279,7 @@ fn check_report_markdown(report: &str, dir: &Path) {
 }
 
 #[test]
-fn every_example_job_runs_and_writes_its_outputs() {
+fn every_example_job_runs_and_writes_what_it_wrote_before() {
     let mut ran = 0;
     for entry in std::fs::read_dir(examples()).expect("examples/") {
         let path = entry.unwrap().path();
@@ -302,6 +303,7 @@ fn every_example_job_runs_and_writes_its_outputs() {
                     .map(|m| m.len())
                     .unwrap_or(0);
                 assert!(written > 0, "{name}: {out} not written");
+                golden::check(&name, out, &dir.join(out));
             }
             for plot in study
                 .get("plot")

@@ -6,6 +6,7 @@ mod cli;
 mod common;
 mod figures;
 mod fourth_trial;
+mod golden;
 mod jobs;
 mod runtime_specs;
 mod second_trial;

@@ -192,6 +192,9 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
         let mut f = vec![0.0; n];
         let mut jx = DMatrix::zeros(n, n);
         let mut jp = DMatrix::zeros(n, p.len());
+        // −h T ℓᵢ(z_k) of each node, and a row of ∂f/∂x, for the rows of one point.
+        let mut scaled = vec![0.0; m + 1];
+        let mut jx_row = vec![0.0; n];
         let mut largest = 0.0f64;
         for j in 0..ntst {
             let h = self.mesh.width(j);
@@ -207,16 +210,23 @@ impl<'a, F: VectorField + ?Sized> Collocation<'a, F> {
                         crate::text::number(self.mesh.tau[j])
                     ));
                 }
+                for (s, l) in scaled.iter_mut().zip(&self.basis.value[k]) {
+                    *s = -h * period * l;
+                }
                 for a in 0..n {
                     let row = &mut block[(k * n + a) * cols..(k * n + a + 1) * cols];
+                    for (x, y) in jx_row.iter_mut().zip(jx.row(a).iter()) {
+                        *x = *y;
+                    }
                     let mut residual = -h * period * f[a];
                     for i in 0..=m {
-                        let (d, l) = (self.basis.slope[k][i], self.basis.value[k][i]);
+                        let d = self.basis.slope[k][i];
                         residual += d * u[(j * m + i) * n + a];
-                        for b in 0..n {
-                            row[i * n + b] = -h * period * l * jx[(a, b)];
+                        let node = &mut row[i * n..(i + 1) * n];
+                        for (x, y) in node.iter_mut().zip(&jx_row) {
+                            *x = scaled[i] * y;
                         }
-                        row[i * n + a] += d;
+                        node[a] += d;
                     }
                     row[(m + 1) * n] = -h * f[a];
                     for (i, &q) in self.free.iter().enumerate() {

@@ -120,6 +120,9 @@ impl System {
     }
 }
 
+/// All bits of an f64 but its sign.
+const MAGNITUDE: u64 = !(1 << 63);
+
 /// Gaussian elimination with partial pivoting of the row-major `a` (`rows` × `cols`) on the
 /// columns `first..first + k`: afterwards row s < k holds the pivot of column first + s, and
 /// every row holds, in the pivot columns before its own (all of them for rows k..), the
@@ -138,8 +141,16 @@ fn eliminate(
     let mut sign = 1.0;
     for s in 0..k {
         let c = first + s;
-        let pivot =
-            (s..rows).max_by(|&p, &q| a[p * cols + c].abs().total_cmp(&a[q * cols + c].abs()))?;
+        // The last of the largest magnitudes; the bits of |x| order as total_cmp does (a NaN
+        // above infinity), without its branches.
+        let mut pivot = s;
+        let mut largest = a[s * cols + c].to_bits() & MAGNITUDE;
+        for r in s + 1..rows {
+            let magnitude = a[r * cols + c].to_bits() & MAGNITUDE;
+            if magnitude >= largest {
+                (pivot, largest) = (r, magnitude);
+            }
+        }
         let value = a[pivot * cols + c];
         if value == 0.0 || !value.is_finite() {
             return None;
@@ -158,16 +169,17 @@ fn eliminate(
         let (top, bottom) = a.split_at_mut((s + 1) * cols);
         let pivot_row = &top[s * cols..];
         for row in bottom[..(rows - s - 1) * cols].chunks_exact_mut(cols) {
-            let factor = row[c] / value;
-            if factor != 0.0 {
+            // Tested before the division, which the test would otherwise wait for.
+            if row[c] != 0.0 {
+                let factor = row[c] / value;
                 for (x, p) in row[c + 1..].iter_mut().zip(&pivot_row[c + 1..]) {
                     *x -= factor * p;
                 }
                 for (x, p) in row[..first].iter_mut().zip(&pivot_row[..first]) {
                     *x -= factor * p;
                 }
+                row[c] = factor;
             }
-            row[c] = factor;
         }
     }
     Some(sign)
@@ -224,10 +236,12 @@ fn forward(a: &[f64], cols: usize, (first, k): (usize, usize), pivots: &[usize],
 }
 
 /// The pivot columns of the eliminated rows, by back substitution, given every other column's
-/// value in `x` (the right-hand side taken as zero when `homogeneous`).
+/// value in `x` (the right-hand side taken as zero when `homogeneous`). Several systems of one
+/// shape at once, `x` holding their columns one after another: each row's sum waits on the
+/// sum before it, and the processor overlaps the systems' independent sums.
 #[inline(always)]
 fn back_substitute(
-    a: &[f64],
+    systems: &[&[f64]],
     cols: usize,
     first: usize,
     k: usize,
@@ -236,16 +250,18 @@ fn back_substitute(
 ) {
     for s in (0..k).rev() {
         let c = first + s;
-        let row = &a[s * cols..(s + 1) * cols];
-        let mut sum = if homogeneous { 0.0 } else { row[cols - 1] };
-        // Zero in the pivot columns before c; the rest of them are solved already.
-        for (v, y) in row[..first].iter().zip(&x[..first]) {
-            sum -= v * y;
+        for (a, x) in systems.iter().zip(x.chunks_exact_mut(cols)) {
+            let row = &a[s * cols..(s + 1) * cols];
+            let mut sum = if homogeneous { 0.0 } else { row[cols - 1] };
+            // Zero in the pivot columns before c; the rest of them are solved already.
+            for (v, y) in row[..first].iter().zip(&x[..first]) {
+                sum -= v * y;
+            }
+            for (v, y) in row[c + 1..cols - 1].iter().zip(&x[c + 1..cols - 1]) {
+                sum -= v * y;
+            }
+            x[c] = sum / row[c];
         }
-        for (v, y) in row[c + 1..cols - 1].iter().zip(&x[c + 1..cols - 1]) {
-            sum -= v * y;
-        }
-        x[c] = sum / row[c];
     }
 }
 
@@ -534,7 +550,7 @@ impl Elimination {
             local[2 * n..3 * n]
                 .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
             back_substitute(
-                &self.system.chain[j - 1],
+                &[&self.system.chain[j - 1]],
                 chain_cols,
                 n,
                 n,
@@ -543,25 +559,29 @@ impl Elimination {
             );
             u.rows_mut(j * m * n, n).copy_from_slice(&local[n..2 * n]);
         }
-        // Interior nodes of every interval.
+        // Interior nodes of every interval, four intervals at a time.
+        const AT_ONCE: usize = 4;
         let cols = System::block_columns(n, m, k);
-        let mut local = vec![0.0; cols];
-        local[(m + 1) * n..(m + 1) * n + k].copy_from_slice(scalars);
-        for j in 0..ntst {
-            local[..(m + 1) * n].fill(0.0);
-            local[..n].copy_from_slice(&u.as_slice()[j * m * n..j * m * n + n]);
-            local[m * n..(m + 1) * n]
-                .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
-            back_substitute(
-                &self.system.blocks[j],
-                cols,
-                n,
-                (m - 1) * n,
-                &mut local,
-                homogeneous,
-            );
-            u.rows_mut(j * m * n + n, (m - 1) * n)
-                .copy_from_slice(&local[n..m * n]);
+        let mut local = vec![0.0; AT_ONCE * cols];
+        for x in local.chunks_exact_mut(cols) {
+            x[(m + 1) * n..(m + 1) * n + k].copy_from_slice(scalars);
+        }
+        let blocks: Vec<&[f64]> = self.system.blocks.iter().map(Vec::as_slice).collect();
+        for (group, systems) in blocks.chunks(AT_ONCE).enumerate() {
+            let local = &mut local[..systems.len() * cols];
+            for (i, x) in local.chunks_exact_mut(cols).enumerate() {
+                let j = group * AT_ONCE + i;
+                x[..(m + 1) * n].fill(0.0);
+                x[..n].copy_from_slice(&u.as_slice()[j * m * n..j * m * n + n]);
+                x[m * n..(m + 1) * n]
+                    .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
+            }
+            back_substitute(systems, cols, n, (m - 1) * n, local, homogeneous);
+            for (i, x) in local.chunks_exact(cols).enumerate() {
+                let j = group * AT_ONCE + i;
+                u.rows_mut(j * m * n + n, (m - 1) * n)
+                    .copy_from_slice(&x[n..m * n]);
+            }
         }
         u
     }

@@ -39,6 +39,19 @@ fn bench(c: &mut Criterion) {
                 bifurcation::field::hessian_by_differences(&field, black_box(&y), &p, &u, &v, 1.0)
             })
         });
+        let higher = compiled.higher_derivatives().expect("tapes");
+        c.bench_function(&format!("{name}: compile the two tangent tapes"), |b| {
+            b.iter(|| {
+                (
+                    slosh_model::native_tape::NativeTape::compile_tangent(higher.tape()),
+                    slosh_model::native_tape::NativeTape::compile_tangent(higher.residual_tape()),
+                )
+            })
+        });
+        let _ = higher.jacobians_along(&y, &p, &u);
+        c.bench_function(&format!("{name}: Jacobians along u, exact"), |b| {
+            b.iter(|| higher.jacobians_along(black_box(&y), &p, &u))
+        });
         c.bench_function(&format!("{name}: C(u, v, w) exact"), |b| {
             b.iter(|| field.third_derivative(black_box(&y), &p, &u, &v, &u))
         });

@@ -92,10 +92,21 @@ impl NativeTape {
         let mut flags = settings::builder();
         // The verifier checks the IR a front end builds; this one's is straight-line loads,
         // arithmetic, calls and stores, checked by the tests against the interpreter.
+        // Tangents are compiled in every process that traces a curve and evaluated a few
+        // thousand times: the single-pass register allocator compiles them in half the time
+        // (the paper's model 4.1 → 2.0 ms, four modes 16.5 → 6.2 ms) for code 16–19% slower,
+        // a gain below ~6000 evaluations (docs/performance.md). The tapes of a spec read at run
+        // time serve every evaluation of its field: there the better allocation pays.
+        let allocator = if tangent {
+            "single_pass"
+        } else {
+            "backtracking"
+        };
         for (name, value) in [
             ("opt_level", "speed"),
             ("use_colocated_libcalls", "false"),
             ("enable_verifier", "false"),
+            ("regalloc_algorithm", allocator),
         ] {
             flags.set(name, value).map_err(|e| e.to_string())?;
         }

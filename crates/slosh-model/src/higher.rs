@@ -96,15 +96,26 @@ impl HigherDerivatives {
     /// The tape's inputs (positions, velocities, parameters) for the state `y`, with each
     /// state entry made by `seed` from its index.
     fn inputs<T: Copy + From<f64>>(&self, p: &[f64], seed: impl Fn(usize) -> T) -> Vec<T> {
-        let mut inputs = Vec::with_capacity(2 * self.nq + self.np);
-        for &(position, _) in &self.layout {
-            inputs.push(position.map_or(T::from(0.0), &seed));
-        }
-        for &(_, velocity) in &self.layout {
-            inputs.push(seed(velocity));
-        }
-        inputs.extend(p.iter().map(|&x| T::from(x)));
+        let mut inputs = vec![T::from(0.0); 2 * self.nq + self.np];
+        self.fill_inputs(&mut inputs, p, seed);
         inputs
+    }
+
+    /// [`HigherDerivatives::inputs`] into `inputs`.
+    fn fill_inputs<T: Copy + From<f64>>(
+        &self,
+        inputs: &mut [T],
+        p: &[f64],
+        seed: impl Fn(usize) -> T,
+    ) {
+        let n = self.nq;
+        for (k, &(position, velocity)) in self.layout.iter().enumerate() {
+            inputs[k] = position.map_or(T::from(0.0), &seed);
+            inputs[n + k] = seed(velocity);
+        }
+        for (x, &v) in inputs[2 * n..].iter_mut().zip(p) {
+            *x = T::from(v);
+        }
     }
 
     /// The first-order field's derivative from the accelerations' one: zero in the position
@@ -209,17 +220,33 @@ impl HigherDerivatives {
     ) -> Result<(DMatrix<f64>, DMatrix<f64>), EvalError> {
         self.check(y, p, &[u])?;
         let (n, np) = (self.nq, self.np);
-        // (q, q̇, p), then their tangents (u's, and none for the parameters).
-        let mut inputs = self.inputs(p, |i| y[i]);
-        inputs.extend(self.inputs(&vec![0.0; np], |i| u[i]));
         let compiled = self.tangents.get_or_init(|| {
             (
                 NativeTape::compile_tangent(&self.tape).ok(),
                 NativeTape::compile_tangent(&self.residual).ok(),
             )
         });
-        let mut mf = vec![0.0; 2 * self.tape.outputs()];
-        along(&self.tape, compiled.0.as_ref(), &inputs, &mut mf);
+        // Every intermediate in one allocation: a curve's corrector asks for this three times
+        // a point, and separate vectors cost a fifth of it.
+        let outputs = self.residual.outputs();
+        let width = n.max(np);
+        let (mass_inputs, residual_inputs) = (2 * (2 * n + np), 2 * (3 * n + np));
+        let mut buffer =
+            vec![
+                0.0;
+                mass_inputs + residual_inputs + 2 * (n * n + n) + 2 * outputs + 3 * n * width
+            ];
+        let (inputs, rest) = buffer.split_at_mut(mass_inputs);
+        let (residual_in, rest) = rest.split_at_mut(residual_inputs);
+        let (mf, rest) = rest.split_at_mut(2 * (n * n + n));
+        let (r, rest) = rest.split_at_mut(2 * outputs);
+        let (x, rest) = rest.split_at_mut(n * width);
+        let (rhs, solved) = rest.split_at_mut(n * width);
+        // (q, q̇, p), then their tangents (u's, and none for the parameters).
+        let (values, tangents) = inputs.split_at_mut(2 * n + np);
+        self.fill_inputs(values, p, |i| y[i]);
+        self.fill_inputs(tangents, &vec![0.0; np], |i| u[i]);
+        along(&self.tape, compiled.0.as_ref(), inputs, mf);
         let (values, tangents) = mf.split_at_mut(n * n + n);
         let (mass, forcing) = values.split_at_mut(n * n);
         let (mass_u, forcing_u) = tangents.split_at(n * n);
@@ -230,60 +257,68 @@ impl HigherDerivatives {
         if !crate::lu::factor(mass, n, &mut perm, &mut inv) {
             return Err(EvalError::SingularMass);
         }
-        let solve = |b: &[f64], columns: usize| {
-            let mut x = vec![0.0; b.len()];
-            crate::lu::solve(mass, &perm, &inv, b, &mut x, columns);
-            x
+        let solve = |b: &[f64], x: &mut [f64], columns: usize| {
+            crate::lu::solve(mass, &perm, &inv, b, x, columns);
         };
-        // b − M_u·x for x with `columns` columns (rows as slices: no index checks inside).
-        let minus_mass_u = |b: &[f64], x: &[f64], columns: usize| -> Vec<f64> {
-            let mut r = b.to_vec();
-            if columns == 0 {
-                return r;
-            }
-            for (row, m_row) in r.chunks_exact_mut(columns).zip(mass_u.chunks_exact(n)) {
+        // out = b − M_u·x for x with `columns` columns (rows as slices: no index checks inside).
+        let minus_mass_u = |b: &[f64], x: &[f64], out: &mut [f64], columns: usize| {
+            out.copy_from_slice(b);
+            for (row, m_row) in out.chunks_exact_mut(columns).zip(mass_u.chunks_exact(n)) {
                 for (&m, x_row) in m_row.iter().zip(x.chunks_exact(columns)) {
                     for (r, x) in row.iter_mut().zip(x_row) {
                         *r -= m * x;
                     }
                 }
             }
-            r
         };
-        let a = solve(forcing, 1);
-        let a_u = solve(&minus_mass_u(forcing_u, &a, 1), 1);
-        // (q, q̇, q̈, p) and their tangents.
-        let mut residual_inputs = inputs;
-        let tangent_start = 2 * n + np;
-        residual_inputs.splice(tangent_start + 2 * n..tangent_start + 2 * n, a_u);
-        residual_inputs.splice(2 * n..2 * n, a);
-        let outputs = self.residual.outputs();
-        let mut r = vec![0.0; 2 * outputs];
-        along(
-            &self.residual,
-            compiled.1.as_ref(),
-            &residual_inputs,
-            &mut r,
-        );
+        // (q, q̇, q̈, p) and their tangents: q̈ = M⁻¹F, its tangent M⁻¹(F_u − M_u q̈).
+        let tangent_start = 3 * n + np;
+        let (state, inputs) = (&inputs[..2 * n + np], &inputs[2 * n + np..]);
+        residual_in[..2 * n].copy_from_slice(&state[..2 * n]);
+        residual_in[3 * n..tangent_start].copy_from_slice(&state[2 * n..]);
+        residual_in[tangent_start..tangent_start + 2 * n].copy_from_slice(&inputs[..2 * n]);
+        residual_in[tangent_start + 3 * n..].copy_from_slice(&inputs[2 * n..]);
+        {
+            let (values, tangents) = residual_in.split_at_mut(tangent_start);
+            let a = &mut values[2 * n..3 * n];
+            solve(forcing, a, 1);
+            minus_mass_u(forcing_u, a, &mut rhs[..n], 1);
+            solve(&rhs[..n], &mut tangents[2 * n..3 * n], 1);
+        }
+        along(&self.residual, compiled.1.as_ref(), residual_in, r);
         // One block of R (`width` columns from `start`), solved: X_u.
-        let block = |start: usize, width: usize| {
-            let x = solve(&r[start..start + n * width], width);
-            let rhs = minus_mass_u(&r[outputs + start..outputs + start + n * width], &x, width);
-            solve(&rhs, width)
+        let mut block = |start: usize, width: usize, solved: &mut [f64]| {
+            let (x, rhs) = (&mut x[..n * width], &mut rhs[..n * width]);
+            solve(&r[start..start + n * width], x, width);
+            minus_mass_u(
+                &r[outputs + start..outputs + start + n * width],
+                x,
+                rhs,
+                width,
+            );
+            solve(rhs, &mut solved[..n * width], width);
         };
-        let (d_q, d_v, d_p) = (block(0, n), block(n * n, n), block(2 * n * n, np));
         let ny = self.dim();
         let mut djy = DMatrix::zeros(ny, ny);
         let mut djp = DMatrix::zeros(ny, np);
+        block(0, n, solved);
         for (i, &(_, velocity)) in self.layout.iter().enumerate() {
-            for (k, &(position, velocity_k)) in self.layout.iter().enumerate() {
+            for (k, &(position, _)) in self.layout.iter().enumerate() {
                 if let Some(position) = position {
-                    djy[(velocity, position)] = d_q[i * n + k];
+                    djy[(velocity, position)] = solved[i * n + k];
                 }
-                djy[(velocity, velocity_k)] = d_v[i * n + k];
             }
+        }
+        block(n * n, n, solved);
+        for (i, &(_, velocity)) in self.layout.iter().enumerate() {
+            for (k, &(_, velocity_k)) in self.layout.iter().enumerate() {
+                djy[(velocity, velocity_k)] = solved[i * n + k];
+            }
+        }
+        block(2 * n * n, np, solved);
+        for (i, &(_, velocity)) in self.layout.iter().enumerate() {
             for j in 0..np {
-                djp[(velocity, j)] = d_p[i * np + j];
+                djp[(velocity, j)] = solved[i * np + j];
             }
         }
         if djy.iter().chain(djp.iter()).all(|x| x.is_finite()) {

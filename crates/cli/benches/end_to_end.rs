@@ -25,7 +25,12 @@ fn run(program: &Path, args: &[&str]) {
 }
 
 fn bench(c: &mut Criterion) {
-    let slosh = Path::new(env!("CARGO_BIN_EXE_slosh"));
+    // SLOSH_BINARY times another build (one from before a change, say) with the same runs.
+    let slosh = std::env::var_os("SLOSH_BINARY").map_or_else(
+        || Path::new(env!("CARGO_BIN_EXE_slosh")).to_path_buf(),
+        std::path::PathBuf::from,
+    );
+    let slosh = slosh.as_path();
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     let dir = std::env::temp_dir().join(format!("slosh-bench-end-to-end-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("a temporary folder");

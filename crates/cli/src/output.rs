@@ -181,7 +181,12 @@ pub fn csv(rows: &[Vec<String>]) -> String {
 
 /// Pretty JSON with a final newline.
 pub fn json(value: &serde_json::Value) -> String {
-    let mut s = serde_json::to_string_pretty(value).expect("JSON values serialize");
+    json_of(value)
+}
+
+/// Pretty JSON of a result serialized directly (no `Value` tree), with a final newline.
+pub fn json_of(value: &impl serde::Serialize) -> String {
+    let mut s = serde_json::to_string_pretty(value).expect("results serialize to JSON");
     s.push('\n');
     s
 }

@@ -462,3 +462,42 @@ fn plots_need_a_known_file_type_and_a_plottable_grid() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The JSON of a branch of equilibria (written by serde derives over the results, no `Value`
+/// tree) is what it was: a branch point with its normal form, and a Hopf point with its l₁.
+#[test]
+fn a_branch_as_json_is_what_it_was_before() {
+    let dir = scratch("branch-json");
+    for (name, extra) in [
+        ("branch-point.json", None),
+        ("hopf-point.json", Some("beta=-0.5")),
+    ] {
+        let out = dir.join(name);
+        let (from, to) = if extra.is_some() {
+            ("0.5", "0.95")
+        } else {
+            ("0.05", "0.6")
+        };
+        let mut args = vec![
+            "continue",
+            "slosh_vehicle",
+            "--vary",
+            "eps",
+            "--from",
+            from,
+            "--to",
+            to,
+            "--format",
+            "json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        if let Some(set) = extra {
+            args.extend(["--set", set]);
+        }
+        succeeds(&args);
+        golden::check("continue-json", name, &out);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -6,9 +6,10 @@ use crate::plot::{self, Figure, Marker, Plot, Shape};
 use crate::{Failure, Io};
 use bifurcation::{
     Branch, ContinuationOptions, EquilibriumContinuation, Point, SpecialKind, SpecialPoint,
-    StartError, Termination,
+    Stability, StartError, Termination,
 };
-use serde_json::{Map, Value, json};
+use serde::Serialize;
+use serde::ser::SerializeMap;
 use slosh_model::{ModelField, ModelInfo};
 
 #[derive(clap::Args)]
@@ -316,80 +317,174 @@ fn diagram(
     Plot::Lines(figure)
 }
 
-fn params_map(info: &ModelInfo, p: &[f64], index: usize, value: f64) -> Map<String, Value> {
-    info.parameters
-        .iter()
-        .enumerate()
-        .map(|(i, pi)| {
-            (
-                pi.name.to_string(),
-                json!(if i == index { value } else { p[i] }),
-            )
-        })
-        .collect()
-}
-
-fn state_map(info: &ModelInfo, state: &[f64]) -> Map<String, Value> {
-    info.state_names
-        .iter()
-        .zip(state)
-        .map(|(n, v)| (n.to_string(), json!(v)))
-        .collect()
-}
-
-fn point_json(info: &ModelInfo, p: &[f64], index: usize, point: &Point) -> Value {
-    json!({
-        "params": params_map(info, p, index, point.parameter),
-        "state": state_map(info, &point.state),
-        "stable": point.stable,
-        "stability": point.stability,
-        "unstable": point.unstable,
-        "neutral": point.neutral,
-        "resolution": point.resolution,
-        "eigenvalues": point.eigenvalues.iter().map(|(re, im)| json!([re, im])).collect::<Vec<_>>(),
-    })
-}
-
-fn special_json(
-    info: &ModelInfo,
-    p: &[f64],
+/// The parameters as a JSON object in the model's order, the varied one at `value`, written
+/// as they are serialized (no map built).
+struct Params<'a> {
+    info: &'a ModelInfo,
+    p: &'a [f64],
     index: usize,
+    value: f64,
+}
+
+impl Serialize for Params<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.p.len()))?;
+        for (i, parameter) in self.info.parameters.iter().enumerate() {
+            let v = if i == self.index {
+                self.value
+            } else {
+                self.p[i]
+            };
+            map.serialize_entry(parameter.name, &v)?;
+        }
+        map.end()
+    }
+}
+
+/// The state as a JSON object keyed by the model's state names.
+struct State<'a>(&'a ModelInfo, &'a [f64]);
+
+impl Serialize for State<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.1.len()))?;
+        for (name, v) in self.0.state_names.iter().zip(self.1) {
+            map.serialize_entry(name, v)?;
+        }
+        map.end()
+    }
+}
+
+/// A point of a branch in the JSON output.
+#[derive(Serialize)]
+struct PointJson<'a> {
+    params: Params<'a>,
+    state: State<'a>,
+    stable: bool,
+    stability: Stability,
+    unstable: usize,
+    neutral: usize,
+    resolution: f64,
+    eigenvalues: &'a [(f64, f64)],
     branch: usize,
-    s: &SpecialPoint,
-) -> Value {
-    json!({
-        "kind": s.kind.to_string(),
-        "branch": branch,
-        "params": params_map(info, p, index, s.point.parameter),
-        "state": state_map(info, &s.point.state),
-        "stable": s.point.stable,
-        "stability": s.point.stability,
-        "resolution": s.point.resolution,
-        "coefficient": s.coefficient,
-        "coefficient_error": s.coefficient_error,
-        "criticality": s.criticality,
-        "note": s.note,
-        "eigenvalues": s.point.eigenvalues.iter().map(|(re, im)| json!([re, im])).collect::<Vec<_>>(),
-    })
+}
+
+/// A special point in the JSON output.
+#[derive(Serialize)]
+struct SpecialJson<'a> {
+    kind: SpecialKind,
+    branch: usize,
+    params: Params<'a>,
+    state: State<'a>,
+    stable: bool,
+    stability: Stability,
+    resolution: f64,
+    coefficient: Option<f64>,
+    coefficient_error: Option<f64>,
+    criticality: &'a Option<String>,
+    note: &'a Option<String>,
+    eigenvalues: &'a [(f64, f64)],
 }
 
 /// How a branch ended, for JSON: `{"kind": "bound", "at": 0.6}`, `{"kind": "point_limit"}`,
-/// `{"kind": "failed", "parameter": ..., "reason": ...}`.
-fn termination_json(t: &Termination) -> Value {
-    match t {
-        Termination::Bound(at) => json!({ "kind": "bound", "at": at }),
-        Termination::PointLimit => json!({ "kind": "point_limit" }),
-        Termination::Failed {
-            parameter,
-            reason,
-            suggestion,
-            ..
-        } => json!({
-            "kind": "failed",
-            "parameter": parameter,
-            "reason": reason,
-            "suggestion": suggestion,
-        }),
+/// `{"kind": "failed", "parameter": ..., "reason": ..., "suggestion": ...}`.
+#[derive(Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+enum TerminationJson<'a> {
+    Bound {
+        at: f64,
+    },
+    PointLimit,
+    Failed {
+        parameter: f64,
+        reason: &'a str,
+        suggestion: &'a str,
+    },
+}
+
+impl<'a> TerminationJson<'a> {
+    fn of(t: &'a Termination) -> TerminationJson<'a> {
+        match t {
+            Termination::Bound(at) => TerminationJson::Bound { at: *at },
+            Termination::PointLimit => TerminationJson::PointLimit,
+            Termination::Failed {
+                parameter,
+                reason,
+                suggestion,
+                ..
+            } => TerminationJson::Failed {
+                parameter: *parameter,
+                reason,
+                suggestion,
+            },
+        }
+    }
+}
+
+/// The whole run in the JSON output.
+#[derive(Serialize)]
+struct RunJson<'a> {
+    model: &'a str,
+    vary: &'a str,
+    points: Vec<PointJson<'a>>,
+    special_points: Vec<SpecialJson<'a>>,
+    termination: Vec<TerminationJson<'a>>,
+    complete: bool,
+    stopped: Option<&'a str>,
+}
+
+fn run_json<'a>(
+    info: &'a ModelInfo,
+    p: &'a [f64],
+    index: usize,
+    branches: &'a [Branch],
+    partial: Option<&'a str>,
+) -> RunJson<'a> {
+    let params = |value| Params {
+        info,
+        p,
+        index,
+        value,
+    };
+    let mut points = Vec::new();
+    let mut special_points = Vec::new();
+    for (k, b) in branches.iter().enumerate() {
+        points.extend(b.points.iter().map(|pt| PointJson {
+            params: params(pt.parameter),
+            state: State(info, &pt.state),
+            stable: pt.stable,
+            stability: pt.stability,
+            unstable: pt.unstable,
+            neutral: pt.neutral,
+            resolution: pt.resolution,
+            eigenvalues: &pt.eigenvalues,
+            branch: k + 1,
+        }));
+        special_points.extend(b.special_points.iter().map(|s| SpecialJson {
+            kind: s.kind,
+            branch: k + 1,
+            params: params(s.point.parameter),
+            state: State(info, &s.point.state),
+            stable: s.point.stable,
+            stability: s.point.stability,
+            resolution: s.point.resolution,
+            coefficient: s.coefficient,
+            coefficient_error: s.coefficient_error,
+            criticality: &s.criticality,
+            note: &s.note,
+            eigenvalues: &s.point.eigenvalues,
+        }));
+    }
+    RunJson {
+        model: info.name,
+        vary: info.parameters[index].name,
+        points,
+        special_points,
+        termination: branches
+            .iter()
+            .map(|b| TerminationJson::of(&b.termination))
+            .collect(),
+        complete: partial.is_none(),
+        stopped: partial,
     }
 }
 
@@ -403,31 +498,7 @@ fn render(
 ) -> String {
     let name = info.parameters[index].name;
     match format {
-        Format::Json => {
-            let mut points = Vec::new();
-            let mut special = Vec::new();
-            for (k, b) in branches.iter().enumerate() {
-                for pt in &b.points {
-                    let mut v = point_json(info, p, index, pt);
-                    v["branch"] = json!(k + 1);
-                    points.push(v);
-                }
-                special.extend(
-                    b.special_points
-                        .iter()
-                        .map(|s| special_json(info, p, index, k + 1, s)),
-                );
-            }
-            output::json(&json!({
-                "model": info.name,
-                "vary": name,
-                "points": points,
-                "special_points": special,
-                "termination": branches.iter().map(|b| termination_json(&b.termination)).collect::<Vec<_>>(),
-                "complete": partial.is_none(),
-                "stopped": partial,
-            }))
-        }
+        Format::Json => output::json_of(&run_json(info, p, index, branches, partial)),
         Format::Csv | Format::Table => {
             let mut rows = vec![{
                 let mut h = vec!["branch".to_string(), "label".into(), name.to_string()];
@@ -517,5 +588,33 @@ fn render(
                 out
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failed branch's end, which no example reaches, in the shape the JSON promises.
+    #[test]
+    fn a_failed_termination_serializes_with_its_kind_first() {
+        let failed = Termination::Failed {
+            parameter: 0.25,
+            state: vec![1.0],
+            reason: "Newton did not converge".into(),
+            suggestion: "lower --max-step".into(),
+        };
+        assert_eq!(
+            serde_json::to_string(&TerminationJson::of(&failed)).unwrap(),
+            r#"{"kind":"failed","parameter":0.25,"reason":"Newton did not converge","suggestion":"lower --max-step"}"#
+        );
+        assert_eq!(
+            serde_json::to_string(&TerminationJson::of(&Termination::PointLimit)).unwrap(),
+            r#"{"kind":"point_limit"}"#
+        );
+        assert_eq!(
+            serde_json::to_string(&TerminationJson::of(&Termination::Bound(0.6))).unwrap(),
+            r#"{"kind":"bound","at":0.6}"#
+        );
     }
 }

@@ -132,6 +132,42 @@ fn jacobians_along_a_direction_match_differences_and_b_for_every_model() {
     }
 }
 
+/// A model without parameters (and with an ignorable coordinate) has derivatives along a
+/// direction, with an empty ∂f/∂p part: against differences of its exact Jacobian.
+#[test]
+fn jacobians_along_a_direction_of_a_model_without_parameters() {
+    let text = r#"[coordinates]
+x = {}
+s = {}
+
+[energy]
+T = "0.5*dt(x).powi(2) + 0.5*dt(s).powi(2) + 0.1*dt(s)*dt(x)*cos(x)"
+V = "1 - cos(x)"
+
+[forces]
+x = "-0.2*dt(x)"
+s = "-0.3*dt(s)"
+"#;
+    let model =
+        RuntimeModel::from_text("free.toml", "free", text).unwrap_or_else(|e| panic!("{e}"));
+    let field = ModelField::new(&model);
+    let n = model.info().ny();
+    assert_eq!(model.info().parameters.len(), 0);
+    let y: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
+    let u: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+    let (djy, djp) = field.jacobians_along(&y, &[], &u).unwrap();
+    assert_eq!(djp.shape(), (n, 0));
+    let h = 1e-5;
+    let jacobian = |y: &[f64]| {
+        let mut jy = DMatrix::zeros(n, n);
+        field.jacobian(y, &[], &mut vec![0.0; n], &mut jy).unwrap();
+        jy
+    };
+    let dy = (jacobian(&shifted(&y, &u, h)) - jacobian(&shifted(&y, &u, -h))) / (2.0 * h);
+    let error = (&djy - &dy).amax() / (1.0 + dy.amax());
+    assert!(error < 1e-6, "D(df/dy)[u] {djy} against {dy}");
+}
+
 /// ẍ + x = μẋ − c x² ẋ as a spec read at run time.
 fn van_der_pol(c: f64) -> RuntimeModel {
     let text = format!(

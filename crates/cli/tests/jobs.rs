@@ -281,6 +281,7 @@ fn check_report_markdown(report: &str, dir: &Path) {
 #[test]
 fn every_example_job_runs_and_writes_what_it_wrote_before() {
     let mut ran = 0;
+    let mut examples_run = vec!["continue-json".to_string()];
     for entry in std::fs::read_dir(examples()).expect("examples/") {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("toml") {
@@ -297,6 +298,7 @@ fn every_example_job_runs_and_writes_what_it_wrote_before() {
         ]);
         let job: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
         let studies = job["study"].as_array().expect("studies");
+        let mut outs = Vec::new();
         for study in studies {
             if let Some(out) = study.get("out").and_then(|o| o.as_str()) {
                 let written = std::fs::metadata(dir.join(out))
@@ -304,6 +306,7 @@ fn every_example_job_runs_and_writes_what_it_wrote_before() {
                     .unwrap_or(0);
                 assert!(written > 0, "{name}: {out} not written");
                 golden::check(&name, out, &dir.join(out));
+                outs.push(out.to_string());
             }
             for plot in study
                 .get("plot")
@@ -314,10 +317,22 @@ fn every_example_job_runs_and_writes_what_it_wrote_before() {
                 check_figure(&dir.join(plot.as_str().unwrap()));
             }
         }
+        let unchecked = golden::unchecked(&name, &outs);
+        assert!(
+            unchecked.is_empty(),
+            "tests/golden/{name}/ keeps {unchecked:?}, which examples/{name}.toml no longer writes"
+        );
+        examples_run.push(name);
         ran += 1;
         let _ = std::fs::remove_dir_all(&dir);
     }
     assert!(ran >= 7, "only {ran} examples");
+    for kept in golden::kept_examples() {
+        assert!(
+            examples_run.contains(&kept),
+            "tests/golden/{kept}/ is kept for a job that is not in examples/"
+        );
+    }
 }
 
 /// Runs a job written to a file and returns its error message.
@@ -499,5 +514,10 @@ fn a_branch_as_json_is_what_it_was_before() {
         succeeds(&args);
         golden::check("continue-json", name, &out);
     }
+    let kept = ["branch-point.json", "hopf-point.json"].map(String::from);
+    assert_eq!(
+        golden::unchecked("continue-json", &kept),
+        Vec::<String>::new()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

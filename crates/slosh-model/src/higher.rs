@@ -263,6 +263,9 @@ impl HigherDerivatives {
         // out = b − M_u·x for x with `columns` columns (rows as slices: no index checks inside).
         let minus_mass_u = |b: &[f64], x: &[f64], out: &mut [f64], columns: usize| {
             out.copy_from_slice(b);
+            if columns == 0 {
+                return; // a model without parameters has no ∂f/∂p block
+            }
             for (row, m_row) in out.chunks_exact_mut(columns).zip(mass_u.chunks_exact(n)) {
                 for (&m, x_row) in m_row.iter().zip(x.chunks_exact(columns)) {
                     for (r, x) in row.iter_mut().zip(x_row) {

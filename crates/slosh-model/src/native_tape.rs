@@ -93,10 +93,11 @@ impl NativeTape {
         // The verifier checks the IR a front end builds; this one's is straight-line loads,
         // arithmetic, calls and stores, checked by the tests against the interpreter.
         // Tangents are compiled in every process that traces a curve and evaluated a few
-        // thousand times: the single-pass register allocator compiles them in half the time
-        // (the paper's model 4.1 → 2.0 ms, four modes 16.5 → 6.2 ms) for code 16–19% slower,
-        // a gain below ~6000 evaluations (docs/performance.md). The tapes of a spec read at run
-        // time serve every evaluation of its field: there the better allocation pays.
+        // thousand times: the single-pass register allocator compiles them in under half the
+        // time (the paper's model 4.2–4.5 → 1.8–2.0 ms, four modes 16.9–18.9 → 5.8 ms) for code
+        // 10–19% slower, a gain below ~6000 evaluations (docs/performance.md, "Specs at run
+        // time"). The tapes of a spec read at run time serve every evaluation of its field:
+        // there the better allocation pays.
         let allocator = if tangent {
             "single_pass"
         } else {

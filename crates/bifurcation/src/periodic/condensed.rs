@@ -169,7 +169,8 @@ fn eliminate(
         let (top, bottom) = a.split_at_mut((s + 1) * cols);
         let pivot_row = &top[s * cols..];
         for row in bottom[..(rows - s - 1) * cols].chunks_exact_mut(cols) {
-            // Tested before the division, which the test would otherwise wait for.
+            // Tested before the division, which the test would otherwise wait for. A zero entry
+            // keeps its own sign as its multiplier (0/pivot's could differ): no value changes.
             if row[c] != 0.0 {
                 let factor = row[c] / value;
                 for (x, p) in row[c + 1..].iter_mut().zip(&pivot_row[c + 1..]) {

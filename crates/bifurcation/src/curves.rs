@@ -861,7 +861,9 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
             driver::End::PointLimit => CurveEnd::PointLimit,
             driver::End::Stopped(_) => CurveEnd::BogdanovTakens,
             driver::End::Invalid(reason) => CurveEnd::Failed(reason),
-            driver::End::StepTooSmall(reason) => CurveEnd::Failed(format!("at {at}: {reason}")),
+            driver::End::StepTooSmall(reason) | driver::End::Stalled(reason) => {
+                CurveEnd::Failed(format!("at {at}: {reason}"))
+            }
         };
         Ok(curve)
     }

@@ -951,3 +951,54 @@ fn d33_job_keys_get_clear_messages() {
     fails(&["run", &arg(&job)], 2, "did you mean `continue`?");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A largest step below the rounding of the parameter's values converged to the starting
+/// point again and again: `continue` wrote two copies of it and said the branch was complete,
+/// at a bound it never reached. Now the run stops there and says why.
+#[test]
+fn a_step_below_rounding_stops_the_run_and_says_so() {
+    let dir = scratch("tiny-step");
+    let out = dir.join("branch.json");
+    let args = [
+        "continue",
+        "slosh_vehicle",
+        "--vary",
+        "eps",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
+        "--max-step",
+        "1e-20",
+        "--format",
+        "json",
+        "--out",
+        &arg(&out),
+    ];
+    fails(&args, 1, "does not move the point at all");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["complete"], false);
+    assert_eq!(v["termination"][0]["kind"], "failed");
+    assert!(
+        v["termination"][0]["suggestion"]
+            .as_str()
+            .unwrap()
+            .contains("longer largest step")
+    );
+    fails(
+        &[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0.05:4",
+            "--max-step",
+            "1e-20",
+        ],
+        1,
+        "does not move the point at all",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -67,6 +67,8 @@ pub(crate) enum End {
     PointLimit,
     /// The step fell below the minimum; why the last step failed.
     StepTooSmall(String),
+    /// A step converged to the point it started from: steps this short cannot advance.
+    Stalled(String),
     /// A converged point was not of the kind followed ([`Problem::invalid`]).
     Invalid(String),
     /// The problem ended the run ([`Problem::accepted`]).
@@ -101,6 +103,16 @@ pub(crate) fn run<P: Problem>(problem: &mut P, first: P::Solved, steps: &Steps) 
             && let Some(reason) = problem.invalid(next)
         {
             return End::Invalid(reason);
+        }
+        // A step below the rounding of the point's values converges to the point itself: the
+        // run would repeat it (or take it for a bound) instead of advancing.
+        if let Ok(next) = &next
+            && problem.position(next) == problem.position(&current)
+        {
+            return End::Stalled(format!(
+                "a step of {ds:.1e} does not move the point at all (it is below the rounding of \
+                 the point's values)"
+            ));
         }
         let mut on_bound = false;
         let next = match next {

@@ -531,6 +531,14 @@ impl<'a, F: VectorField + ?Sized> EquilibriumContinuation<'a, F> {
                 branch.termination = Termination::Bound(bound);
             }
             driver::End::PointLimit => branch.termination = Termination::PointLimit,
+            driver::End::Stalled(reason) => {
+                branch.termination = Termination::Failed {
+                    parameter: current.u[n],
+                    state: current.u.as_slice()[..n].to_vec(),
+                    reason,
+                    suggestion: "give a longer largest step".into(),
+                };
+            }
             driver::End::StepTooSmall(reason)
             | driver::End::Invalid(reason)
             | driver::End::Stopped(reason) => {

@@ -162,11 +162,13 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             End::Bound => CycleEnd::Bound(stepper.bound.expect("a bound reached is recorded")),
             End::PointLimit => CycleEnd::PointLimit,
             End::Invalid(_) if stepper.stop.is_some() => stepper.stop.clone().expect("set"),
-            End::StepTooSmall(reason) | End::Invalid(reason) => CycleEnd::Failed {
-                parameter: last_parameter(&stepper),
-                period: last_period(&stepper),
-                reason,
-            },
+            End::StepTooSmall(reason) | End::Stalled(reason) | End::Invalid(reason) => {
+                CycleEnd::Failed {
+                    parameter: last_parameter(&stepper),
+                    period: last_period(&stepper),
+                    reason,
+                }
+            }
             End::Stopped(_) => stepper.stop.clone().unwrap_or(CycleEnd::PeriodUnbounded {
                 parameter: last_parameter(&stepper),
                 period: last_period(&stepper),

@@ -713,7 +713,10 @@ impl<'a, F: VectorField + ?Sized> CycleContinuation<'a, F> {
             End::Invalid(_) | End::Stopped(_) if stepper.stop.is_some() => {
                 stepper.stop.clone().expect("set")
             }
-            End::StepTooSmall(reason) | End::Invalid(reason) | End::Stopped(reason) => {
+            End::StepTooSmall(reason)
+            | End::Stalled(reason)
+            | End::Invalid(reason)
+            | End::Stopped(reason) => {
                 let (parameters, period) = last(&stepper);
                 CycleCurveEnd::Failed {
                     parameters,

@@ -1002,3 +1002,48 @@ fn a_step_below_rounding_stops_the_run_and_says_so() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Branch switching at a branch point of a user's model, where nalgebra's SVD of the bordered
+/// 5×5 Jacobian failed its check on A and on Aᴴ (‖UΣVᴴ − A‖ = 2.4e-2): "cannot switch
+/// branches". The decomposition of A reversed serves, and the branches are traced.
+#[test]
+fn a_branch_point_whose_svd_fails_both_ways_still_switches() {
+    let dir = scratch("svd-reversed");
+    let spec = dir.join("bautin.toml");
+    std::fs::write(
+        &spec,
+        r#"[coordinates]
+x = {}
+y = {}
+[parameters]
+mu = { default = -0.2 }
+nu = { default = 0.5 }
+a = { default = 1.0 }
+F = { default = 0.0 }
+[energy]
+T = "0.5*x_dot.powi(2) + 0.5*y_dot.powi(2)"
+V = "0.5*a*x.powi(2) + 0.25*x.powi(4) + 0.5*y.powi(2) + 0.3*x*y - F*x"
+[forces]
+x = "mu*x_dot + nu*x.powi(2)*x_dot - x.powi(4)*x_dot"
+y = "-0.3*y_dot"
+"#,
+    )
+    .unwrap();
+    let v = json(&succeeds(&[
+        "continue",
+        &arg(&spec),
+        "--vary",
+        "a",
+        "--from",
+        "1",
+        "--to",
+        "-1",
+        "--switch",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(v["complete"], true, "{}", v["stopped"]);
+    let branches = v["termination"].as_array().unwrap().len();
+    assert!(branches >= 2, "{branches} branches");
+    let _ = std::fs::remove_dir_all(&dir);
+}

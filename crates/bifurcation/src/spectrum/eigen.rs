@@ -380,7 +380,8 @@ fn faer_eigenvalues(a: &DMatrix<f64>, unit: f64) -> Result<Vec<Complex<f64>>, Ei
 /// number of iterations, checked. nalgebra's iteration is sometimes wrong in the last
 /// singular values (‖UΣVᴴ − A‖ = 7e-4 for a 4×4 Jacobian of entries below 1.13, one
 /// singular value off by 4e-7) where the same iteration on Aᴴ is right to rounding, so a
-/// decomposition that fails its check is made again from Aᴴ = V Σ Uᴴ.
+/// decomposition that fails its check is made again from Aᴴ = V Σ Uᴴ, and where that fails too
+/// (a 5×5 bordered Jacobian, 2.4e-2), from A with its rows and columns reversed.
 pub fn svd<T: ComplexField<RealField = f64>>(
     a: DMatrix<T>,
 ) -> Result<SVD<T, Dyn, Dyn>, EigenError> {
@@ -390,11 +391,30 @@ pub fn svd<T: ComplexField<RealField = f64>>(
         ));
     }
     checked_svd(&a).or_else(|first| {
-        let mut flipped = checked_svd(&a.adjoint()).map_err(|_| first)?;
-        let (u, v_t) = (flipped.u.take(), flipped.v_t.take());
-        flipped.u = v_t.map(|m| m.adjoint());
-        flipped.v_t = u.map(|m| m.adjoint());
-        Ok(flipped)
+        let from_adjoint = || {
+            let mut flipped = checked_svd(&a.adjoint())?;
+            let (u, v_t) = (flipped.u.take(), flipped.v_t.take());
+            flipped.u = v_t.map(|m| m.adjoint());
+            flipped.v_t = u.map(|m| m.adjoint());
+            Ok::<_, EigenError>(flipped)
+        };
+        // Rows and columns in reverse order, another path through the same iteration:
+        // P A Q = U Σ Vᴴ gives A = (Pᵀ U) Σ (Vᴴ Qᵀ), P and Q the reversals (their own inverses).
+        let reversed = || {
+            let (rows, columns) = a.shape();
+            let flipped = DMatrix::from_fn(rows, columns, |i, j| {
+                a[(rows - 1 - i, columns - 1 - j)].clone()
+            });
+            let mut svd = checked_svd(&flipped)?;
+            svd.u = svd.u.take().map(|u| {
+                DMatrix::from_fn(u.nrows(), u.ncols(), |i, j| u[(rows - 1 - i, j)].clone())
+            });
+            svd.v_t = svd.v_t.take().map(|v| {
+                DMatrix::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, columns - 1 - j)].clone())
+            });
+            Ok::<_, EigenError>(svd)
+        };
+        from_adjoint().or_else(|_| reversed()).map_err(|_| first)
     })
 }
 
@@ -495,6 +515,59 @@ mod tests {
         assert!((product - &a).norm() < 1e-14);
         // The case itself: nalgebra alone fails the check on A.
         assert!(checked_svd(&a).is_err());
+    }
+
+    /// Two Jacobians at a branch point of a user's two-coordinate model (with its bordered
+    /// 5×5), on which nalgebra's SVD fails its check on A and on Aᴴ alike (‖UΣVᴴ − A‖ = 2.4e-2
+    /// for the 5×5): the same iteration on A with rows and columns reversed is right. Its
+    /// factors reproduce A and are orthogonal; its singular values are faer's.
+    #[test]
+    fn an_svd_nalgebra_gets_wrong_both_ways_is_made_from_the_matrix_reversed() {
+        let four = DMatrix::from_column_slice(
+            4,
+            4,
+            &[
+                0.0,
+                -0.09000000000000001,
+                0.0,
+                -0.3,
+                1.0,
+                -0.2,
+                0.0,
+                0.0,
+                0.0,
+                -0.3,
+                0.0,
+                -1.0,
+                0.0,
+                0.0,
+                1.0,
+                -0.3,
+            ],
+        );
+        // Bordered by a zero row and column (the −0 as the Jacobian had it).
+        let mut five = DMatrix::zeros(5, 5);
+        five.view_mut((0, 0), (4, 4)).copy_from(&four);
+        five[(1, 4)] = -0.0;
+        for a in [four, five] {
+            let n = a.nrows();
+            assert!(checked_svd(&a).is_err() && checked_svd(&a.adjoint()).is_err());
+            let svd = super::svd(a.clone()).expect("accurate");
+            let (u, v_t) = (svd.u.as_ref().unwrap(), svd.v_t.as_ref().unwrap());
+            let product = u * DMatrix::from_diagonal(&svd.singular_values) * v_t;
+            assert!((product - &a).norm() < 1e-14 * a.norm(), "{n}×{n}");
+            let identity = DMatrix::<f64>::identity(n, n);
+            assert!((u.transpose() * u - &identity).norm() < 1e-14);
+            assert!((v_t * v_t.transpose() - &identity).norm() < 1e-14);
+            let mut values = svd.singular_values.as_slice().to_vec();
+            values.sort_by(|x, y| y.total_cmp(x));
+            let faer = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)])
+                .singular_values()
+                .expect("faer's singular values");
+            for (x, y) in values.iter().zip(&faer) {
+                assert!((x - y).abs() < 1e-14, "{values:?} against faer's {faer:?}");
+            }
+        }
     }
 
     #[test]

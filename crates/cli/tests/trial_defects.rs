@@ -1047,3 +1047,23 @@ y = "-0.3*y_dot"
     assert!(branches >= 2, "{branches} branches");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A parameter given two ranges took the last silently; now the second is refused, naming
+/// the first.
+#[test]
+fn a_second_range_of_one_parameter_is_refused() {
+    fails(
+        &[
+            "boundary",
+            "slosh_vehicle",
+            "--vary",
+            "eps,beta",
+            "--range",
+            "beta=0.05:4",
+            "--range",
+            "beta=1:2",
+        ],
+        2,
+        "--range beta=1:2: `beta` has a range already (--range beta=0.05:4)",
+    );
+}

@@ -334,6 +334,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         );
     }
     let range = |m: String| Failure::input(m).at("--range");
+    let mut ranged: Vec<(usize, &str)> = Vec::new();
     for text in &args.range {
         let (name, lo, hi) = parse_range(text, "--range").map_err(range)?;
         let i = info
@@ -345,6 +346,13 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
                 args.vary
             )));
         };
+        if let Some((_, first)) = ranged.iter().find(|(k, _)| *k == j) {
+            return Err(range(format!(
+                "--range {text}: `{name}` has a range already (--range {first}): give one \
+                 range per parameter"
+            )));
+        }
+        ranged.push((j, text));
         for x in [lo, hi] {
             if !info.parameters[i].allows(x) {
                 return Err(range(format!(

@@ -871,7 +871,8 @@ impl<'a, F: VectorField + ?Sized> CurveContinuation<'a, F> {
     /// The two parameters of a point, for messages.
     fn at(&self, z: &DVector<f64>) -> String {
         let n = self.n();
-        format!("({}, {})", z[n], z[n + 1])
+        let number = crate::text::number;
+        format!("({}, {})", number(z[n]), number(z[n + 1]))
     }
 
     /// A branch point of a one-parameter family persists in a second parameter only if that

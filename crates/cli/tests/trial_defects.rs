@@ -1067,3 +1067,51 @@ fn a_second_range_of_one_parameter_is_refused() {
         "--range beta=1:2: `beta` has a range already (--range beta=0.05:4)",
     );
 }
+
+/// Where a curve could not go on, its two parameters were printed in full decimal: 7.6e-161
+/// as "0." and 160 zeros. Now with an exponent below 1e-4.
+#[test]
+fn where_a_curve_stopped_is_printed_with_exponents() {
+    let dir = scratch("curve-stop");
+    let spec = dir.join("transc.toml");
+    std::fs::write(
+        &spec,
+        r#"[coordinates]
+x = {}
+y = {}
+[parameters]
+a = { default = 1.0 }
+b = { default = 1.0 }
+q = { default = 2.0 }
+mu = { default = -0.2 }
+F = { default = 0.0 }
+[energy]
+T = "0.5*(1 + 0.1*x.exp().recip())*x_dot.powi(2) + 0.5*y_dot.powi(2)"
+V = "0.5*a.sqrt()*x.powi(2) + 0.25*x.powi(4) - F*x + 0.5*y.powi(2)*(1 + b.ln().powi(2)) + 0.1*(0.3*y).tan()*x + 0.05*(1 + y.powi(2)).powf(q)"
+[forces]
+x = "mu*x_dot - x.powi(2)*x_dot"
+y = "-0.1*y_dot*(1+ x_dot.powi(2)).sqrt() + 0.01*(b).ln()"
+"#,
+    )
+    .unwrap();
+    let o = fails(
+        &[
+            "boundary",
+            &arg(&spec),
+            "--vary",
+            "mu,b",
+            "--range",
+            "mu=-1:1",
+            "--range",
+            "b=-1:3",
+            "--kind",
+            "hb",
+        ],
+        1,
+        "could not be traced to the edge of the box: at (",
+    );
+    let message = stderr(&o);
+    assert!(!message.contains("0.0000000000"), "{message}");
+    assert!(message.contains("e-13, "), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

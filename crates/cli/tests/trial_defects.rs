@@ -1115,3 +1115,44 @@ y = "-0.1*y_dot*(1+ x_dot.powi(2)).sqrt() + 0.01*(b).ln()"
     assert!(message.contains("e-13, "), "{message}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A count with a sign or decimals got clap's "invalid digit found in string"; now what a
+/// count is.
+#[test]
+fn a_count_that_is_not_one_says_what_a_count_is() {
+    for (args, option) in [
+        (
+            vec![
+                "cycles",
+                "slosh_vehicle",
+                "--vary",
+                "eps",
+                "--from",
+                "0.5",
+                "--to",
+                "0.95",
+                "--ntst",
+                "-3",
+            ],
+            "'--ntst <NTST>': `-3` is not a count",
+        ),
+        (
+            vec![
+                "continue",
+                "slosh_vehicle",
+                "--vary",
+                "eps",
+                "--from",
+                "0.05",
+                "--to",
+                "0.6",
+                "--max-points",
+                "2.5",
+            ],
+            "'--max-points <MAX_POINTS>': `2.5` is not a count",
+        ),
+    ] {
+        let o = fails(&args, 2, option);
+        assert!(stderr(&o).contains("give a whole number"), "{}", stderr(&o));
+    }
+}

@@ -42,7 +42,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.json")]
     from_special: Option<std::path::PathBuf>,
     /// Which special point of --from-special, counting from 1 in its `special_points` list.
-    #[arg(long, value_name = "N", requires = "from_special")]
+    #[arg(long, value_name = "N", requires = "from_special", value_parser = super::count)]
     special_index: Option<usize>,
     /// Trace the boundary towards increasing P2 (`up`), decreasing P2 (`down`), or `both`.
     #[arg(long, value_enum, default_value_t = Direction::Both)]

@@ -38,10 +38,10 @@ pub struct Args {
     #[arg(long, value_name = "FILE.csv")]
     from_orbit: Option<std::path::PathBuf>,
     /// Mesh intervals of the collocation (AUTO's NTST).
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 40, value_parser = super::count)]
     ntst: usize,
     /// Collocation points per interval (AUTO's NCOL), 2 to 7.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = super::count)]
     ncol: usize,
     /// A branch ends where the period exceeds this (the cycles approach a homoclinic orbit).
     #[arg(long, allow_hyphen_values = true, default_value = "1e4")]

@@ -90,7 +90,7 @@ pub struct RootLocusArgs {
     #[arg(long, allow_hyphen_values = true)]
     to: f64,
     /// Number of values from --from to --to.
-    #[arg(long, default_value_t = 61)]
+    #[arg(long, default_value_t = 61, value_parser = super::count)]
     points: usize,
     /// The input parameter of the transfer function, one the spec marks `input = true`
     /// (default: the spec's input when it marks one only; the paper's model has two, Fz and

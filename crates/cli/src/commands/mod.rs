@@ -57,6 +57,14 @@ pub fn draw(
 }
 
 /// The model of this name, or an input error naming the closest ones.
+/// A count given on the command line (a number of points, intervals, steps): clap's own
+/// parser says only "invalid digit found in string" of `-3` or `2.5`.
+pub fn count(text: &str) -> Result<usize, String> {
+    text.trim().parse().map_err(|_| {
+        format!("`{text}` is not a count: give a whole number 0, 1, 2, … (no sign, no decimals)")
+    })
+}
+
 pub fn find_model(name: &str) -> Result<&'static dyn Model, Failure> {
     if is_spec_path(name) {
         return runtime_model(name);

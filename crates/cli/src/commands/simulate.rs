@@ -35,7 +35,7 @@ pub struct Args {
     atol: f64,
     /// The solver gives up after this many steps (the run then ends, its outputs kept and
     /// marked partial, with the reason).
-    #[arg(long, default_value_t = 1_000_000)]
+    #[arg(long, default_value_t = 1_000_000, value_parser = super::count)]
     max_steps: usize,
     /// One run per value of a parameter: `--family eps=0.1,0.3` (a first column names it).
     #[arg(long, value_name = "NAME=V1,V2,...")]

@@ -19,7 +19,7 @@ pub struct Steps {
     pub max_step: Option<f64>,
     /// Most points per branch or curve; one that needs more stops there, says so and exits
     /// with status 1, its points written and marked partial.
-    #[arg(long, default_value_t = 2000)]
+    #[arg(long, default_value_t = 2000, value_parser = super::count)]
     pub max_points: usize,
 }
 

@@ -245,7 +245,7 @@ impl HigherDerivatives {
         // (q, q̇, p), then their tangents (u's, and none for the parameters).
         let (values, tangents) = inputs.split_at_mut(2 * n + np);
         self.fill_inputs(values, p, |i| y[i]);
-        self.fill_inputs(tangents, &vec![0.0; np], |i| u[i]);
+        self.fill_inputs(tangents, &[], |i| u[i]); // the parameters' tangents stay zero
         along(&self.tape, compiled.0.as_ref(), inputs, mf);
         let (values, tangents) = mf.split_at_mut(n * n + n);
         let (mass, forcing) = values.split_at_mut(n * n);

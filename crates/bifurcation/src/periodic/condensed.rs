@@ -242,7 +242,7 @@ fn forward(a: &[f64], cols: usize, (first, k): (usize, usize), pivots: &[usize],
 /// sum before it, and the processor overlaps the systems' independent sums.
 #[inline(always)]
 fn back_substitute(
-    systems: &[&[f64]],
+    systems: &[impl AsRef<[f64]>],
     cols: usize,
     first: usize,
     k: usize,
@@ -252,7 +252,7 @@ fn back_substitute(
     for s in (0..k).rev() {
         let c = first + s;
         for (a, x) in systems.iter().zip(x.chunks_exact_mut(cols)) {
-            let row = &a[s * cols..(s + 1) * cols];
+            let row = &a.as_ref()[s * cols..(s + 1) * cols];
             let mut sum = if homogeneous { 0.0 } else { row[cols - 1] };
             // Zero in the pivot columns before c; the rest of them are solved already.
             for (v, y) in row[..first].iter().zip(&x[..first]) {
@@ -551,7 +551,7 @@ impl Elimination {
             local[2 * n..3 * n]
                 .copy_from_slice(&u.as_slice()[(j + 1) * m * n..(j + 1) * m * n + n]);
             back_substitute(
-                &[&self.system.chain[j - 1]],
+                std::slice::from_ref(&self.system.chain[j - 1]),
                 chain_cols,
                 n,
                 n,
@@ -567,8 +567,7 @@ impl Elimination {
         for x in local.chunks_exact_mut(cols) {
             x[(m + 1) * n..(m + 1) * n + k].copy_from_slice(scalars);
         }
-        let blocks: Vec<&[f64]> = self.system.blocks.iter().map(Vec::as_slice).collect();
-        for (group, systems) in blocks.chunks(AT_ONCE).enumerate() {
+        for (group, systems) in self.system.blocks.chunks(AT_ONCE).enumerate() {
             let local = &mut local[..systems.len() * cols];
             for (i, x) in local.chunks_exact_mut(cols).enumerate() {
                 let j = group * AT_ONCE + i;

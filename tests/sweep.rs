@@ -2,7 +2,7 @@
 //! sweep equals the whole one.
 
 use slosh_model::find;
-use slosh_model::sweep::{Axis, grid_size, shard_range, sweep};
+use slosh_model::sweep::{Axis, Measure, Sweep, grid_size, shard_range};
 
 #[test]
 fn the_stability_map_is_the_sign_of_s_and_shards_join_exactly() {
@@ -28,7 +28,14 @@ fn the_stability_map_is_the_sign_of_s_and_shards_join_exactly() {
         },
     ];
     let size = grid_size(&axes);
-    let whole = sweep(model, &p, &axes, &[0.0; 6], 0..size);
+    let map = Sweep {
+        model,
+        parameters: &p,
+        axes: &axes,
+        guess: &[0.0; 6],
+        measure: Measure::Eigenvalues,
+    };
+    let whole = map.points(0..size);
     assert_eq!(whole.len(), 37 * 41);
     let mut checked = 0;
     for point in &whole {
@@ -48,13 +55,7 @@ fn the_stability_map_is_the_sign_of_s_and_shards_join_exactly() {
     assert!(checked > 1000);
     let mut joined = Vec::new();
     for shard in [2, 0, 1] {
-        joined.extend(sweep(
-            model,
-            &p,
-            &axes,
-            &[0.0; 6],
-            shard_range(size, shard, 3),
-        ));
+        joined.extend(map.points(shard_range(size, shard, 3)));
     }
     joined.sort_by_key(|q| q.index);
     assert_eq!(joined, whole);
@@ -90,23 +91,107 @@ fn d20_a_sweep_hands_its_points_over_in_bounded_chunks() {
     }];
     let mut next = 0;
     let mut largest = 0;
-    slosh_model::sweep::sweep_in_chunks::<()>(
+    let p = info.defaults();
+    let map = Sweep {
         model,
-        &info.defaults(),
-        &axes,
-        &[0.0; 6],
-        0..grid_size(&axes),
-        &|| {},
-        &mut |chunk| {
-            largest = largest.max(chunk.len());
-            for p in chunk {
-                assert_eq!(p.index, next);
-                next += 1;
-            }
-            Ok(())
-        },
-    )
+        parameters: &p,
+        axes: &axes,
+        guess: &[0.0; 6],
+        measure: Measure::Eigenvalues,
+    };
+    map.in_chunks::<()>(0..grid_size(&axes), &|| {}, &mut |chunk| {
+        largest = largest.max(chunk.len());
+        for p in chunk {
+            assert_eq!(p.index, next);
+            next += 1;
+        }
+        Ok(())
+    })
     .unwrap();
     assert_eq!(next, grid_size(&axes));
     assert_eq!(largest, slosh_model::sweep::CHUNK);
+}
+
+#[test]
+fn the_stability_alone_is_the_stability_the_eigenvalues_give() {
+    // Over (ε, β) grids of the paper's model (damped, and undamped where every eigenvalue is
+    // on the axis) and of the 4-mode vehicle: the classification by the Routh–Hurwitz
+    // criterion, where it decides, is the one the eigenvalues give, point for point, and it
+    // decides almost every point of the damped maps.
+    for (name, set, eps, beta, decided_at_least) in [
+        ("slosh_vehicle", vec![], "eps", "beta", 0.99),
+        (
+            "slosh_vehicle",
+            vec![("cz", 0.0), ("cx", 0.0), ("ctheta", 0.0), ("cphi", 0.0)],
+            "eps",
+            "beta",
+            0.0,
+        ),
+        ("slosh_vehicle_4modes", vec![], "eps1", "beta1", 0.99),
+    ] {
+        let model = find(name).unwrap();
+        let info = model.info();
+        let mut p = info.defaults();
+        for (parameter, value) in set {
+            p[info.parameter_index(parameter).unwrap()] = value;
+        }
+        let axes = [
+            Axis {
+                parameter: info.parameter_index(eps).unwrap(),
+                from: 0.0,
+                to: 0.9,
+                points: 41,
+            },
+            Axis {
+                parameter: info.parameter_index(beta).unwrap(),
+                from: -2.0,
+                to: 4.0,
+                points: 43,
+            },
+        ];
+        let size = grid_size(&axes);
+        let guess = vec![0.0; info.ny()];
+        let map = |measure| Sweep {
+            model,
+            parameters: &p,
+            axes: &axes,
+            guess: &guess,
+            measure,
+        };
+        let with_eigenvalues = map(Measure::Eigenvalues).points(0..size);
+        let alone = map(Measure::Stability).points(0..size);
+        let mut kinds = std::collections::BTreeSet::new();
+        for (a, b) in with_eigenvalues.iter().zip(&alone) {
+            assert_eq!(a.state, b.state, "{name} {a:?}");
+            assert_eq!(a.classification, b.classification, "{name} {a:?}");
+            assert!(b.largest_real_part.is_nan());
+            kinds.insert(format!("{:?}", a.classification.map(|c| c.stability)));
+        }
+        let decided = alone
+            .iter()
+            .filter_map(|q| {
+                let y = q.state.as_ref()?;
+                let mut parameters = p.clone();
+                for (axis, v) in axes.iter().zip(&q.values) {
+                    parameters[axis.parameter] = *v;
+                }
+                let (mut f, mut jy) = (
+                    vec![0.0; y.len()],
+                    nalgebra::DMatrix::zeros(y.len(), y.len()),
+                );
+                model
+                    .jacobians(y, &parameters, &mut f, &mut jy, None)
+                    .ok()?;
+                bifurcation::stability::without_eigenvalues(&jy)
+            })
+            .count();
+        assert!(
+            decided as f64 >= decided_at_least * size as f64,
+            "{name}: {decided} of {size} decided without eigenvalues ({kinds:?})"
+        );
+        assert!(
+            kinds.len() >= 2 || decided_at_least == 0.0,
+            "{name}: {kinds:?}"
+        );
+    }
 }

@@ -4,11 +4,21 @@
 
 /// `x` as text.
 pub fn number(x: f64) -> String {
-    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
-        format!("{x}")
+    let mut text = String::new();
+    push_number(&mut text, x);
+    text
+}
+
+/// `x` as text, appended to `text` (no `String` of its own: a row of a large table is
+/// written this way).
+pub fn push_number(text: &mut String, x: f64) {
+    use std::fmt::Write;
+    // Writing to a `String` cannot fail.
+    let _ = if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e6) || !x.is_finite() {
+        write!(text, "{x}")
     } else {
-        format!("{x:e}")
-    }
+        write!(text, "{x:e}")
+    };
 }
 
 #[cfg(test)]
@@ -33,5 +43,8 @@ mod tests {
         }
         assert_eq!(number(2.3000000000000003e-300), "2.3000000000000003e-300");
         assert_eq!(number(0.25), "0.25");
+        let mut row = String::from("a,");
+        push_number(&mut row, 1e-300);
+        assert_eq!(row, "a,1e-300");
     }
 }

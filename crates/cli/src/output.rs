@@ -15,7 +15,7 @@ pub enum Format {
     Json,
 }
 
-pub use bifurcation::text::number;
+pub use bifurcation::text::{number, push_number};
 
 /// A complex number as `re+imi` (a real one as `re`).
 pub fn complex(z: &nalgebra::Complex<f64>) -> String {

@@ -819,6 +819,8 @@ mod numbers;
 mod output_trial;
 #[path = "cli/second_output_trial.rs"]
 mod second_output_trial;
+#[path = "cli/stability_only.rs"]
+mod stability_only;
 
 /// `slosh --help` says what the tool does, not the crate's description (newcomer trial, item 4).
 #[test]

@@ -30,7 +30,10 @@ pub use runtime::RuntimeModel;
 pub use simulate::{
     Output, SimulationEnd, SimulationError, SimulationOptions, Trajectory, simulate,
 };
-pub use trim::{SecondOrder, Trim, TrimError, second_order, static_stiffness, steady_state, trim};
+pub use trim::{
+    SecondOrder, Trim, TrimError, second_order, static_stiffness, steady_state,
+    steady_state_with_jacobian, trim,
+};
 
 /// The generated models and their registry.
 #[allow(

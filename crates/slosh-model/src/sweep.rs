@@ -70,101 +70,112 @@ pub fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
     values
 }
 
+/// What a stability map computes at each steady state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Measure {
+    /// The eigenvalues: the stability and the largest real part.
+    #[default]
+    Eigenvalues,
+    /// The stability alone, the same classification without the eigenvalues where the
+    /// Routh–Hurwitz criterion decides it (`bifurcation::stability::of_jacobian`); the
+    /// largest real part is not computed (NaN).
+    Stability,
+}
+
 /// The steady state found from `guess` at `parameters` (None if Newton's method fails), its
-/// stability and the largest real part of its eigenvalues (NaN without them).
+/// stability and the largest real part of its eigenvalues (NaN without them, or if `measure`
+/// is only the stability).
 pub fn stability(
     model: &dyn Model,
     parameters: &[f64],
     guess: &[f64],
+    measure: Measure,
 ) -> (Option<Vec<f64>>, Option<Classification>, f64) {
-    let state = crate::steady_state(model, parameters, guess)
-        .ok()
-        .map(|(y, _)| y);
-    let spectrum = state.as_ref().and_then(|y| {
-        let n = y.len();
-        let (mut f, mut jy) = (vec![0.0; n], nalgebra::DMatrix::zeros(n, n));
-        model.jacobians(y, parameters, &mut f, &mut jy, None).ok()?;
-        crate::linear::spectrum(&jy).ok()
-    });
-    match spectrum {
-        Some(s) => {
-            let largest = s
-                .eigenvalues
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            (state, Some(s.classify()), largest)
+    let Ok((state, _, jacobian)) = crate::steady_state_with_jacobian(model, parameters, guess)
+    else {
+        return (None, None, f64::NAN);
+    };
+    match measure {
+        Measure::Stability => {
+            let classification = bifurcation::stability::of_jacobian(&jacobian).ok();
+            (Some(state), classification, f64::NAN)
         }
-        None => (state, None, f64::NAN),
+        Measure::Eigenvalues => match crate::linear::spectrum(&jacobian) {
+            Ok(s) => {
+                let largest = s
+                    .eigenvalues
+                    .iter()
+                    .map(|z| z.re)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (Some(state), Some(s.classify()), largest)
+            }
+            Err(_) => (Some(state), None, f64::NAN),
+        },
     }
 }
 
-/// The stability map of `model` over the points `range` of the grid `axes` (all of them for
-/// `0..grid_size(axes)`), the other parameters at `parameters`, steady states from `guess`.
-/// Runs in parallel; the order of the result is the order of the indices.
-pub fn sweep(
-    model: &dyn Model,
-    parameters: &[f64],
-    axes: &[Axis],
-    guess: &[f64],
-    range: std::ops::Range<usize>,
-) -> Vec<SweepPoint> {
-    let mut points = Vec::with_capacity(range.len());
-    let _ = sweep_in_chunks::<()>(
-        model,
-        parameters,
-        axes,
-        guess,
-        range,
-        &|| {},
-        &mut |chunk| {
-            points.extend(chunk);
-            Ok(())
-        },
-    );
-    points
+/// A stability map: `model` over the grid `axes`, the other parameters at `parameters`,
+/// steady states from `guess`, each with what `measure` asks.
+#[derive(Clone, Copy)]
+pub struct Sweep<'a> {
+    pub model: &'a dyn Model,
+    pub parameters: &'a [f64],
+    pub axes: &'a [Axis],
+    pub guess: &'a [f64],
+    pub measure: Measure,
 }
 
 /// The points computed (in parallel) and handed over at a time: memory stays bounded
 /// whatever the grid's size.
 pub const CHUNK: usize = 1 << 14;
 
-/// Like `sweep`, but hands the points to `sink` in order, [`CHUNK`] at a time, so that a
-/// caller can write them out as they come; `done` is called (from any thread) after each
-/// point, for progress reports. Stops at the first error of `sink`.
-pub fn sweep_in_chunks<E>(
-    model: &dyn Model,
-    parameters: &[f64],
-    axes: &[Axis],
-    guess: &[f64],
-    range: std::ops::Range<usize>,
-    done: &(dyn Fn() + Sync),
-    sink: &mut dyn FnMut(Vec<SweepPoint>) -> Result<(), E>,
-) -> Result<(), E> {
-    let mut start = range.start;
-    while start < range.end {
-        let end = start.saturating_add(CHUNK).min(range.end);
-        let chunk: Vec<SweepPoint> = (start..end)
-            .into_par_iter()
-            .map(|index| {
-                let values = values_at(axes, index);
-                let mut p = parameters.to_vec();
-                for (axis, v) in axes.iter().zip(&values) {
-                    p[axis.parameter] = *v;
-                }
-                let (state, classification, largest_real_part) = stability(model, &p, guess);
-                done();
-                SweepPoint {
-                    index,
-                    values,
-                    state,
-                    classification,
-                    largest_real_part,
-                }
-            })
-            .collect();
-        sink(chunk)?;
-        start = end;
+impl Sweep<'_> {
+    /// The points `range` of the grid (all of them for `0..grid_size(axes)`), computed in
+    /// parallel, in the order of their indices.
+    pub fn points(&self, range: std::ops::Range<usize>) -> Vec<SweepPoint> {
+        let mut points = Vec::with_capacity(range.len());
+        let _ = self.in_chunks::<()>(range, &|| {}, &mut |chunk| {
+            points.extend(chunk);
+            Ok(())
+        });
+        points
     }
-    Ok(())
+
+    /// Like `points`, but hands the points to `sink` in order, [`CHUNK`] at a time, so that
+    /// a caller can write them out as they come; `done` is called (from any thread) after
+    /// each point, for progress reports. Stops at the first error of `sink`.
+    pub fn in_chunks<E>(
+        &self,
+        range: std::ops::Range<usize>,
+        done: &(dyn Fn() + Sync),
+        sink: &mut dyn FnMut(Vec<SweepPoint>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let mut start = range.start;
+        while start < range.end {
+            let end = start.saturating_add(CHUNK).min(range.end);
+            let chunk: Vec<SweepPoint> = (start..end)
+                .into_par_iter()
+                .map(|index| {
+                    let values = values_at(self.axes, index);
+                    let mut p = self.parameters.to_vec();
+                    for (axis, v) in self.axes.iter().zip(&values) {
+                        p[axis.parameter] = *v;
+                    }
+                    let (state, classification, largest_real_part) =
+                        stability(self.model, &p, self.guess, self.measure);
+                    done();
+                    SweepPoint {
+                        index,
+                        values,
+                        state,
+                        classification,
+                        largest_real_part,
+                    }
+                })
+                .collect();
+            sink(chunk)?;
+            start = end;
+        }
+        Ok(())
+    }
 }

@@ -96,6 +96,16 @@ pub fn steady_state(
     parameters: &[f64],
     guess: &[f64],
 ) -> Result<(Vec<f64>, usize), TrimError> {
+    steady_state_with_jacobian(model, parameters, guess).map(|(y, iterations, _)| (y, iterations))
+}
+
+/// The steady state, the Newton iterations it took, and ∂f/∂y there (the last one Newton's
+/// method evaluated, so a stability map need not evaluate it again).
+pub fn steady_state_with_jacobian(
+    model: &dyn Model,
+    parameters: &[f64],
+    guess: &[f64],
+) -> Result<(Vec<f64>, usize, DMatrix<f64>), TrimError> {
     let ny = model.info().ny();
     if guess.len() != ny {
         return Err(TrimError::Invalid(format!(
@@ -136,7 +146,11 @@ pub fn steady_state(
         },
         (None, _) => TrimError::NoConvergence(e),
     })?;
-    Ok((result.solution.as_slice().to_vec(), result.iterations))
+    Ok((
+        result.solution.as_slice().to_vec(),
+        result.iterations,
+        result.jacobian,
+    ))
 }
 
 /// The linearized second-order equations M δq̈ + C δq̇ + K δq = B δp at a state, over all

@@ -291,24 +291,24 @@ fn non_finite() -> EigenError {
 
 /// The two sizes of a matrix that the solvers' errors go with, from the scales of its rows
 /// and columns (each diagonal entry, and the norms of each row and its column without it).
-struct Sizes {
+pub(super) struct Sizes {
     /// The Frobenius norm the matrix would have balanced (each row and its column scaled to
     /// the same size, as a diagonal similarity does): √Σᵢ (aᵢᵢ² + 2‖rowᵢ‖‖colᵢ‖). This is the
     /// size rounding errors of the eigenvalues go with: [[0, 1], [−1e14, 0]] has norm 1e14
     /// but eigenvalues ±1e7i, computed to about 1e-16 of 1e7.
-    balanced_norm: f64,
+    pub(super) balanced_norm: f64,
     /// Whether the scales of the rows and columns (with the diagonal) span more than 1e6: the
     /// small eigenvalues of such a graded matrix are then at the mercy of how the solver
     /// deflates the large ones (nalgebra's are off by 1e-8 at a span of 3e8), and the norm
     /// overstates their rounding error. The models' matrices span less than 1e3 at the
     /// parameters of the paper.
-    graded: bool,
+    pub(super) graded: bool,
     /// The Frobenius norm: NaN if an entry is, infinite if one is or the squares overflow.
-    frobenius: f64,
+    pub(super) frobenius: f64,
 }
 
 impl Sizes {
-    fn of(a: &DMatrix<f64>) -> Sizes {
+    pub(super) fn of(a: &DMatrix<f64>) -> Sizes {
         let n = a.nrows();
         // The squared norms of the rows and columns without their diagonal entries, in one
         // pass over the (column-major) entries without a branch; on the stack for the small

@@ -2,5 +2,6 @@
 
 pub mod eigen;
 mod hessenberg_qr;
+mod routh_hurwitz;
 mod sensitivity;
 pub mod stability;

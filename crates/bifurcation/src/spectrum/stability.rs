@@ -83,6 +83,24 @@ fn modulus(lambda: nalgebra::Complex<f64>) -> f64 {
 /// balanced norm of about 30).
 pub const CLUSTER_TOLERANCE: f64 = 1e-7;
 
+/// The classification of the equilibrium whose Jacobian is `a`, the one its eigenvalues give
+/// ([`Spectrum::classify`]), without computing them where the Routh–Hurwitz criterion
+/// decides it beyond rounding (`routh_hurwitz`: no eigenvalue within 1e-7 of the scale of
+/// the matrix from the axis), from the eigenvalues elsewhere. For the stability of many
+/// points whose eigenvalues are not wanted, a stability map.
+pub fn of_jacobian(a: &nalgebra::DMatrix<f64>) -> Result<Classification, crate::EigenError> {
+    match without_eigenvalues(a) {
+        Some(c) => Ok(c),
+        None => Ok(crate::eigenvalues(a)?.classify()),
+    }
+}
+
+/// The classification of the equilibrium whose Jacobian is `a` by the Routh–Hurwitz
+/// criterion alone, where it decides beyond rounding (None elsewhere).
+pub fn without_eigenvalues(a: &nalgebra::DMatrix<f64>) -> Option<Classification> {
+    super::routh_hurwitz::classification(a)
+}
+
 impl Spectrum {
     /// The distance from eigenvalue `i` to the farthest other one close enough to be, with
     /// it, the split of one multiple eigenvalue on the axis (their mean on it), else 0: then

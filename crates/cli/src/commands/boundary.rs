@@ -794,7 +794,12 @@ fn figure(
                     .points
                     .first()
                     .map_or(vec![0.0; info.ny()], |q| q.state.clone());
-                let (_, classification, _) = slosh_model::sweep::stability(model, &p, &guess);
+                let (_, classification, _) = slosh_model::sweep::stability(
+                    model,
+                    &p,
+                    &guess,
+                    slosh_model::sweep::Measure::Stability,
+                );
                 classification.map(|c| c.unstable)
             })
             .collect();

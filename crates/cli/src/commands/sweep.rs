@@ -6,7 +6,7 @@ use crate::output::{self, Format};
 use crate::plot::{self, Figure, HeatMap, Plot};
 use crate::{Failure, Io};
 use serde_json::json;
-use slosh_model::sweep::{Axis, SweepPoint, grid_size, shard_range};
+use slosh_model::sweep::{Axis, Measure, SweepPoint, grid_size, shard_range};
 use std::io::IsTerminal;
 
 #[derive(clap::Args)]
@@ -25,6 +25,10 @@ pub struct Args {
     /// Compute only slice i of N (`--shard 0/3`); `slosh sweep-merge` joins the CSV slices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// The stability alone, without the eigenvalues where the Routh–Hurwitz criterion decides
+    /// it (the same classification, about twice as fast): `largest_real_part` is not computed.
+    #[arg(long)]
+    stability_only: bool,
     /// Draw the map: a heat map of the number of unstable eigenvalues for two parameters,
     /// the largest real part for one.
     #[command(flatten)]
@@ -122,7 +126,12 @@ struct Provenance {
     parameters: String,
     guess: String,
     shard: (usize, usize),
+    /// Whether the largest real part was computed (`--stability-only` leaves it out).
+    measure: Measure,
 }
+
+/// The header line of a slice made with `--stability-only` (none otherwise, as before it).
+const STABILITY_ONLY: &str = "# largest_real_part: not computed (--stability-only)";
 
 impl Provenance {
     fn new(
@@ -131,6 +140,7 @@ impl Provenance {
         parameters: &[f64],
         guess: &[f64],
         shard: (usize, usize),
+        measure: Measure,
     ) -> Provenance {
         let pairs = |names: &[&str], values: &[f64]| {
             names
@@ -158,6 +168,7 @@ impl Provenance {
             parameters: pairs(&info.parameter_names(), parameters),
             guess: pairs(info.state_names, guess),
             shard,
+            measure,
         }
     }
 
@@ -174,6 +185,10 @@ impl Provenance {
             "# parameters: {}\n# guess: {}\n# shard: {}/{}\n",
             self.parameters, self.guess, self.shard.0, self.shard.1
         ));
+        if self.measure == Measure::Stability {
+            text.push_str(STABILITY_ONLY);
+            text.push('\n');
+        }
         text
     }
 
@@ -223,6 +238,11 @@ impl Provenance {
             parameters: one("parameters")?,
             guess: one("guess")?,
             shard: (i, n),
+            measure: if lines.contains(&STABILITY_ONLY) {
+                Measure::Stability
+            } else {
+                Measure::Eigenvalues
+            },
         })
     }
 }
@@ -246,27 +266,65 @@ fn trailer(rows: usize, hash: u64) -> String {
 /// The columns after the grid's parameters.
 const RESULT_COLUMNS: [&str; 4] = ["found", "stability", "unstable", "largest_real_part"];
 
-/// The cells of a row, numbers written by `number` (every digit for CSV, rounded for a
-/// table).
-fn row_cells(p: &SweepPoint, number: impl Fn(f64) -> String) -> Vec<String> {
-    let (stability, unstable) = match &p.classification {
-        Some(c) => (c.stability.to_string(), c.unstable.to_string()),
-        None => ("none".to_string(), "0".to_string()),
-    };
+/// The stability and the count of unstable eigenvalues of a row.
+fn verdict(p: &SweepPoint) -> (String, usize) {
+    match &p.classification {
+        Some(c) => (c.stability.to_string(), c.unstable),
+        None => ("none".to_string(), 0),
+    }
+}
+
+/// The cells of a row of the table, numbers rounded for people.
+fn table_cells(p: &SweepPoint) -> Vec<String> {
+    let (stability, unstable) = verdict(p);
     let mut cells = vec![p.index.to_string()];
-    cells.extend(p.values.iter().map(|&v| number(v)));
+    cells.extend(p.values.iter().map(|&v| crate::numbers::shown(v)));
     cells.extend([
         p.state.is_some().to_string(),
         stability,
-        unstable,
-        number(p.largest_real_part),
+        unstable.to_string(),
+        crate::numbers::shown(p.largest_real_part),
     ]);
     cells
 }
 
-/// A row of the CSV output.
-fn csv_row(p: &SweepPoint) -> String {
-    row_cells(p, output::number).join(",")
+/// Appends a row of the CSV output (every digit), without a newline.
+fn push_csv_row(text: &mut String, p: &SweepPoint) {
+    use std::fmt::Write;
+    let (stability, unstable) = verdict(p);
+    let _ = write!(text, "{}", p.index);
+    for &v in &p.values {
+        text.push(',');
+        output::push_number(text, v);
+    }
+    let _ = write!(text, ",{},{stability},{unstable},", p.state.is_some());
+    output::push_number(text, p.largest_real_part);
+}
+
+/// A point of the JSON output.
+#[derive(serde::Serialize)]
+struct JsonPoint<'a> {
+    index: usize,
+    params: JsonParameters<'a>,
+    found: bool,
+    stability: Option<bifurcation::Stability>,
+    unstable: usize,
+    largest_real_part: Option<f64>,
+    state: &'a Option<Vec<f64>>,
+}
+
+/// The grid's parameters of a point, an object of name and value.
+struct JsonParameters<'a>(&'a [&'a str], &'a [f64]);
+
+impl serde::Serialize for JsonParameters<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, value) in self.0.iter().zip(self.1) {
+            map.serialize_entry(name, value)?;
+        }
+        map.end()
+    }
 }
 
 /// A checked `sweep`.
@@ -277,6 +335,7 @@ pub struct Plan {
     guess: Vec<f64>,
     size: usize,
     shard: (usize, usize),
+    measure: Measure,
     figures: super::Figures,
     out: Option<FileId>,
 }
@@ -327,6 +386,18 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         )
         .at("--plot"));
     }
+    let measure = if args.stability_only {
+        Measure::Stability
+    } else {
+        Measure::Eigenvalues
+    };
+    if axes.len() == 1 && measure == Measure::Stability && !args.plot.plot.is_empty() {
+        return Err(Failure::input(
+            "--plot of a one-parameter grid draws the largest real part, which \
+             --stability-only does not compute: drop one of the two, or add a second --grid",
+        )
+        .at("--plot"));
+    }
     if axes.len() > 2 && !args.plot.plot.is_empty() {
         return Err(Failure::input(format!(
             "--plot draws grids of one or two parameters; this one has {}",
@@ -345,6 +416,7 @@ pub fn plan(args: &Args, files: &mut Files) -> Result<Plan, Failure> {
         guess,
         size,
         shard,
+        measure,
         figures: args.plot.stage(files)?,
         out: output::stage_out(files, &args.out)?,
     })
@@ -368,7 +440,14 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         .iter()
         .map(|a| info.parameters[a.parameter].name)
         .collect();
-    let provenance = Provenance::new(info, &plan.axes, &plan.parameters, &plan.guess, plan.shard);
+    let provenance = Provenance::new(
+        info,
+        &plan.axes,
+        &plan.parameters,
+        &plan.guess,
+        plan.shard,
+        plan.measure,
+    );
     let keep_cells = !plan.figures.is_empty();
     let mut cells: Vec<Cell> = Vec::new();
     let mut destination = io.destination(plan.out);
@@ -387,6 +466,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                 "guess": provenance.guess,
                 "size": plan.size,
                 "shard": [plan.shard.0, plan.shard.1],
+                "stability_only": plan.measure == Measure::Stability,
             }))
             .expect("JSON values serialize");
             write(
@@ -417,55 +497,66 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         .fold(CHECKSUM_START, checksum);
     let mut rows = 0usize;
     let format = args.format;
-    slosh_model::sweep::sweep_in_chunks(
-        plan.model,
-        &plan.parameters,
-        &plan.axes,
-        &plan.guess,
-        range,
-        &|| progress.inc(1),
-        &mut |chunk| {
-            let mut text = String::new();
-            for p in &chunk {
-                match format {
-                    Format::Json => {
-                        let value = json!({
-                            "index": p.index,
-                            "params": names.iter().zip(&p.values).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-                            "found": p.state.is_some(),
-                            "stability": p.classification.map(|c| c.stability),
-                            "unstable": p.classification.map_or(0, |c| c.unstable),
-                            "largest_real_part": if p.largest_real_part.is_finite() { json!(p.largest_real_part) } else { json!(null) },
-                            "state": p.state,
-                        });
-                        if rows > 0 {
-                            text.push_str(",\n");
-                        }
-                        text.push_str(&value.to_string());
+    // A hidden bar still reads the clock at every tick.
+    let (tick, nothing) = (|| progress.inc(1), || {});
+    let done: &(dyn Fn() + Sync) = if progress.is_hidden() {
+        &nothing
+    } else {
+        &tick
+    };
+    let map = slosh_model::sweep::Sweep {
+        model: plan.model,
+        parameters: &plan.parameters,
+        axes: &plan.axes,
+        guess: &plan.guess,
+        measure: plan.measure,
+    };
+    map.in_chunks(range, done, &mut |chunk| {
+        let mut text = String::new();
+        for p in &chunk {
+            match format {
+                Format::Json => {
+                    let point = JsonPoint {
+                        index: p.index,
+                        params: JsonParameters(&names, &p.values),
+                        found: p.state.is_some(),
+                        stability: p.classification.map(|c| c.stability),
+                        unstable: p.classification.map_or(0, |c| c.unstable),
+                        largest_real_part: p
+                            .largest_real_part
+                            .is_finite()
+                            .then_some(p.largest_real_part),
+                        state: &p.state,
+                    };
+                    if rows > 0 {
+                        text.push_str(",\n");
                     }
-                    Format::Csv => {
-                        let row = csv_row(p);
-                        hash = checksum(hash, &row);
-                        text.push_str(&row);
-                        text.push('\n');
-                    }
-                    Format::Table => {
-                        let cells: Vec<String> = row_cells(p, crate::numbers::shown)
-                            .iter()
-                            .map(|c| format!("{c:<TABLE_WIDTH$}"))
-                            .collect();
-                        text.push_str(cells.join(" ").trim_end());
-                        text.push('\n');
-                    }
+                    text.push_str(
+                        &serde_json::to_string(&point).expect("points serialize to JSON"),
+                    );
                 }
-                rows += 1;
+                Format::Csv => {
+                    let start = text.len();
+                    push_csv_row(&mut text, p);
+                    hash = checksum(hash, &text[start..]);
+                    text.push('\n');
+                }
+                Format::Table => {
+                    let cells: Vec<String> = table_cells(p)
+                        .iter()
+                        .map(|c| format!("{c:<TABLE_WIDTH$}"))
+                        .collect();
+                    text.push_str(cells.join(" ").trim_end());
+                    text.push('\n');
+                }
             }
-            if keep_cells {
-                cells.extend(chunk.iter().map(Cell::of));
-            }
-            destination.text(&text)
-        },
-    )?;
+            rows += 1;
+        }
+        if keep_cells {
+            cells.extend(chunk.iter().map(Cell::of));
+        }
+        destination.text(&text)
+    })?;
     progress.finish_and_clear();
     match format {
         Format::Json => destination.text("\n]}\n")?,
@@ -680,10 +771,15 @@ fn read_slice(
                 cells[r + 3]
             ))
         })?;
+        // Without the eigenvalues (--stability-only) no largest real part is written.
+        let computed = provenance.measure == Measure::Eigenvalues;
+        let largest_fits = |fits: bool| if computed { fits } else { largest.is_nan() };
         let consistent = match cells[r + 1] {
             "none" => unstable == 0 && largest.is_nan(),
-            "stable" | "neutral" => found && unstable == 0 && largest.is_finite(),
-            "unstable" => found && unstable > 0 && unstable <= info.ny() && largest > 0.0,
+            "stable" | "neutral" => found && unstable == 0 && largest_fits(largest.is_finite()),
+            "unstable" => {
+                found && unstable > 0 && unstable <= info.ny() && largest_fits(largest > 0.0)
+            }
             other => return Err(bad(format!("`stability` is `{other}`"))),
         };
         if !consistent {
@@ -754,6 +850,7 @@ pub fn plan_merge(args: &MergeArgs, files: &mut Files) -> Result<MergePlan, Fail
                     (a.parameters != b.parameters, "parameters"),
                     (a.guess != b.guess, "guess"),
                     (a.version != b.version, "version"),
+                    (a.measure != b.measure, "--stability-only"),
                 ]
                 .iter()
                 .filter(|(differ, _)| *differ)
@@ -797,6 +894,16 @@ pub fn plan_merge(args: &MergeArgs, files: &mut Files) -> Result<MergePlan, Fail
         )));
     }
     slices.sort_by_key(|s| s.provenance.shard.0);
+    let stability_only = slices
+        .first()
+        .is_some_and(|s| s.provenance.measure == Measure::Stability);
+    if axes.len() == 1 && stability_only && !args.plot.plot.is_empty() {
+        return Err(Failure::input(
+            "--plot of a one-parameter grid draws the largest real part, which these slices \
+             do not have (made with --stability-only)",
+        )
+        .at("--plot"));
+    }
     if axes.len() > 2 && !args.plot.plot.is_empty() {
         return Err(Failure::input(format!(
             "--plot draws grids of one or two parameters; this one has {}",

@@ -1,0 +1,367 @@
+//! How many eigenvalues lie right of the imaginary axis, without computing them: the
+//! Routh–Hurwitz criterion on the characteristic polynomial of the matrix's Hessenberg form
+//! (Gantmacher, *The Theory of Matrices*, vol. 2, §XV.6; the polynomial by the recurrence of
+//! a Hessenberg determinant, Wilkinson, *The Algebraic Eigenvalue Problem*, §7.11). Where
+//! only the stability is wanted (a stability map) this costs a fraction of the eigenvalues.
+//!
+//! The count is given only where it cannot differ from the one the eigenvalues give
+//! ([`crate::stability`]): every number is carried with a bound on its rounding error, and the
+//! criterion is applied to the polynomial shifted right and left by a strip wider than the
+//! neutral band and than the split of a multiple eigenvalue. The same count on both sides,
+//! each sign decided beyond its error, means no eigenvalue in the strip and that count right
+//! of it. Anything else (an eigenvalue near the axis, a graded or badly scaled matrix, a
+//! Routh entry within its error of zero, a polynomial of too high a degree for its
+//! coefficients to carry the count) gives None, and the caller computes the eigenvalues.
+
+use super::eigen::Sizes;
+use crate::stability::{
+    ABSOLUTE_TOLERANCE, CLUSTER_TOLERANCE, Classification, RELATIVE_TOLERANCE, Stability,
+};
+use nalgebra::DMatrix;
+
+/// Above this size the coefficients' rounding errors swamp the Routh array anyway (the
+/// 4-mode vehicle, 14 states, is decided at its usual parameters; see the tests).
+const LARGEST: usize = 24;
+
+/// The classification of the equilibrium whose Jacobian is `a`, without its eigenvalues,
+/// where the criterion decides it beyond rounding; None elsewhere.
+pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
+    let n = a.nrows();
+    if n == 0 || n != a.ncols() || n > LARGEST {
+        return None;
+    }
+    let sizes = Sizes::of(a);
+    // The cases the eigenvalue solvers prepare first (`eigen::eigenvalues`), where the scale
+    // of the rounding errors is not the balanced norm alone.
+    let well_scaled = (1e-50..=1e50).contains(&sizes.frobenius)
+        && !sizes.graded
+        && sizes.frobenius <= 1e3 * sizes.balanced_norm;
+    if !well_scaled {
+        return None;
+    }
+    // Divided by a power of two near its norm (exact), the matrix has coefficients of order
+    // one whatever its size.
+    let unit = 2f64.powi(sizes.frobenius.log2().round() as i32);
+    let mut h = vec![0.0; n * n + n];
+    let (h, scratch) = h.split_at_mut(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            h[i * n + j] = a[(i, j)] / unit;
+        }
+    }
+    super::hessenberg_qr::reduce_to_hessenberg(h, n, scratch);
+    let mut p = [Bounded::ZERO; LARGEST + 1];
+    characteristic_polynomial(h, n, &mut p[..=n]);
+    // Every eigenvalue the eigenvalues' rule would call neutral, or split from a multiple one
+    // on the axis, lies within this of the axis (|λ| is at most the Frobenius norm).
+    let strip = ((CLUSTER_TOLERANCE + ABSOLUTE_TOLERANCE) * sizes.balanced_norm
+        + RELATIVE_TOLERANCE * sizes.frobenius)
+        / unit;
+    // Both sides at once: their operations interleave.
+    let mut q = [[Bounded::ZERO; 2]; LARGEST + 1];
+    for (q, &c) in q.iter_mut().zip(&p[..=n]) {
+        *q = [c; 2];
+    }
+    shift(&mut q[..=n], [strip, -strip]);
+    let [right_of_strip, right_of_its_left_edge] = right_half_plane_roots(&q[..=n])?;
+    (right_of_strip == right_of_its_left_edge).then_some(Classification {
+        unstable: right_of_strip,
+        neutral: 0,
+        stability: if right_of_strip == 0 {
+            Stability::Stable
+        } else {
+            Stability::Unstable
+        },
+        resolution: 0.0,
+    })
+}
+
+/// A computed number and a bound on its distance from the exact one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bounded {
+    value: f64,
+    error: f64,
+}
+
+/// The rounding of one operation, taken twice over so that the bounds' own rounding is
+/// covered.
+const ROUNDING: f64 = f64::EPSILON;
+
+impl Bounded {
+    const ZERO: Bounded = Bounded::exact(0.0);
+
+    const fn exact(value: f64) -> Bounded {
+        Bounded { value, error: 0.0 }
+    }
+
+    fn rounded(value: f64, error: f64) -> Bounded {
+        Bounded {
+            value,
+            error: error + ROUNDING * value.abs(),
+        }
+    }
+
+    fn plus(self, other: Bounded) -> Bounded {
+        Bounded::rounded(self.value + other.value, self.error + other.error)
+    }
+
+    fn minus(self, other: Bounded) -> Bounded {
+        Bounded::rounded(self.value - other.value, self.error + other.error)
+    }
+
+    fn times(self, other: Bounded) -> Bounded {
+        Bounded::rounded(
+            self.value * other.value,
+            self.value.abs() * other.error
+                + other.value.abs() * self.error
+                + self.error * other.error,
+        )
+    }
+
+    /// None where the divisor may be zero.
+    fn over(self, other: Bounded) -> Option<Bounded> {
+        let least = other.value.abs() - other.error;
+        (least > 0.0).then(|| {
+            Bounded::rounded(
+                self.value / other.value,
+                (self.value.abs() * other.error + self.error * other.value.abs())
+                    / (other.value.abs() * least),
+            )
+        })
+    }
+
+    /// The sign, where the error cannot change it (false: negative); None otherwise or if
+    /// either is not finite.
+    fn sign(self) -> Option<bool> {
+        (self.value.abs() > 2.0 * self.error && self.value.is_finite() && self.error.is_finite())
+            .then_some(self.value > 0.0)
+    }
+}
+
+/// The coefficients, lowest power first, of det(λI − H) for the upper Hessenberg row-major
+/// `h` (n×n): with P₀ = 1, Pₖ = (λ − hₖₖ) Pₖ₋₁ − Σᵢ<ₖ hᵢₖ (hᵢ₊₁,ᵢ ⋯ hₖ,ₖ₋₁) Pᵢ₋₁ (1-based), the
+/// expansion of the leading k×k block's determinant along its last column.
+fn characteristic_polynomial(h: &[f64], n: usize, p: &mut [Bounded]) {
+    // Pₖ's k + 1 coefficients start at k(k + 1)/2.
+    let start = |k: usize| k * (k + 1) / 2;
+    let mut polys = vec![Bounded::ZERO; start(n + 1)];
+    polys[0] = Bounded::exact(1.0);
+    for k in 1..=n {
+        let (before, rest) = polys.split_at_mut(start(k));
+        let current = &mut rest[..=k];
+        let previous = &before[start(k - 1)..];
+        let diagonal = Bounded::exact(h[(k - 1) * n + k - 1]);
+        for j in 0..=k {
+            let raised = if j > 0 {
+                previous[j - 1]
+            } else {
+                Bounded::ZERO
+            };
+            let scaled = if j < k {
+                previous[j].times(diagonal)
+            } else {
+                Bounded::ZERO
+            };
+            current[j] = raised.minus(scaled);
+        }
+        let mut subdiagonals = Bounded::exact(1.0);
+        for i in (1..k).rev() {
+            subdiagonals = subdiagonals.times(Bounded::exact(h[i * n + i - 1]));
+            if subdiagonals == Bounded::ZERO {
+                break;
+            }
+            let factor = Bounded::exact(h[(i - 1) * n + k - 1]).times(subdiagonals);
+            let lower = &before[start(i - 1)..start(i)];
+            for (c, &q) in current.iter_mut().zip(lower) {
+                *c = c.minus(factor.times(q));
+            }
+        }
+    }
+    p.copy_from_slice(&polys[start(n)..]);
+}
+
+/// The coefficients of polynomials p(λ) made those of q(μ) = p(μ + s), by repeated synthetic
+/// division; each of the L lanes is one polynomial and its shift.
+fn shift<const L: usize>(q: &mut [[Bounded; L]], s: [f64; L]) {
+    let n = q.len() - 1;
+    for i in 0..n {
+        for j in (i..n).rev() {
+            for l in 0..L {
+                q[j][l] = q[j][l].plus(Bounded::exact(s[l]).times(q[j + 1][l]));
+            }
+        }
+    }
+}
+
+/// The numbers of roots of polynomials `p` (lowest power first, leading coefficient
+/// positive; one in each of the L lanes) with positive real part: the sign changes down the
+/// first column of their Routh arrays; None if an entry of that column may be zero.
+fn right_half_plane_roots<const L: usize>(p: &[[Bounded; L]]) -> Option<[usize; L]> {
+    let n = p.len() - 1;
+    // Rows of the array hold the coefficients of λⁿ, λⁿ⁻², … and of λⁿ⁻¹, λⁿ⁻³, …, then the
+    // rows made from the two above; zeros past their ends.
+    const WIDTH: usize = LARGEST / 2 + 2;
+    let row_of = |start: usize| {
+        let mut row = [[Bounded::ZERO; L]; WIDTH];
+        for (j, entry) in row.iter_mut().enumerate() {
+            if let Some(power) = start.checked_sub(2 * j) {
+                *entry = p[power];
+            }
+        }
+        row
+    };
+    let mut above = row_of(n);
+    let mut row = n.checked_sub(1).map_or([[Bounded::ZERO; L]; WIDTH], row_of);
+    let mut signs = [false; L];
+    for l in 0..L {
+        signs[l] = above[0][l].sign()?;
+    }
+    let mut changes = [0; L];
+    for _ in 0..n {
+        let mut ratios = [Bounded::ZERO; L];
+        for l in 0..L {
+            let sign = row[0][l].sign()?;
+            changes[l] += usize::from(sign != signs[l]);
+            signs[l] = sign;
+            ratios[l] = above[0][l].over(row[0][l])?;
+        }
+        // The row below, above[j + 1] − ratio · row[j + 1], into `above` (the entries past
+        // n/2 + 1 stay zero).
+        for j in 0..n / 2 + 1 {
+            for l in 0..L {
+                above[j][l] = above[j + 1][l].minus(ratios[l].times(row[j + 1][l]));
+            }
+        }
+        std::mem::swap(&mut above, &mut row);
+    }
+    Some(changes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The companion matrix of the monic polynomial with these roots (conjugate pairs given
+    /// once, as (re, im) with im > 0).
+    fn companion(real: &[f64], pairs: &[(f64, f64)]) -> DMatrix<f64> {
+        // Coefficients highest power first, built by multiplying out the factors.
+        let mut c = vec![1.0];
+        let multiply = |c: &mut Vec<f64>, factor: &[f64]| {
+            let mut out = vec![0.0; c.len() + factor.len() - 1];
+            for (i, a) in c.iter().enumerate() {
+                for (j, b) in factor.iter().enumerate() {
+                    out[i + j] += a * b;
+                }
+            }
+            *c = out;
+        };
+        for &r in real {
+            multiply(&mut c, &[1.0, -r]);
+        }
+        for &(re, im) in pairs {
+            multiply(&mut c, &[1.0, -2.0 * re, re * re + im * im]);
+        }
+        let n = c.len() - 1;
+        DMatrix::from_fn(n, n, |i, j| {
+            if i == 0 {
+                -c[j + 1]
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        })
+    }
+
+    #[test]
+    fn the_polynomial_of_a_hessenberg_matrix_is_its_characteristic_polynomial() {
+        // (λ − 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 3λ³ + 5λ² + λ − 10, from a matrix that is not
+        // Hessenberg to start with: the companion matrix transposed and permuted.
+        let a = companion(&[1.0, -2.0], &[(-1.0, 2.0)]).transpose();
+        let n = 4;
+        let mut h = vec![0.0; n * n + n];
+        let (h, v) = h.split_at_mut(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                h[i * n + j] = a[(n - 1 - i, n - 1 - j)];
+            }
+        }
+        super::super::hessenberg_qr::reduce_to_hessenberg(h, n, v);
+        let mut p = [Bounded::ZERO; 5];
+        characteristic_polynomial(h, n, &mut p);
+        for (c, expected) in p.iter().zip([-10.0, 1.0, 5.0, 3.0, 1.0]) {
+            assert!((c.value - expected).abs() < 1e-13, "{p:?}");
+            assert!(c.error < 1e-13 && c.error >= 0.0, "{p:?}");
+            // The bound covers the error actually made.
+            assert!((c.value - expected).abs() <= c.error + 1e-300, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn the_count_of_roots_right_of_the_axis_is_exact_away_from_it() {
+        for (real, pairs, unstable) in [
+            (vec![-1.0, -2.0], vec![(-0.5, 3.0)], 0),
+            (vec![-1.0, 2.0], vec![(0.5, 3.0)], 3),
+            (vec![1e-3], vec![(-1e-3, 10.0), (-4.0, 0.1)], 1),
+            (vec![-3.0], vec![(2e-3, 40.0)], 2),
+            (vec![5.0, 6.0, 7.0, 8.0], vec![], 4),
+        ] {
+            let a = companion(&real, &pairs);
+            let c = classification(&a).expect("decided");
+            assert_eq!(c.unstable, unstable, "{real:?} {pairs:?}");
+            assert_eq!(c, crate::eigenvalues(&a).unwrap().classify());
+        }
+    }
+
+    #[test]
+    fn an_eigenvalue_near_the_axis_is_left_to_the_eigenvalues() {
+        // A pair on the axis (a Hopf point), a zero eigenvalue, a root 1e-12 right of it,
+        // a double zero (a Jordan block, split by rounding into ±3e-8).
+        for a in [
+            companion(&[-1.0], &[(0.0, 2.0)]),
+            companion(&[0.0, -1.0], &[]),
+            companion(&[1e-12, -1.0], &[]),
+            DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0]),
+        ] {
+            assert_eq!(classification(&a), None, "{a}");
+        }
+        // Graded, unbalanced or far from 1 in size: prepared by the eigenvalue solvers first.
+        let graded = DMatrix::from_row_slice(2, 2, &[-1e10, 1.0, 0.0, -1e-10]);
+        let huge = companion(&[-1.0, -2.0], &[]) * 1e200;
+        assert_eq!(classification(&graded), None);
+        assert_eq!(classification(&huge), None);
+        assert_eq!(classification(&DMatrix::zeros(0, 0)), None);
+        assert_eq!(classification(&DMatrix::zeros(2, 3)), None);
+        let mut nan = DMatrix::identity(3, 3);
+        nan[(1, 2)] = f64::NAN;
+        assert_eq!(classification(&nan), None);
+    }
+
+    #[test]
+    fn it_agrees_with_the_eigenvalues_on_random_matrices() {
+        // Random matrices of 1 to 12 rows with entries in [−1, 1], shifted so that their
+        // spectra straddle the axis: wherever the criterion decides, the classification is
+        // the eigenvalues' own, and it decides most of them.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut decided, mut total) = (0, 0);
+        for n in 1..=12 {
+            for _ in 0..400 {
+                let shift = uniform() * 2.0;
+                let a = DMatrix::from_fn(n, n, |i, j| uniform() + if i == j { shift } else { 0.0 });
+                let by_eigenvalues = crate::eigenvalues(&a).unwrap().classify();
+                total += 1;
+                if let Some(c) = classification(&a) {
+                    decided += 1;
+                    assert_eq!(c, by_eigenvalues, "{a}");
+                }
+            }
+        }
+        assert!(decided * 100 > total * 95, "{decided} of {total}");
+    }
+}

@@ -42,16 +42,18 @@ pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
     // Divided by a power of two near its norm (exact), the matrix has coefficients of order
     // one whatever its size.
     let unit = 2f64.powi(sizes.frobenius.log2().round() as i32);
-    let mut h = vec![0.0; n * n + n];
-    let (h, scratch) = h.split_at_mut(n * n);
+    let mut h = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {
             h[i * n + j] = a[(i, j)] / unit;
         }
     }
-    super::hessenberg_qr::reduce_to_hessenberg(h, n, scratch);
+    // The similarity is exact but for rounding of the order of the entries' growth.
+    if eliminate_to_hessenberg(&mut h, n) > GROWTH {
+        return None;
+    }
     let mut p = [Bounded::ZERO; LARGEST + 1];
-    characteristic_polynomial(h, n, &mut p[..=n]);
+    characteristic_polynomial(&h, n, &mut p[..=n]);
     // Every eigenvalue the eigenvalues' rule would call neutral, or split from a multiple one
     // on the axis, lies within this of the axis (|λ| is at most the Frobenius norm).
     let strip = ((CLUSTER_TOLERANCE + ABSOLUTE_TOLERANCE) * sizes.balanced_norm
@@ -74,6 +76,58 @@ pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
         },
         resolution: 0.0,
     })
+}
+
+/// The growth of the entries in the reduction to Hessenberg form beyond which the rounding
+/// of the similarity is not taken as negligible beside the strip (it is 1e-7 of the scale;
+/// the rounding is about 1e-16 times the growth).
+const GROWTH: f64 = 1e3;
+
+/// Reduces the row-major `h` (n×n) to upper Hessenberg form by similarity with stabilized
+/// elementary transformations (Gaussian elimination with row interchanges, each row
+/// operation undone on the columns; Wilkinson, §6.8, EISPACK's `elmhes`): half the work of
+/// Householder reflections and no square roots, and all a characteristic polynomial needs.
+/// Returns how much the largest entry grew.
+fn eliminate_to_hessenberg(h: &mut [f64], n: usize) -> f64 {
+    let largest = |h: &[f64]| h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let before = largest(h);
+    for k in 0..n.saturating_sub(2) {
+        let Some(pivot) =
+            (k + 1..n).max_by(|&i, &j| h[i * n + k].abs().total_cmp(&h[j * n + k].abs()))
+        else {
+            continue;
+        };
+        if h[pivot * n + k] == 0.0 {
+            continue;
+        }
+        let next = k + 1;
+        if pivot != next {
+            for j in 0..n {
+                h.swap(pivot * n + j, next * n + j);
+            }
+            for i in 0..n {
+                h.swap(i * n + pivot, i * n + next);
+            }
+        }
+        for i in k + 2..n {
+            let m = h[i * n + k] / h[next * n + k];
+            if m == 0.0 {
+                continue;
+            }
+            h[i * n + k] = 0.0;
+            for j in next..n {
+                h[i * n + j] -= m * h[next * n + j];
+            }
+            for r in 0..n {
+                h[r * n + next] += m * h[r * n + i];
+            }
+        }
+    }
+    if before == 0.0 {
+        1.0
+    } else {
+        largest(h) / before
+    }
 }
 
 /// A computed number and a bound on its distance from the exact one.
@@ -118,6 +172,11 @@ impl Bounded {
         )
     }
 
+    /// The product with an exact number.
+    fn scaled(self, x: f64) -> Bounded {
+        Bounded::rounded(self.value * x, self.error * x.abs())
+    }
+
     /// None where the divisor may be zero.
     fn over(self, other: Bounded) -> Option<Bounded> {
         let least = other.value.abs() - other.error;
@@ -150,7 +209,7 @@ fn characteristic_polynomial(h: &[f64], n: usize, p: &mut [Bounded]) {
         let (before, rest) = polys.split_at_mut(start(k));
         let current = &mut rest[..=k];
         let previous = &before[start(k - 1)..];
-        let diagonal = Bounded::exact(h[(k - 1) * n + k - 1]);
+        let diagonal = h[(k - 1) * n + k - 1];
         for j in 0..=k {
             let raised = if j > 0 {
                 previous[j - 1]
@@ -158,7 +217,7 @@ fn characteristic_polynomial(h: &[f64], n: usize, p: &mut [Bounded]) {
                 Bounded::ZERO
             };
             let scaled = if j < k {
-                previous[j].times(diagonal)
+                previous[j].scaled(diagonal)
             } else {
                 Bounded::ZERO
             };
@@ -166,11 +225,11 @@ fn characteristic_polynomial(h: &[f64], n: usize, p: &mut [Bounded]) {
         }
         let mut subdiagonals = Bounded::exact(1.0);
         for i in (1..k).rev() {
-            subdiagonals = subdiagonals.times(Bounded::exact(h[i * n + i - 1]));
+            subdiagonals = subdiagonals.scaled(h[i * n + i - 1]);
             if subdiagonals == Bounded::ZERO {
                 break;
             }
-            let factor = Bounded::exact(h[(i - 1) * n + k - 1]).times(subdiagonals);
+            let factor = subdiagonals.scaled(h[(i - 1) * n + k - 1]);
             let lower = &before[start(i - 1)..start(i)];
             for (c, &q) in current.iter_mut().zip(lower) {
                 *c = c.minus(factor.times(q));
@@ -187,7 +246,7 @@ fn shift<const L: usize>(q: &mut [[Bounded; L]], s: [f64; L]) {
     for i in 0..n {
         for j in (i..n).rev() {
             for l in 0..L {
-                q[j][l] = q[j][l].plus(Bounded::exact(s[l]).times(q[j + 1][l]));
+                q[j][l] = q[j][l].plus(q[j + 1][l].scaled(s[l]));
             }
         }
     }
@@ -198,38 +257,39 @@ fn shift<const L: usize>(q: &mut [[Bounded; L]], s: [f64; L]) {
 /// first column of their Routh arrays; None if an entry of that column may be zero.
 fn right_half_plane_roots<const L: usize>(p: &[[Bounded; L]]) -> Option<[usize; L]> {
     let n = p.len() - 1;
-    // Rows of the array hold the coefficients of λⁿ, λⁿ⁻², … and of λⁿ⁻¹, λⁿ⁻³, …, then the
-    // rows made from the two above; zeros past their ends.
+    // Two rows of the array, in one buffer at offsets `above` and `row`: first the
+    // coefficients of λⁿ, λⁿ⁻², … and of λⁿ⁻¹, λⁿ⁻³, …, then each row made from the two
+    // above it; their last entry stays zero.
     const WIDTH: usize = LARGEST / 2 + 2;
-    let row_of = |start: usize| {
-        let mut row = [[Bounded::ZERO; L]; WIDTH];
-        for (j, entry) in row.iter_mut().enumerate() {
-            if let Some(power) = start.checked_sub(2 * j) {
-                *entry = p[power];
-            }
+    let width = n / 2 + 2;
+    let mut rows = [[Bounded::ZERO; L]; 2 * WIDTH];
+    let (mut above, mut row) = (0, WIDTH);
+    for j in 0..width {
+        if let Some(power) = n.checked_sub(2 * j) {
+            rows[above + j] = p[power];
         }
-        row
-    };
-    let mut above = row_of(n);
-    let mut row = n.checked_sub(1).map_or([[Bounded::ZERO; L]; WIDTH], row_of);
+        if let Some(power) = n.checked_sub(2 * j + 1) {
+            rows[row + j] = p[power];
+        }
+    }
     let mut signs = [false; L];
     for l in 0..L {
-        signs[l] = above[0][l].sign()?;
+        signs[l] = rows[above][l].sign()?;
     }
     let mut changes = [0; L];
     for _ in 0..n {
         let mut ratios = [Bounded::ZERO; L];
         for l in 0..L {
-            let sign = row[0][l].sign()?;
+            let sign = rows[row][l].sign()?;
             changes[l] += usize::from(sign != signs[l]);
             signs[l] = sign;
-            ratios[l] = above[0][l].over(row[0][l])?;
+            ratios[l] = rows[above][l].over(rows[row][l])?;
         }
-        // The row below, above[j + 1] − ratio · row[j + 1], into `above` (the entries past
-        // n/2 + 1 stay zero).
-        for j in 0..n / 2 + 1 {
+        // The row below, above[j + 1] − ratio · row[j + 1], in place of `above`.
+        for j in 0..width - 1 {
             for l in 0..L {
-                above[j][l] = above[j + 1][l].minus(ratios[l].times(row[j + 1][l]));
+                rows[above + j][l] =
+                    rows[above + j + 1][l].minus(ratios[l].times(rows[row + j + 1][l]));
             }
         }
         std::mem::swap(&mut above, &mut row);
@@ -279,16 +339,20 @@ mod tests {
         // Hessenberg to start with: the companion matrix transposed and permuted.
         let a = companion(&[1.0, -2.0], &[(-1.0, 2.0)]).transpose();
         let n = 4;
-        let mut h = vec![0.0; n * n + n];
-        let (h, v) = h.split_at_mut(n * n);
+        let mut h = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
                 h[i * n + j] = a[(n - 1 - i, n - 1 - j)];
             }
         }
-        super::super::hessenberg_qr::reduce_to_hessenberg(h, n, v);
+        assert!(eliminate_to_hessenberg(&mut h, n) < GROWTH);
+        for i in 2..n {
+            for j in 0..i - 1 {
+                assert_eq!(h[i * n + j], 0.0);
+            }
+        }
         let mut p = [Bounded::ZERO; 5];
-        characteristic_polynomial(h, n, &mut p);
+        characteristic_polynomial(&h, n, &mut p);
         for (c, expected) in p.iter().zip([-10.0, 1.0, 5.0, 3.0, 1.0]) {
             assert!((c.value - expected).abs() < 1e-13, "{p:?}");
             assert!(c.error < 1e-13 && c.error >= 0.0, "{p:?}");

@@ -10,9 +10,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     slosh_cli::QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
     // An interrupt removes the temporary files of outputs not yet complete; the targets keep
-    // their old content.
+    // their old content. It is said, even with --quiet: the results are not all there.
     let _ = ctrlc::set_handler(|| {
         remove_temporaries();
+        eprintln!(
+            "interrupted: outputs not finished were not written (their files keep their old \
+             content); what went to standard output is cut short"
+        );
         std::process::exit(130);
     });
     let mut files = Files::new();

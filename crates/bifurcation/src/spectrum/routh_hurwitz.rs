@@ -7,7 +7,7 @@
 //! The count is given only where it cannot differ from the one the eigenvalues give
 //! ([`crate::stability`]): every number is carried with a bound on its rounding error, and the
 //! criterion is applied to the polynomial shifted right and left by a strip wider than the
-//! neutral band and than the split of a multiple eigenvalue. The same count on both sides,
+//! neutral band and than the split of a multiple eigenvalue (2e-7 of the matrix's scale). The same count on both sides,
 //! each sign decided beyond its error, means no eigenvalue in the strip and that count right
 //! of it. Anything else (an eigenvalue near the axis, a graded or badly scaled matrix, a
 //! Routh entry within its error of zero, a polynomial of too high a degree for its
@@ -54,9 +54,10 @@ pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
     }
     let mut p = [Bounded::ZERO; LARGEST + 1];
     characteristic_polynomial(&h, n, &mut p[..=n]);
-    // Every eigenvalue the eigenvalues' rule would call neutral, or split from a multiple one
-    // on the axis, lies within this of the axis (|λ| is at most the Frobenius norm).
-    let strip = ((CLUSTER_TOLERANCE + ABSOLUTE_TOLERANCE) * sizes.balanced_norm
+    // Every eigenvalue the eigenvalues' rule would call neutral lies within this of the axis
+    // (|λ| is at most the Frobenius norm; one of a split multiple eigenvalue is within half
+    // the split of a mean that is within the split, at most 1e-7 s, of the axis).
+    let strip = ((2.0 * CLUSTER_TOLERANCE + ABSOLUTE_TOLERANCE) * sizes.balanced_norm
         + RELATIVE_TOLERANCE * sizes.frobenius)
         / unit;
     // Both sides at once: their operations interleave.
@@ -427,5 +428,29 @@ mod tests {
             }
         }
         assert!(decided * 100 > total * 95, "{decided} of {total}");
+        // Lightly damped mechanical systems, ẍ = −Kx − cẋ with K random (so some modes
+        // unstable) and c from 1 down to 1e-8: eigenvalues ever nearer the axis, which the
+        // criterion must count right or leave to the eigenvalues.
+        let (mut decided, mut total) = (0, 0);
+        for m in 1..=8 {
+            for e in 0..=16 {
+                let damping = 10f64.powf(-(e as f64) / 2.0);
+                let k = DMatrix::from_fn(m, m, |_, _| uniform() * 4.0);
+                let n = 2 * m;
+                let a = DMatrix::from_fn(n, n, |i, j| match (i < m, j < m) {
+                    (true, false) if j - m == i => 1.0,
+                    (false, true) => -k[(i - m, j)],
+                    (false, false) if i == j => -damping,
+                    _ => 0.0,
+                });
+                let by_eigenvalues = crate::eigenvalues(&a).unwrap().classify();
+                total += 1;
+                if let Some(c) = classification(&a) {
+                    decided += 1;
+                    assert_eq!(c, by_eigenvalues, "damping {damping}: {a}");
+                }
+            }
+        }
+        assert!(decided * 2 > total, "{decided} of {total}");
     }
 }

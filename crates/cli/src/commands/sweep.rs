@@ -26,7 +26,8 @@ pub struct Args {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// The stability alone, without the eigenvalues where the Routh–Hurwitz criterion decides
-    /// it (the same classification, about twice as fast): `largest_real_part` is not computed.
+    /// it (the same classification; about twice as fast where most points are off the imaginary
+    /// axis, as fast elsewhere): `largest_real_part` is not computed.
     #[arg(long)]
     stability_only: bool,
     /// Draw the map: a heat map of the number of unstable eigenvalues for two parameters,
@@ -274,8 +275,9 @@ fn verdict(p: &SweepPoint) -> (String, usize) {
     }
 }
 
-/// The cells of a row of the table, numbers rounded for people.
-fn table_cells(p: &SweepPoint) -> Vec<String> {
+/// The cells of a row of the table, numbers rounded for people (no largest real part
+/// without the eigenvalues).
+fn table_cells(p: &SweepPoint, measure: Measure) -> Vec<String> {
     let (stability, unstable) = verdict(p);
     let mut cells = vec![p.index.to_string()];
     cells.extend(p.values.iter().map(|&v| crate::numbers::shown(v)));
@@ -283,8 +285,10 @@ fn table_cells(p: &SweepPoint) -> Vec<String> {
         p.state.is_some().to_string(),
         stability,
         unstable.to_string(),
-        crate::numbers::shown(p.largest_real_part),
     ]);
+    if measure == Measure::Eigenvalues {
+        cells.push(crate::numbers::shown(p.largest_real_part));
+    }
     cells
 }
 
@@ -307,7 +311,8 @@ struct JsonPoint<'a> {
     index: usize,
     params: JsonParameters<'a>,
     found: bool,
-    stability: Option<bifurcation::Stability>,
+    /// As in the CSV: `none` without a steady state.
+    stability: String,
     unstable: usize,
     largest_real_part: Option<f64>,
     state: &'a Option<Vec<f64>>,
@@ -479,7 +484,10 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
             &mut destination,
         )?,
         Format::Table => {
-            let line: Vec<String> = columns
+            // Without the eigenvalues the table has no largest real part (CSV and JSON keep
+            // the column, empty, with their word on why).
+            let shown = columns.len() - usize::from(plan.measure == Measure::Stability);
+            let line: Vec<String> = columns[..shown]
                 .iter()
                 .map(|c| format!("{c:<TABLE_WIDTH$}"))
                 .collect();
@@ -516,12 +524,13 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         for p in &chunk {
             match format {
                 Format::Json => {
+                    let (stability, unstable) = verdict(p);
                     let point = JsonPoint {
                         index: p.index,
                         params: JsonParameters(&names, &p.values),
                         found: p.state.is_some(),
-                        stability: p.classification.map(|c| c.stability),
-                        unstable: p.classification.map_or(0, |c| c.unstable),
+                        stability,
+                        unstable,
                         largest_real_part: p
                             .largest_real_part
                             .is_finite()
@@ -542,7 +551,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
                     text.push('\n');
                 }
                 Format::Table => {
-                    let cells: Vec<String> = table_cells(p)
+                    let cells: Vec<String> = table_cells(p, plan.measure)
                         .iter()
                         .map(|c| format!("{c:<TABLE_WIDTH$}"))
                         .collect();

@@ -121,3 +121,39 @@ fn a_stability_only_sweep_says_so_and_keeps_its_slices_apart() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_stability_only_table_has_no_largest_real_part_and_json_says_none_as_csv_does() {
+    // The table, for people, drops the column it cannot fill.
+    let table = succeeds(&[
+        "sweep",
+        "slosh_vehicle",
+        "--grid",
+        "eps=0:0.9:3",
+        "--grid",
+        "beta=0:4:2",
+        "--format",
+        "table",
+        "--stability-only",
+    ]);
+    let header = table.lines().next().unwrap();
+    assert!(header.ends_with("unstable"), "{header}");
+    assert!(!table.contains("NaN"), "{table}");
+    assert_eq!(table.lines().nth(1).unwrap().split_whitespace().count(), 6);
+    // Where no steady state is found, JSON says `none` as the CSV does (it said null).
+    let grid = [
+        "sweep",
+        "slosh_vehicle",
+        "--grid",
+        "Mbar=-100:-90:2",
+        "--set",
+        "eps=0.45",
+    ];
+    let csv = succeeds(&grid);
+    assert!(csv.contains(",false,none,0,NaN"), "{csv}");
+    let mut json = grid.to_vec();
+    json.extend(["--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&succeeds(&json)).unwrap();
+    assert_eq!(v["points"][0]["found"], false);
+    assert_eq!(v["points"][0]["stability"], "none");
+}

@@ -74,10 +74,10 @@ pub fn temporaries(dir: &Path) -> Vec<String> {
 
 /// Starts a sweep far too long to finish with `--out target`, waits until its output is
 /// staged (a temporary file beside the target), sends it `signal` (`INT`, `TERM`) and returns
-/// its exit code.
+/// its exit code, having checked that it said it was interrupted.
 pub fn interrupt_a_sweep(target: &Path, signal: &str) -> Option<i32> {
     let dir = target.parent().expect("a folder");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
+    let child = Command::new(env!("CARGO_BIN_EXE_slosh"))
         .args([
             "sweep",
             "slosh_vehicle",
@@ -89,7 +89,7 @@ pub fn interrupt_a_sweep(target: &Path, signal: &str) -> Option<i32> {
             &arg(target),
         ])
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let started = std::time::Instant::now();
@@ -104,7 +104,13 @@ pub fn interrupt_a_sweep(target: &Path, signal: &str) -> Option<i32> {
         .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
-    child.wait().unwrap().code()
+    let o = child.wait_with_output().unwrap();
+    assert!(
+        stderr(&o).contains("interrupted: outputs not finished were not written"),
+        "{}",
+        stderr(&o)
+    );
+    o.status.code()
 }
 
 /// The paper's branch in ε (0.05 to 0.6) as JSON, written to `path` and read back.

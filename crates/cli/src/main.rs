@@ -13,7 +13,9 @@ fn main() -> ExitCode {
     // their old content. It is said, even with --quiet: the results are not all there.
     let _ = ctrlc::set_handler(|| {
         remove_temporaries();
-        eprintln!(
+        // Not eprintln!: on a closed standard error it would panic this thread before the exit.
+        let _ = writeln!(
+            std::io::stderr(),
             "interrupted: outputs not finished were not written (their files keep their old \
              content); what went to standard output is cut short"
         );

@@ -44,6 +44,35 @@ fn bench(c: &mut Criterion) {
         );
     }
     group.finish();
+
+    // One point's stability, the unit a map is made of: its Jacobian's eigenvalues and their
+    // classification, or the Routh–Hurwitz criterion (checked to decide, and to agree).
+    let mut q = p.clone();
+    q[info.parameter_index("eps").unwrap()] = 0.5;
+    q[info.parameter_index("beta").unwrap()] = 2.0;
+    let (mut f, mut jy) = (vec![0.0; 6], nalgebra::DMatrix::zeros(6, 6));
+    model
+        .jacobians(&[0.0; 6], &q, &mut f, &mut jy, None)
+        .unwrap();
+    let by_eigenvalues = bifurcation::eigenvalues(&jy).unwrap().classify();
+    assert_eq!(
+        bifurcation::stability::without_eigenvalues(&jy),
+        Some(by_eigenvalues)
+    );
+    c.bench_function(
+        "unit: stability of the 6x6 Jacobian from its eigenvalues",
+        |b| {
+            b.iter(|| {
+                bifurcation::eigenvalues(std::hint::black_box(&jy))
+                    .unwrap()
+                    .classify()
+            })
+        },
+    );
+    c.bench_function(
+        "unit: stability of the 6x6 Jacobian by Routh-Hurwitz",
+        |b| b.iter(|| bifurcation::stability::without_eigenvalues(std::hint::black_box(&jy))),
+    );
 }
 
 criterion_group!(benches, bench);

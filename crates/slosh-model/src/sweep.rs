@@ -76,8 +76,8 @@ pub enum Measure {
     /// The eigenvalues: the stability and the largest real part.
     #[default]
     Eigenvalues,
-    /// The stability alone, the same classification without the eigenvalues where the
-    /// Routh–Hurwitz criterion decides it (`bifurcation::stability::of_jacobian`); the
+    /// The stability alone, without the eigenvalues where the Routh–Hurwitz criterion
+    /// decides it (`bifurcation::stability::without_eigenvalues`), from them elsewhere; the
     /// largest real part is not computed (NaN).
     Stability,
 }
@@ -96,7 +96,11 @@ pub fn stability(
         return (None, None, f64::NAN);
     };
     match measure {
-        Measure::Stability => (Some(state), classification_alone(&jacobian), f64::NAN),
+        Measure::Stability => {
+            let classification = bifurcation::stability::without_eigenvalues(&jacobian)
+                .or_else(|| Some(bifurcation::eigenvalues(&jacobian).ok()?.classify()));
+            (Some(state), classification, f64::NAN)
+        }
         Measure::Eigenvalues => match crate::linear::spectrum(&jacobian) {
             Ok(s) => {
                 let largest = s
@@ -108,42 +112,6 @@ pub fn stability(
             }
             Err(_) => (Some(state), None, f64::NAN),
         },
-    }
-}
-
-/// Consecutive points left to the eigenvalues after which the criterion is skipped, and one
-/// point in how many it is then tried again.
-const UNDECIDED_RUN: u32 = 8;
-const RETRY_EVERY: u32 = 64;
-
-/// The classification without the eigenvalues where the Routh–Hurwitz criterion decides it,
-/// with them elsewhere (`bifurcation::stability::of_jacobian`). Where this thread's last
-/// points all went to the eigenvalues anyway (a neutral region of a map; an undamped model is
-/// neutral everywhere) it goes to them directly, trying the criterion once in a while: the
-/// answer is the same either way, only the time differs.
-fn classification_alone(jacobian: &nalgebra::DMatrix<f64>) -> Option<Classification> {
-    thread_local! {
-        /// Points left to the eigenvalues in a row, and points since the last try.
-        static UNDECIDED: std::cell::Cell<(u32, u32)> = const { std::cell::Cell::new((0, 0)) };
-    }
-    let (run, since) = UNDECIDED.get();
-    if run >= UNDECIDED_RUN && since + 1 < RETRY_EVERY {
-        UNDECIDED.set((run, since + 1));
-        return bifurcation::eigenvalues(jacobian)
-            .ok()
-            .map(|s| s.classify());
-    }
-    match bifurcation::stability::without_eigenvalues(jacobian) {
-        Some(c) => {
-            UNDECIDED.set((0, 0));
-            Some(c)
-        }
-        None => {
-            UNDECIDED.set((run.saturating_add(1), 0));
-            bifurcation::eigenvalues(jacobian)
-                .ok()
-                .map(|s| s.classify())
-        }
     }
 }
 

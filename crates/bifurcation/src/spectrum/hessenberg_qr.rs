@@ -53,7 +53,7 @@ pub fn eigenvalues(a: &DMatrix<f64>, unit: f64) -> Option<Vec<Complex<f64>>> {
 
 /// Overwrites the row-major `h` (n×n) with an orthogonally similar upper Hessenberg matrix,
 /// one Householder reflection per column; `v` is scratch of length n.
-pub(super) fn reduce_to_hessenberg(h: &mut [f64], n: usize, v: &mut [f64]) {
+fn reduce_to_hessenberg(h: &mut [f64], n: usize, v: &mut [f64]) {
     for k in 0..n.saturating_sub(2) {
         // The reflection that maps the column below the subdiagonal onto its first entry,
         // computed on the column scaled by its 1-norm so that the squares cannot overflow.

@@ -4,12 +4,16 @@
 //! a Hessenberg determinant, Wilkinson, *The Algebraic Eigenvalue Problem*, §7.11). Where
 //! only the stability is wanted (a stability map) this costs a fraction of the eigenvalues.
 //!
-//! The count is given only where it cannot differ from the one the eigenvalues give
-//! ([`crate::stability`]): every number is carried with a bound on its rounding error, and the
-//! criterion is applied to the polynomial shifted right and left by a strip wider than the
-//! neutral band and than the split of a multiple eigenvalue (2e-7 of the matrix's scale). The same count on both sides,
-//! each sign decided beyond its error, means no eigenvalue in the strip and that count right
-//! of it. Anything else (an eigenvalue near the axis, a graded or badly scaled matrix, a
+//! Every number is carried with a bound on its rounding error, and the criterion is applied
+//! to the polynomial shifted right and left by a strip wider than the neutral band and than
+//! the split of a multiple eigenvalue (2e-7 of the matrix's scale). The same count on both
+//! sides, each sign decided beyond its error, means no eigenvalue of the matrix (to the
+//! rounding of its reduction) in the strip, and that count right of it: the classification
+//! the eigenvalues give ([`crate::stability`]) wherever their own rounding cannot move one
+//! across the strip. Only an eigenvalue so ill-conditioned that rounding moves it by more
+//! than 1e-7 of the scale (a defective triple eigenvalue a few 1e-6 from the axis, whose
+//! computed eigenvalues straddle it) can make the two differ; there the criterion's count is
+//! the matrix's own (`a_defective_triple_eigenvalue_left_of_the_axis_is_stable`). Anything else (an eigenvalue near the axis, a graded or badly scaled matrix, a
 //! Routh entry within its error of zero, a polynomial of too high a degree for its
 //! coefficients to carry the count) gives None, and the caller computes the eigenvalues.
 
@@ -27,7 +31,10 @@ const LARGEST: usize = 24;
 /// where the criterion decides it beyond rounding; None elsewhere.
 pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
     let n = a.nrows();
-    if n == 0 || n != a.ncols() || n > LARGEST {
+    // A trace zero to rounding is most often a conservative system (an undamped model),
+    // whose eigenvalues lie on the axis, where the criterion cannot decide: left at once to
+    // the eigenvalues.
+    if n == 0 || n != a.ncols() || n > LARGEST || a.trace().abs() <= 1e-12 * a.amax() {
         return None;
     }
     let sizes = Sizes::of(a);
@@ -54,9 +61,10 @@ pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
     }
     let mut p = [Bounded::ZERO; LARGEST + 1];
     characteristic_polynomial(&h, n, &mut p[..=n]);
-    // Every eigenvalue the eigenvalues' rule would call neutral lies within this of the axis
-    // (|λ| is at most the Frobenius norm; one of a split multiple eigenvalue is within half
-    // the split of a mean that is within the split, at most 1e-7 s, of the axis).
+    // Every eigenvalue the eigenvalues' rule would call neutral lies within 1e-7 s of the
+    // axis (|λ| is at most the Frobenius norm; the members of a split multiple eigenvalue
+    // are within half their split, at most 1e-7 s, of a mean on the axis): the strip is
+    // twice that.
     let strip = ((2.0 * CLUSTER_TOLERANCE + ABSOLUTE_TOLERANCE) * sizes.balanced_norm
         + RELATIVE_TOLERANCE * sizes.frobenius)
         / unit;
@@ -400,6 +408,37 @@ mod tests {
         let mut nan = DMatrix::identity(3, 3);
         nan[(1, 2)] = f64::NAN;
         assert_eq!(classification(&nan), None);
+    }
+
+    #[test]
+    fn a_defective_triple_eigenvalue_left_of_the_axis_is_stable() {
+        // A 3×3 Jordan block at −2.5e-6 and −1.03 under an orthogonal similarity: at 60
+        // digits the stored matrix has the eigenvalues −1.71e-6 ± 1.41e-6i, −4.15e-6 and
+        // about −1.03, all left of the axis; the QR iteration's come out with one at +2.1e-6.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.49234490075236903,
+                -0.33688803505886566,
+                0.1869840845352758,
+                -0.7804743420962214,
+                -0.13863084152898797,
+                -0.7296820933408825,
+                0.21670860557219027,
+                0.2808021920430714,
+                -0.5070863816244352,
+                -0.08182020146764626,
+                -0.7030820583292904,
+                -0.45295685286165016,
+                0.2498235540266606,
+                0.5852958693174659,
+                0.03244058257713597,
+                -0.08637387648092833,
+            ],
+        );
+        let c = classification(&a).expect("decided");
+        assert_eq!((c.stability, c.unstable), (Stability::Stable, 0));
     }
 
     #[test]

@@ -83,37 +83,22 @@ fn modulus(lambda: nalgebra::Complex<f64>) -> f64 {
 /// balanced norm of about 30).
 pub const CLUSTER_TOLERANCE: f64 = 1e-7;
 
-/// Two eigenvalues closer to each other than this fraction of their size are taken for the
-/// split of one nearly multiple eigenvalue, whose mean rounding places no better than the
-/// split (two oscillators of frequencies 1 and 1 − 5e-7, one driving the other by 1e4, come
-/// out 4.4e-7 apart in their real parts, the pair's mean right).
-const NEAR_MULTIPLE: f64 = 1e-3;
-
-/// The classification of the equilibrium whose Jacobian is `a`, the one its eigenvalues give
-/// ([`Spectrum::classify`]), without computing them where the Routh–Hurwitz criterion
-/// decides it beyond rounding (`routh_hurwitz`: no eigenvalue within 1e-7 of the scale of
-/// the matrix from the axis), from the eigenvalues elsewhere. For the stability of many
-/// points whose eigenvalues are not wanted, a stability map.
-pub fn of_jacobian(a: &nalgebra::DMatrix<f64>) -> Result<Classification, crate::EigenError> {
-    match without_eigenvalues(a) {
-        Some(c) => Ok(c),
-        None => Ok(crate::eigenvalues(a)?.classify()),
-    }
-}
-
-/// The classification of the equilibrium whose Jacobian is `a` by the Routh–Hurwitz
-/// criterion alone, where it decides beyond rounding (None elsewhere).
+/// The classification of the equilibrium whose Jacobian is `a` without its eigenvalues, by
+/// the Routh–Hurwitz criterion, where that decides it beyond rounding (`routh_hurwitz`: no
+/// eigenvalue within 2e-7 of the matrix's scale of the axis, for the matrix and for every one
+/// within the eigenvalue solvers' backward error of it); it is then the classification the
+/// eigenvalues give ([`Spectrum::classify`]). None elsewhere: the caller computes them. For
+/// the stability of many points whose eigenvalues are not wanted, a stability map.
 pub fn without_eigenvalues(a: &nalgebra::DMatrix<f64>) -> Option<Classification> {
     super::routh_hurwitz::classification(a)
 }
 
 impl Spectrum {
     /// The distance from eigenvalue `i` to the farthest other one close enough to be, with
-    /// it, the split of one multiple eigenvalue on the axis (their mean on it, or, for a
-    /// nearly multiple one, within that distance of it), else 0: then rounding has placed each only to within that
-    /// distance of their mean (a defective zero eigenvalue comes out as ±3e-8, real or
-    /// imaginary; two pairs −5e-8 ± i 1e-6 apart, coupled one way by 1e4, as +1.7e-7 and
-    /// −2.7e-7), and no side of the axis is decided within it.
+    /// it, the split of one multiple eigenvalue on the axis (their mean on it), else 0: then
+    /// rounding has placed each only to within that distance of their mean (a defective zero
+    /// eigenvalue comes out as ±3e-8, real or imaginary), and no side of the axis is decided
+    /// within it.
     fn cluster_spread(&self, i: usize) -> f64 {
         let (lambda, scale) = (self.eigenvalues[i], self.scales[i]);
         self.eigenvalues
@@ -124,12 +109,7 @@ impl Spectrum {
             .map(|(_, (&other, &s))| (other, scale.max(s)))
             .filter(|&(other, s)| {
                 let mean = (lambda + other) / 2.0;
-                let spread = modulus(lambda - other);
-                // Near a multiple eigenvalue (the two far closer to each other than to zero),
-                // the mean is as uncertain as the split; otherwise it is exact to its band.
-                let near_multiple = spread <= NEAR_MULTIPLE * modulus(mean);
-                let mean_band = band(mean, s) + if near_multiple { spread } else { 0.0 };
-                spread <= CLUSTER_TOLERANCE * s && mean.re.abs() <= mean_band
+                modulus(lambda - other) <= CLUSTER_TOLERANCE * s && mean.re.abs() <= band(mean, s)
             })
             .fold(0.0, |widest, (other, _)| {
                 widest.max(modulus(lambda - other))
@@ -222,27 +202,6 @@ mod tests {
             "{}",
             c.resolution
         );
-        // A nearly defective pair of pairs left of the axis, split by rounding across it
-        // (two oscillators −5e-8 ± i and −5e-8 ± i(1 − 5e-7), one driving the other by 1e4:
-        // computed +1.7e-7 ± i and −2.7e-7 ± i): undecided, not unstable.
-        let a = nalgebra::DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                0.0, 1.0, 0.0, 0.0, //
-                -1.0, -1e-7, 0.0, 0.0, //
-                0.0, 0.0, 0.0, 1.0, //
-                1e4, 0.0, -0.999999, -1e-7,
-            ],
-        );
-        let c = crate::eigenvalues(&a).unwrap().classify();
-        assert_eq!(
-            (c.stability, c.neutral, c.unstable),
-            (Stability::Neutral, 4, 0),
-            "{:?}",
-            crate::eigenvalues(&a).unwrap()
-        );
-        assert!(c.resolution > 2.7e-7 && c.resolution < 1e-5, "{c:?}");
         // Two close eigenvalues well right of the axis stay unstable.
         let c = spectrum(&[(1e-3, 0.0), (1e-3 + 1e-9, 0.0)]).classify();
         assert_eq!((c.stability, c.unstable), (Stability::Unstable, 2));

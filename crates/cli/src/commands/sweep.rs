@@ -26,8 +26,9 @@ pub struct Args {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// The stability alone, without the eigenvalues where the Routh–Hurwitz criterion decides
-    /// it (the same classification; about twice as fast where most points are off the imaginary
-    /// axis, as fast elsewhere): `largest_real_part` is not computed.
+    /// it beyond rounding (the same classification but at eigenvalues too ill-conditioned for
+    /// theirs; about twice as fast where most points are off the imaginary axis):
+    /// `largest_real_part` is not computed.
     #[arg(long)]
     stability_only: bool,
     /// Draw the map: a heat map of the number of unstable eigenvalues for two parameters,
@@ -239,10 +240,19 @@ impl Provenance {
             parameters: one("parameters")?,
             guess: one("guess")?,
             shard: (i, n),
-            measure: if lines.contains(&STABILITY_ONLY) {
-                Measure::Stability
-            } else {
-                Measure::Eigenvalues
+            measure: match fields
+                .iter()
+                .filter(|(k, _)| *k == "largest_real_part")
+                .count()
+            {
+                0 => Measure::Eigenvalues,
+                1 if lines.contains(&STABILITY_ONLY) => Measure::Stability,
+                _ => {
+                    return Err(fail(format!(
+                        "the header's `largest_real_part` line is not the one `slosh sweep \
+                         --stability-only` writes (`{STABILITY_ONLY}`)"
+                    )));
+                }
             },
         })
     }
@@ -485,7 +495,7 @@ pub fn run(args: &Args, io: &mut Io) -> Result<(), Failure> {
         )?,
         Format::Table => {
             // Without the eigenvalues the table has no largest real part (CSV and JSON keep
-            // the column, empty, with their word on why).
+            // the column, as NaN and null, with their word on why).
             let shown = columns.len() - usize::from(plan.measure == Measure::Stability);
             let line: Vec<String> = columns[..shown]
                 .iter()

@@ -82,6 +82,52 @@ fn a_stability_only_sweep_says_so_and_keeps_its_slices_apart() {
         2,
         "a slice of another sweep (its --stability-only: not the same as in",
     );
+    // A slice whose header line about the largest real part is not the one written is
+    // refused, naming it.
+    let edited = dir.join("edited.csv");
+    std::fs::write(
+        &edited,
+        std::fs::read_to_string(&first)
+            .unwrap()
+            .replace("not computed (--stability-only)", "computed"),
+    )
+    .unwrap();
+    fails(
+        &["sweep-merge", &arg(&edited), &second],
+        2,
+        "the header's `largest_real_part` line is not the one `slosh sweep --stability-only` \
+         writes",
+    );
+    // Merged slices of a one-parameter stability-only sweep cannot draw its line either.
+    let line_grid = [
+        "sweep",
+        "slosh_vehicle",
+        "--grid",
+        "eps=0:0.9:7",
+        "--stability-only",
+    ];
+    let mut line_slices = Vec::new();
+    for shard in ["0/2", "1/2"] {
+        let out = arg(&dir.join(format!("line-{}.csv", &shard[..1])));
+        let mut a = line_grid.to_vec();
+        a.extend(["--shard", shard, "--out", &out]);
+        succeeds(&a);
+        line_slices.push(out);
+    }
+    let merged_svg = arg(&dir.join("merged-line.svg"));
+    fails(
+        &[
+            "sweep-merge",
+            &line_slices[0],
+            &line_slices[1],
+            "--plot",
+            &merged_svg,
+        ],
+        2,
+        "draws the largest real part, which these slices do not have (made with \
+         --stability-only)",
+    );
+    assert!(!dir.join("merged-line.svg").exists());
     // A one-parameter map draws the largest real part: refused before any work.
     let svg = arg(&dir.join("line.svg"));
     fails(

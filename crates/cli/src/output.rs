@@ -96,21 +96,28 @@ fn aligned_line(text: &mut String, row: &[String], widths: &[usize]) {
 /// it the rows are made a second time instead.
 const KEPT_TABLE_BYTES: usize = 1 << 26;
 
-/// Writes rows, the header first, as CSV or as aligned columns for people, without holding
-/// them all: `rows` is called once for CSV, and for a table once to measure the numbers'
+/// Writes rows of numbers, the header first, as CSV or as aligned columns for people,
+/// without holding them all: `rows` is called once for CSV (each number written straight
+/// into the output, no `String` of its own), and for a table once to measure the numbers'
 /// columns, kept for writing if they are small, and called twice more otherwise (to
 /// measure the widths, and to write).
-pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
+pub fn stream_rows<I: Iterator<Item = Vec<f64>>>(
     out: &mut dyn std::io::Write,
     format: Format,
     header: &[String],
-    rows: impl Fn() -> I,
+    numbers: impl Fn() -> I,
 ) -> std::io::Result<()> {
     let mut text = String::new();
     if format == Format::Csv {
         csv_line(&mut text, header);
-        for row in rows() {
-            csv_line(&mut text, &row);
+        for row in numbers() {
+            for (c, &x) in row.iter().enumerate() {
+                if c > 0 {
+                    text.push(',');
+                }
+                push_number(&mut text, x);
+            }
+            text.push('\n');
             if text.len() >= 1 << 16 {
                 out.write_all(text.as_bytes())?;
                 text.clear();
@@ -118,6 +125,7 @@ pub fn stream_rows<I: Iterator<Item = Vec<String>>>(
         }
         return out.write_all(text.as_bytes());
     }
+    let rows = || numbers().map(|row| row.into_iter().map(number).collect::<Vec<String>>());
     let mut scales = ColumnScales::default();
     let mut kept = Some(Vec::new());
     let mut kept_bytes = 0;

@@ -376,9 +376,9 @@ fn render<'a>(
             output::stream_rows(out, format, &header, || {
                 runs.iter().flat_map(|(value, _, run)| {
                     run.times.iter().zip(&run.states).map(move |(t, y)| {
-                        let mut row: Vec<String> = value.map(output::number).into_iter().collect();
-                        row.push(output::number(*t));
-                        row.extend(y.iter().map(|v| output::number(*v)));
+                        let mut row: Vec<f64> = value.iter().copied().collect();
+                        row.push(*t);
+                        row.extend(y);
                         row
                     })
                 })

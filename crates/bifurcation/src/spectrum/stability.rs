@@ -119,8 +119,17 @@ impl Spectrum {
     /// The stability that the eigenvalues give.
     pub fn classify(&self) -> Classification {
         let (mut unstable, mut neutral, mut resolution) = (0, 0, 0.0f64);
+        // A split is at most CLUSTER_TOLERANCE times the larger scale of its two: farther than
+        // that from the axis, no split can widen an eigenvalue's band past |Re λ|, so none is
+        // looked for (the same verdict, without the pairs).
+        let widest = CLUSTER_TOLERANCE * self.scales.iter().fold(0.0f64, |m, &s| m.max(s));
         for (i, (&lambda, &scale)) in self.eigenvalues.iter().zip(&self.scales).enumerate() {
-            let band = band(lambda, scale).max(self.cluster_spread(i));
+            let own = band(lambda, scale);
+            let band = if lambda.re.abs() > widest {
+                own
+            } else {
+                own.max(self.cluster_spread(i))
+            };
             if lambda.re > band {
                 unstable += 1;
             } else if lambda.re.abs() <= band {
@@ -170,6 +179,72 @@ mod tests {
         ] {
             let z = Complex::new(re, im);
             assert!((modulus(z) - z.norm()).abs() <= 4.0 * f64::EPSILON * z.norm());
+        }
+    }
+
+    #[test]
+    fn eigenvalues_far_from_the_axis_skip_the_search_for_splits_and_keep_their_verdict() {
+        // The classification against the rule without the shortcut (every eigenvalue's band
+        // widened by its cluster's spread), on random spectra with splits near the axis and
+        // eigenvalues at every distance from it.
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..20_000 {
+            let n = 1 + (uniform() * 8.0) as usize;
+            let mut eigenvalues = Vec::new();
+            while eigenvalues.len() < n {
+                let re = (uniform() - 0.5) * 10f64.powf(-14.0 * uniform());
+                let im = if uniform() < 0.5 {
+                    0.0
+                } else {
+                    uniform() * 3.0
+                };
+                let z = Complex::new(re, im);
+                eigenvalues.push(z);
+                if uniform() < 0.3 {
+                    // A split about a point on the axis, as rounding leaves a defective one.
+                    let split = 10f64.powf(-5.0 - 6.0 * uniform());
+                    let angle = std::f64::consts::TAU * uniform();
+                    let d = Complex::new(angle.cos(), angle.sin()) * (split / 2.0);
+                    let centre = Complex::new(0.0, z.im);
+                    eigenvalues.pop();
+                    eigenvalues.extend([centre + d, centre - d]);
+                }
+            }
+            let scales: Vec<f64> = eigenvalues
+                .iter()
+                .map(|_| 10f64.powf(2.0 * uniform() - 1.0))
+                .collect();
+            let spectrum = Spectrum {
+                eigenvalues,
+                scales,
+            };
+            let (mut unstable, mut neutral, mut resolution) = (0, 0, 0.0f64);
+            for (i, (&lambda, &scale)) in spectrum
+                .eigenvalues
+                .iter()
+                .zip(&spectrum.scales)
+                .enumerate()
+            {
+                let band = band(lambda, scale).max(spectrum.cluster_spread(i));
+                if lambda.re > band {
+                    unstable += 1;
+                } else if lambda.re.abs() <= band {
+                    neutral += 1;
+                    resolution = resolution.max(band);
+                }
+            }
+            let c = spectrum.classify();
+            assert_eq!(
+                (c.unstable, c.neutral, c.resolution),
+                (unstable, neutral, resolution),
+                "{spectrum:?}"
+            );
         }
     }
 

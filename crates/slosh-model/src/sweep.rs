@@ -98,7 +98,7 @@ pub fn stability(
     match measure {
         Measure::Stability => {
             let classification = bifurcation::stability::without_eigenvalues(&jacobian)
-                .or_else(|| Some(bifurcation::eigenvalues(&jacobian).ok()?.classify()));
+                .or_else(|| Some(crate::linear::spectrum(&jacobian).ok()?.classify()));
             (Some(state), classification, f64::NAN)
         }
         Measure::Eigenvalues => match crate::linear::spectrum(&jacobian) {

@@ -61,8 +61,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Spectrum, EigenError> {
     // or that drives none (a huge damping of a velocity nothing else depends on, say), has
     // its diagonal entry as an eigenvalue exactly; taken out, it no longer sets the scale
     // the others are computed to.
-    let unbalanced = sizes.frobenius > 1e3 * sizes.balanced_norm;
-    if sizes.graded || unbalanced || !(1e-50..=1e50).contains(&sizes.frobenius) {
+    if sizes.prepared_first() {
         if let Some(spectrum) = without_isolated(a)? {
             return Ok(spectrum);
         }
@@ -308,6 +307,16 @@ pub(super) struct Sizes {
 }
 
 impl Sizes {
+    /// Whether a matrix of these sizes is graded, far from balanced (its norm far above the
+    /// balanced one: a stiff spring) or far from 1 in size: then its rows and columns that a
+    /// permutation isolates are taken out, and it is balanced, before the solvers see it, and
+    /// the balanced norm alone is not the scale of its rounding errors.
+    pub(super) fn prepared_first(&self) -> bool {
+        self.graded
+            || self.frobenius > 1e3 * self.balanced_norm
+            || !(1e-50..=1e50).contains(&self.frobenius)
+    }
+
     pub(super) fn of(a: &DMatrix<f64>) -> Sizes {
         let n = a.nrows();
         // The squared norms of the rows and columns without their diagonal entries, in one

@@ -24,7 +24,7 @@ use crate::stability::{
 use nalgebra::DMatrix;
 
 /// Above this size the coefficients' rounding errors swamp the Routh array anyway (the
-/// 4-mode vehicle, 14 states, is decided at its usual parameters; see the tests).
+/// 4-mode vehicle, 12 states, is decided at its usual parameters; see the tests).
 const LARGEST: usize = 24;
 
 /// The classification of the equilibrium whose Jacobian is `a`, without its eigenvalues,
@@ -38,12 +38,9 @@ pub fn classification(a: &DMatrix<f64>) -> Option<Classification> {
         return None;
     }
     let sizes = Sizes::of(a);
-    // The cases the eigenvalue solvers prepare first (`eigen::eigenvalues`), where the scale
-    // of the rounding errors is not the balanced norm alone.
-    let well_scaled = (1e-50..=1e50).contains(&sizes.frobenius)
-        && !sizes.graded
-        && sizes.frobenius <= 1e3 * sizes.balanced_norm;
-    if !well_scaled {
+    // The matrices the eigenvalue solvers prepare first, where the scale of the rounding
+    // errors is not the balanced norm alone, are theirs.
+    if sizes.prepared_first() {
         return None;
     }
     // Divided by a power of two near its norm (exact), the matrix has coefficients of order

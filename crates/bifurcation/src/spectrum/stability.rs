@@ -37,13 +37,20 @@ pub enum Stability {
     Unstable,
 }
 
-impl fmt::Display for Stability {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+impl Stability {
+    /// The word for it, as every output writes it.
+    pub fn name(self) -> &'static str {
+        match self {
             Stability::Stable => "stable",
             Stability::Neutral => "neutral",
             Stability::Unstable => "unstable",
-        })
+        }
+    }
+}
+
+impl fmt::Display for Stability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -278,10 +278,10 @@ fn trailer(rows: usize, hash: u64) -> String {
 const RESULT_COLUMNS: [&str; 4] = ["found", "stability", "unstable", "largest_real_part"];
 
 /// The stability and the count of unstable eigenvalues of a row.
-fn verdict(p: &SweepPoint) -> (String, usize) {
+fn verdict(p: &SweepPoint) -> (&'static str, usize) {
     match &p.classification {
-        Some(c) => (c.stability.to_string(), c.unstable),
-        None => ("none".to_string(), 0),
+        Some(c) => (c.stability.name(), c.unstable),
+        None => ("none", 0),
     }
 }
 
@@ -293,7 +293,7 @@ fn table_cells(p: &SweepPoint, measure: Measure) -> Vec<String> {
     cells.extend(p.values.iter().map(|&v| crate::numbers::shown(v)));
     cells.extend([
         p.state.is_some().to_string(),
-        stability,
+        stability.to_string(),
         unstable.to_string(),
     ]);
     if measure == Measure::Eigenvalues {
@@ -322,7 +322,7 @@ struct JsonPoint<'a> {
     params: JsonParameters<'a>,
     found: bool,
     /// As in the CSV: `none` without a steady state.
-    stability: String,
+    stability: &'static str,
     unstable: usize,
     largest_real_part: Option<f64>,
     state: &'a Option<Vec<f64>>,
